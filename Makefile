@@ -1,0 +1,45 @@
+# One-command set-up, run and test. Every target is idempotent.
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+APT_PACKAGES := python3-dolfinx-real python3-petsc4py-real python3-slepc4py-real python3-gmsh \
+                python3-meshio python3-venv python3-scipy python3-matplotlib python3-pip \
+                python3-h5py mpi-default-bin
+STAMP_APT := $(VENV)/.apt-done
+STAMP_PIP := $(VENV)/.pip-done
+export PIP_CONSTRAINT := $(CURDIR)/constraints.txt
+export OMP_NUM_THREADS ?= 1
+
+.PHONY: setup run test test-all bench clean-meshes
+
+setup: $(STAMP_PIP)
+
+$(STAMP_APT):
+	@if /usr/bin/python3 -c "import dolfinx, petsc4py, slepc4py, gmsh, meshio, scipy, matplotlib" 2>/dev/null \
+	    && command -v mpirun >/dev/null; then \
+	  echo "Debian packages already present"; \
+	else \
+	  apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q $(APT_PACKAGES); \
+	fi
+	@test -x $(PY) || /usr/bin/python3 -m venv --system-site-packages $(VENV)
+	@touch $@
+
+$(STAMP_PIP): $(STAMP_APT) pyproject.toml constraints.txt
+	$(PY) -m pip install -q --disable-pip-version-check -e '.[dev]'
+	@$(PY) -c "import numpy, scipy; assert numpy.__file__.startswith('/usr/'), numpy.__file__; assert scipy.__file__.startswith('/usr/'), scipy.__file__"
+	@touch $@
+
+run: setup
+	$(PY) -m fem_rodmatrix.cli run-default
+
+test: setup
+	$(PY) -m pytest -q
+
+test-all: setup
+	$(PY) -m pytest -q -m ""
+
+bench: setup
+	$(PY) benchmarks/run_all.py
+
+clean-meshes:
+	rm -f meshes/*.msh meshes/*.xdmf meshes/*.h5 meshes/*.vtu meshes/*.json

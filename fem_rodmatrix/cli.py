@@ -1,0 +1,49 @@
+"""Console entry point ``fem-rodmatrix``: one subcommand per module in ``fem_rodmatrix.commands``.
+
+Each command module defines ``register(subparsers)``, which adds its parser and sets ``func``. Command
+modules import dolfinx/gmsh/PETSc only inside their ``run`` so ``--help`` stays fast.
+Invalid input (``ParameterError``) prints one line and exits with status 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .errors import ParameterError
+
+COMMAND_MODULES = ("winkler", "winkler_plot", "mesh", "buckle", "run_default")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own errors: status 2, no traceback (as argparse does)
+        self.print_usage(sys.stderr)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="fem-rodmatrix", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(f"fem_rodmatrix.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"fem_rodmatrix.commands.{name}":
+                continue  # command not built yet
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ParameterError as exc:
+        print(f"fem-rodmatrix {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,69 @@
+"""The one exception type for invalid user input, and the checks that raise it."""
+
+from __future__ import annotations
+
+import math
+
+
+class ParameterError(ValueError):
+    """Invalid input: names the parameter, the value given and the allowed range.
+
+    The CLI turns it into one line on stderr and exit status 2 (no traceback).
+    """
+
+    def __init__(self, parameter: str, value, allowed: str):
+        self.parameter = parameter
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"invalid {parameter} = {value!r}: allowed {allowed}")
+
+
+def _finite_number(parameter: str, value) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(parameter, value, "a real number") from None
+    if not math.isfinite(x):
+        raise ParameterError(parameter, value, "a finite real number")
+    return x
+
+
+def require_positive(parameter: str, value) -> float:
+    """Return ``value`` as float if it is finite and > 0."""
+    x = _finite_number(parameter, value)
+    if x <= 0.0:
+        raise ParameterError(parameter, value, "> 0")
+    return x
+
+
+def require_nonnegative(parameter: str, value) -> float:
+    """Return ``value`` as float if it is finite and >= 0."""
+    x = _finite_number(parameter, value)
+    if x < 0.0:
+        raise ParameterError(parameter, value, ">= 0")
+    return x
+
+
+def require_open_interval(parameter: str, value, low: float, high: float) -> float:
+    """Return ``value`` as float if low < value < high."""
+    x = _finite_number(parameter, value)
+    if not low < x < high:
+        raise ParameterError(parameter, value, f"in the open interval ({low}, {high})")
+    return x
+
+
+def require_choice(parameter: str, value, choices) -> str:
+    """Return ``value`` if it is one of ``choices``."""
+    if value not in choices:
+        raise ParameterError(parameter, value, "one of " + ", ".join(map(str, choices)))
+    return value
+
+
+def require_integer_at_least(parameter: str, value, minimum: int) -> int:
+    """Return ``value`` as int if it is an integer >= minimum."""
+    if isinstance(value, bool) or not float(_finite_number(parameter, value)).is_integer():
+        raise ParameterError(parameter, value, f"an integer >= {minimum}")
+    n = int(value)
+    if n < minimum:
+        raise ParameterError(parameter, value, f"an integer >= {minimum}")
+    return n

@@ -1,0 +1,1 @@
+"""Finite-element models of the matrix coupled to the rod (dolfinx)."""

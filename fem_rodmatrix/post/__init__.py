@@ -1,0 +1,1 @@
+"""Post-processing: mode labels, VTK, plots, reports."""

@@ -1,0 +1,1 @@
+"""The rod: Euler-Bernoulli beam (Hermite cubic) in dimensionless units, boundary conditions."""
