@@ -67,3 +67,16 @@ def require_integer_at_least(parameter: str, value, minimum: int) -> int:
     if n < minimum:
         raise ParameterError(parameter, value, f"an integer >= {minimum}")
     return n
+
+
+def require_nonnegative_array(parameter: str, value):
+    """Return ``value`` as a float ndarray if every entry is finite and >= 0."""
+    import numpy as np
+
+    try:
+        x = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(parameter, value, "real numbers >= 0") from None
+    if not np.all(np.isfinite(x)) or np.any(x < 0):
+        raise ParameterError(parameter, x.tolist(), "finite and >= 0")
+    return x
