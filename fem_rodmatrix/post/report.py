@@ -1,0 +1,202 @@
+"""Comparison report of a sweep directory, rebuilt from stored results only (never recomputes).
+
+Writes ``delta_f_vs_eta.png`` (paper Figs 6A / 7B: each case against Winkler eq 7 and the exact
+sliding-end reference), ``f_vs_eta.png``, ``k_eff.png`` (foundation stiffness felt per mode against
+eq 7 and the exact finite-R stiffness) and ``report.md``.
+"""
+
+from __future__ import annotations
+
+import json
+from itertools import groupby
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+
+REFERENCES = (("winkler_eq7", "Winkler eq 7 (per mode)", "k--"), ("exact_sliding", "exact, sliding ends", "k:"))
+
+
+def load_rows(run_dir) -> list[dict]:
+    path = Path(run_dir) / "results.json"
+    if not path.is_file():
+        raise ParameterError("run directory", str(run_dir), "a sweep directory containing results.json")
+    return json.loads(path.read_text())["rows"]
+
+
+def _series(rows, label, ends, key):
+    sel = sorted((r for r in rows if r["label"] == label and r["ends"] == ends), key=lambda r: r["eta"])
+    return np.array([r["eta"] for r in sel]), np.array([r.get(key, np.nan) for r in sel], dtype=float)
+
+
+def local_minima(eta, values) -> list[float]:
+    """eta at the interior local minima of a sampled curve (the near-degenerate, coiling points)."""
+    idx = [i for i in range(1, len(values) - 1) if values[i] < values[i - 1] and values[i] <= values[i + 1]]
+    return [float(eta[i]) for i in idx]
+
+
+def critical_n_ranges(eta, n) -> list[tuple[int, float, float]]:
+    """(n, eta_first, eta_last) for each run of equal critical half-wave count along eta."""
+    out = []
+    for value, group in groupby(range(len(n)), key=lambda j: n[j]):
+        g = list(group)
+        out.append((int(value), float(eta[g[0]]), float(eta[g[-1]])))
+    return out
+
+
+def _plot_delta(rows, labels, ends_list, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(ends_list), 1, figsize=(8.5, 3.4 * len(ends_list)), sharex=True, squeeze=False)
+    for ax, ends in zip(axes[:, 0], ends_list):
+        for i, label in enumerate(labels):
+            eta, d = _series(rows, label, ends, "delta_f_over_f_cr")
+            if eta.size:
+                ax.plot(eta, d, "-o", ms=2.5, color=f"C{i}", label=label)
+        ref_label = labels[0]
+        for key, name, style in REFERENCES:
+            eta, d = _series(rows, ref_label, ends, f"{key}_delta_f_over_f_cr")
+            if eta.size and np.isfinite(d).any():
+                ax.plot(eta, d, style, lw=1.2, label=name)
+        ax.set_ylabel("Δf / f_cr")
+        ax.set_title(f"{ends} rod ends", fontsize=10)
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1, 0].set_xlabel("η = E_m L⁴ / (E_r I_r)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _plot_forces(rows, labels, ends_list, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(ends_list), 1, figsize=(8.5, 3.4 * len(ends_list)), sharex=True, squeeze=False)
+    for ax, ends in zip(axes[:, 0], ends_list):
+        for i, label in enumerate(labels):
+            sel = sorted((r for r in rows if r["label"] == label and r["ends"] == ends), key=lambda r: r["eta"])
+            if not sel:
+                continue
+            eta = [r["eta"] for r in sel]
+            for j in range(min(4, min(len(r["modes"]) for r in sel))):
+                ax.plot(eta, [r["modes"][j]["f"] for r in sel], "-", color=f"C{i}", lw=1.0,
+                        label=label if j == 0 else None, alpha=1.0 - 0.2 * j)
+            glob = [(r["eta"], m["f"]) for r in sel for m in r.get("global_modes", [])]
+            if glob:
+                ax.plot(*zip(*glob), "x", color=f"C{i}", ms=4, label=f"{label}: global modes")
+        eta, f = _series(rows, labels[0], ends, "exact_sliding_f_cr")
+        if eta.size and np.isfinite(f).any():
+            ax.plot(eta, f, "k:", label="exact f_cr, sliding ends")
+        ax.set_ylabel("f = F L² / (π² E_r I_r)")
+        ax.set_title(f"{ends} rod ends: lowest modes", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1, 0].set_xlabel("η")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _plot_k_eff(rows, study, path) -> bool:
+    """K_eff(n)/G from FE rows that carry ``k_eff_over_shear`` against eq 7 and exact finite-R."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..analytic.foundation import stiffness_over_shear
+    from ..config import MatrixSpec, RodSpec
+
+    rod, matrix = RodSpec(**study["rod"]), MatrixSpec(**study["matrix"])
+    n = np.arange(1, 13)
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    ax.plot(n, stiffness_over_shear(n, rod, matrix, "eq7"), "k--", label="eq 7")
+    for outer, style in (("free", "C7-"), ("sleeve", "k-")):
+        ax.plot(n, stiffness_over_shear(n, rod, matrix, "exact-finite", outer), style, lw=1,
+                label=f"exact, R = {matrix.radius_m:g} m, outer {outer}")
+    seen = {}
+    for r in rows:
+        if r.get("k_eff_over_shear") and r["label"] not in seen:
+            seen[r["label"]] = r["k_eff_over_shear"]
+    for i, (label, values) in enumerate(seen.items()):
+        ax.plot(np.arange(1, len(values) + 1), values, "o", color=f"C{i}", label=f"FE {label}")
+    ax.set_xlabel("half-wave count n (q = n π / L)")
+    ax.set_ylabel("K_n / G_m")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return bool(seen)
+
+
+def build_report(run_dir) -> Path:
+    """Rebuild plots and ``report.md`` of ``run_dir`` from its stored rows."""
+    run_dir = Path(run_dir)
+    rows = load_rows(run_dir)
+    if not rows:
+        raise ParameterError("run directory", str(run_dir), "a sweep directory with at least one result row")
+    study = json.loads((run_dir / "study.json").read_text())
+    labels = list(dict.fromkeys(r["label"] for r in rows))
+    ends_list = [e for e in ("pinned", "clamped") if any(r["ends"] == e for r in rows)]
+    _plot_delta(rows, labels, ends_list, run_dir / "delta_f_vs_eta.png")
+    _plot_forces(rows, labels, ends_list, run_dir / "f_vs_eta.png")
+    has_fe_k = _plot_k_eff(rows, study, run_dir / "k_eff.png")
+
+    lines = [f"# Sweep report: {study['name']}", "", study.get("description", "").strip(), "",
+             f"{len(rows)} points; rod E_r = {study['rod']['youngs_modulus_pa']:g} Pa, a = "
+             f"{study['rod']['radius_m']:g} m, L = {study['rod']['length_m']:g} m; matrix R = "
+             f"{study['matrix']['radius_m']:g} m, nu = {study['matrix']['poisson']:g}.", "",
+             "![Delta f / f_cr vs eta](delta_f_vs_eta.png)", "", "![f_n vs eta](f_vs_eta.png)", "",
+             "![K_eff](k_eff.png)" + ("" if has_fe_k else " (no FE K_eff stored: analytic curves only)"), "",
+             "## Minima of Delta f / f_cr (eta where two modes nearly coincide: coiling expected)", "",
+             "| case | ends | eta of minima | Winkler eq 7 minima | exact sliding minima |", "|---|---|---|---|---|"]
+    fmt = lambda xs: ", ".join(f"{x:.4g}" for x in xs) or "none in range"  # noqa: E731
+    for label in labels:
+        for ends in ends_list:
+            eta, d = _series(rows, label, ends, "delta_f_over_f_cr")
+            if eta.size < 3:
+                continue
+            refs = [local_minima(*_series(rows, label, ends, f"{k}_delta_f_over_f_cr")) for k, _, _ in REFERENCES]
+            lines.append(f"| {label} | {ends} | {fmt(local_minima(eta, d))} | {fmt(refs[0])} | {fmt(refs[1])} |")
+    lines += ["", "## Critical half-wave count by eta range", "", "| case | ends | n: eta range | Winkler eq 7 |",
+              "|---|---|---|---|"]
+    for label in labels:
+        for ends in ends_list:
+            eta, n = _series(rows, label, ends, "critical_n")
+            if not eta.size:
+                continue
+            _, n_w = _series(rows, label, ends, "winkler_eq7_critical_n")
+            show = lambda e, m: "; ".join(f"{a}: {b:.3g}–{c:.3g}" for a, b, c in critical_n_ranges(e, m))  # noqa: E731
+            lines.append(f"| {label} | {ends} | {show(eta, n)} | {show(eta, n_w)} |")
+    warned = [r for r in rows if r.get("global_critical")]
+    lines += ["", "## Global (column) modes", ""]
+    if warned:
+        lines.append(f"**Warning**: at {len(warned)} points a global mode (the matrix column bending with the "
+                     "rod) is below the lowest local mode; f_cr and Delta f/f_cr above are over local modes.")
+        for r in warned[:20]:
+            lines.append(f"- {r['label']} {r['ends']} eta = {r['eta']:.4g}: global f = "
+                         f"{r['global_modes'][0]['f']:.5g} < local f_cr = {r['f_cr']:.5g}")
+    else:
+        lines.append("No global mode is critical at any point.")
+    lines += ["", "## Where FE and Winkler agree and differ", "",
+              "| case | ends | max abs(f_cr/f_cr,eq7 - 1) | max abs(f_cr/f_cr,exact - 1) |", "|---|---|---|---|"]
+    for label in labels:
+        for ends in ends_list:
+            sel = [r for r in rows if r["label"] == label and r["ends"] == ends]
+            dw = max(abs(r["f_cr"] / r["winkler_eq7_f_cr"] - 1) for r in sel)
+            de = [abs(r["f_cr"] / r["exact_sliding_f_cr"] - 1) for r in sel if "exact_sliding_f_cr" in r]
+            lines.append(f"| {label} | {ends} | {dw:.3%} | {max(de):.3%} |" if de else f"| {label} | {ends} | {dw:.3%} | n/a |")
+    path = run_dir / "report.md"
+    tmp = path.with_name("report.md.part")
+    tmp.write_text("\n".join(lines) + "\n")
+    tmp.replace(path)
+    return path

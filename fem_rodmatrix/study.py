@@ -1,0 +1,231 @@
+"""Study files (``studies/*.toml``): what to sweep, on which models, validated with no unknown keys.
+
+A study is a rod, a matrix, a list of rod end conditions, an eta grid and a list of ``[[case]]``
+tables (model + boundary conditions + mesh). Every case runs at every eta (or at its own
+``eta_values``) for every end condition. ``--set key=value`` overrides use dotted paths into the
+TOML document before validation (``eta.points=5``, ``matrix.radius_m=0.02``, ``case.mesh=coarse``
+for all cases, ``case.1.mesh=fine`` for one).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tomllib
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from .config import MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
+from .errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative, require_positive
+
+MODELS = ("winkler", "axisym", "3d")
+COUPLINGS = ("line", "surface")
+MESH_LEVELS = ("coarse", "default", "fine")
+WINKLER_FOUNDATIONS = ("eq7", "eq8", "exact-infinite", "exact-finite")
+STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"
+DEFAULT_STUDY = "paper_fe"
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """One model configuration of a study (all names as in the ``buckle`` CLI)."""
+
+    model: str = "axisym"
+    coupling: str = "surface"
+    outer: str = "sleeve"
+    matrix_ends: str = "sliding"
+    mesh: str = "default"
+    rod_element_size_m: float | None = None  # overrides the level's rod element size
+    foundation: str = "exact-finite"  # winkler model only
+    modes: int = 6
+    eta_values: tuple | None = None  # this case's own eta list (else the study grid)
+    label: str = ""
+
+    def __post_init__(self):
+        require_choice("case.model", self.model, MODELS)
+        require_choice("case.coupling", self.coupling, COUPLINGS)
+        require_choice("case.outer", self.outer, OUTER_SURFACE)
+        require_choice("case.matrix_ends", self.matrix_ends, MATRIX_ENDS)
+        require_choice("case.mesh", self.mesh, MESH_LEVELS)
+        require_choice("case.foundation", self.foundation, WINKLER_FOUNDATIONS)
+        require_integer_at_least("case.modes", self.modes, 2)
+        if self.rod_element_size_m is not None:
+            require_positive("case.rod_element_size_m", self.rod_element_size_m)
+        if self.model == "axisym" and self.coupling != "surface":
+            raise ParameterError("case.coupling", self.coupling, "surface for model axisym (the harmonic "
+                                 "model resolves the rod radius)")
+        if self.eta_values is not None:
+            object.__setattr__(self, "eta_values", _eta_list("case.eta_values", self.eta_values))
+        if not self.label:
+            object.__setattr__(self, "label", self.default_label())
+
+    def default_label(self) -> str:
+        if self.model == "winkler":
+            return f"winkler-{self.foundation}"
+        coupling = f"-{self.coupling}" if self.model == "3d" else ""
+        size = f"-h{self.rod_element_size_m:g}" if self.rod_element_size_m else ""
+        return f"{self.model}{coupling}-{self.outer}-{self.matrix_ends}-{self.mesh}{size}"
+
+
+def _eta_list(name, values) -> tuple:
+    if not isinstance(values, (list, tuple)) or not values:
+        raise ParameterError(name, values, "a non-empty list of eta values >= 0")
+    return tuple(require_nonnegative(name, v) for v in values)
+
+
+@dataclass(frozen=True)
+class EtaGrid:
+    """``points`` values of eta from ``start`` to ``stop`` (linear or log spacing)."""
+
+    start: float = 0.54e5
+    stop: float = 2.69e5
+    points: int = 50
+    spacing: str = "linear"
+
+    def __post_init__(self):
+        require_positive("eta.start", self.start)
+        require_positive("eta.stop", self.stop)
+        require_integer_at_least("eta.points", self.points, 1)
+        require_choice("eta.spacing", self.spacing, ("linear", "log"))
+        if self.stop < self.start or (self.stop == self.start and self.points > 1):
+            raise ParameterError("eta.stop", self.stop, f"> eta.start = {self.start} (a non-empty, "
+                                 "increasing range)")
+
+    def values(self) -> np.ndarray:
+        space = np.geomspace if self.spacing == "log" else np.linspace
+        return space(self.start, self.stop, self.points)
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    name: str
+    description: str
+    rod: RodSpec
+    matrix: MatrixSpec
+    ends: tuple
+    eta: EtaGrid
+    cases: tuple = field(default_factory=tuple)
+
+    def __post_init__(self):
+        if not self.cases:
+            raise ParameterError("case", [], "at least one [[case]] table")
+        for e in self.ends:
+            require_choice("study.ends", e, ROD_ENDS)
+        self.matrix.check_contains(self.rod)
+
+    def eta_values(self, case: CaseSpec) -> np.ndarray:
+        return np.asarray(case.eta_values if case.eta_values is not None else self.eta.values(), dtype=float)
+
+    def resolved(self) -> dict:
+        """The fully resolved study as plain data (written beside the results)."""
+        return {
+            "name": self.name, "description": self.description, "rod": asdict(self.rod),
+            "matrix": asdict(self.matrix), "ends": list(self.ends), "eta": asdict(self.eta),
+            "cases": [asdict(c) for c in self.cases],
+        }
+
+
+def point_id(study: StudySpec, case: CaseSpec, ends: str, eta: float) -> str:
+    """Hash of everything that determines one result: resumable sweeps skip ids already stored."""
+    key = {"rod": asdict(study.rod), "matrix": asdict(study.matrix), "case": asdict(case) | {"eta_values": None},
+           "ends": ends, "eta": float(f"{eta:.12g}")}
+    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
+
+
+# ------------------------------------------------------------------------------------------- loading
+_TOP_KEYS = {"study", "rod", "matrix", "eta", "case"}
+_STUDY_KEYS = {"name", "description", "ends"}
+
+
+def _only_known(table: dict, allowed, where: str) -> None:
+    unknown = sorted(set(table) - set(allowed))
+    if unknown:
+        raise ParameterError(f"{where}.{unknown[0]}", table[unknown[0]], "a known key: " + ", ".join(sorted(allowed)))
+
+
+def _parse_value(text: str):
+    """A --set value: TOML scalar/array syntax (numbers, true/false, [..]) else a bare string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(document: dict, overrides) -> dict:
+    """Apply ``key=value`` overrides (dotted paths) to a parsed study document (returns a copy)."""
+    doc = json.loads(json.dumps(document))
+    for item in overrides or ():
+        if "=" not in item:
+            raise ParameterError("--set", item, "key=value with a dotted key, e.g. eta.points=5")
+        key, text = (s.strip() for s in item.split("=", 1))
+        parts = key.split(".")
+        value = _parse_value(text)
+        if parts[0] == "case":
+            cases = doc.setdefault("case", [])
+            if len(parts) == 3 and parts[1].isdigit():
+                index = int(parts[1])
+                if index >= len(cases):
+                    raise ParameterError("--set", item, f"a case index < {len(cases)}")
+                cases[index][parts[2]] = value
+            elif len(parts) == 2:
+                for case in cases:
+                    case[parts[1]] = value
+            else:
+                raise ParameterError("--set", item, "case.KEY=value or case.N.KEY=value")
+            continue
+        if parts[0] not in _TOP_KEYS or len(parts) != 2:
+            raise ParameterError("--set", item, "SECTION.KEY=value with SECTION in study, rod, matrix, eta, case")
+        doc.setdefault(parts[0], {})[parts[1]] = value
+    return doc
+
+
+def _build(cls, table: dict, where: str):
+    _only_known(table, {f.name for f in fields(cls)}, where)
+    try:
+        return cls(**table)
+    except TypeError as exc:  # e.g. a string where a number belongs, caught by a require_* first
+        raise ParameterError(where, table, str(exc)) from None
+
+
+def study_from_document(document: dict, name: str) -> StudySpec:
+    _only_known(document, _TOP_KEYS, "study file")
+    head = document.get("study", {})
+    _only_known(head, _STUDY_KEYS, "study")
+    cases = document.get("case", [])
+    if not isinstance(cases, list):
+        raise ParameterError("case", cases, "an array of tables ([[case]])")
+    ends = head.get("ends", list(ROD_ENDS))
+    if isinstance(ends, str) or not isinstance(ends, list) or not ends:
+        raise ParameterError("study.ends", ends, "a non-empty list of pinned, clamped")
+    return StudySpec(
+        name=str(head.get("name", name)),
+        description=str(head.get("description", "")),
+        rod=_build(RodSpec, document.get("rod", {}), "rod"),
+        matrix=_build(MatrixSpec, document.get("matrix", {}), "matrix"),
+        ends=tuple(ends),
+        eta=_build(EtaGrid, document.get("eta", {}), "eta"),
+        cases=tuple(_build(CaseSpec, c, f"case.{i}") for i, c in enumerate(cases)),
+    )
+
+
+def resolve_study_path(study) -> Path:
+    """A study name (``paper_fe``) or a path to a TOML file."""
+    path = Path(study)
+    if path.suffix != ".toml":
+        path = STUDIES_DIR / f"{study}.toml"
+    if not path.is_file():
+        available = ", ".join(sorted(p.stem for p in STUDIES_DIR.glob("*.toml")))
+        raise ParameterError("--study", str(study), f"an existing study file or one of: {available}")
+    return path
+
+
+def load_study(study=DEFAULT_STUDY, overrides=()) -> StudySpec:
+    """Parse, override and validate a study file."""
+    path = resolve_study_path(study)
+    try:
+        document = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError("--study", str(path), f"valid TOML ({exc})") from None
+    return study_from_document(apply_overrides(document, overrides), path.stem)
