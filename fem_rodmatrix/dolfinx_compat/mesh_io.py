@@ -1,0 +1,163 @@
+"""Every dolfinx-version-specific mesh call of the package (written for dolfinx 0.5.2).
+
+Porting notes for dolfinx >= 0.9 (the only places to change):
+
+- ``gmsh_model_to_mesh``: 0.5 ``dolfinx.io.gmshio.model_to_mesh(model, comm, rank, gdim)`` returns
+  (mesh, cell_tags, facet_tags); 0.9 returns a ``MeshData``-like tuple with more fields, and takes
+  ``partitioner=``. 0.5's ``gmshio.read_from_msh`` is broken (returns an undefined name), so the
+  mesh builder merges cached .msh files into gmsh itself and calls ``gmsh_model_to_mesh``.
+- ``_cpp_mesh``: 0.5's Python ``Mesh`` wraps the C++ mesh as ``mesh._mesh``; 0.9 uses
+  ``mesh._cpp_object``.
+- ``entities_to_geometry`` lives in ``dolfinx.cpp.mesh`` in 0.5 (``dolfinx.mesh`` in 0.9, with the
+  C++ mesh argument).
+- ``MeshTags.find``, ``mesh.geometry.input_global_indices``, ``topology.connectivity`` and
+  ``index_map(d).size_local`` / ``num_ghosts`` are unchanged in spirit but check signatures.
+- ``write_xdmf``: ``XDMFFile.write_mesh`` / ``write_meshtags(tags)`` in 0.5; 0.9 wants
+  ``write_meshtags(tags, mesh.geometry)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import dolfinx
+import dolfinx.cpp
+import dolfinx.io
+import dolfinx.mesh
+
+DOLFINX_VERSION = dolfinx.__version__
+
+
+def _cpp_mesh(mesh):
+    return mesh._cpp_object if hasattr(mesh, "_cpp_object") else mesh._mesh
+
+
+def gmsh_model_to_mesh(comm, rank: int = 0, gdim: int = 3):
+    """Distributed dolfinx mesh from the current gmsh model on ``rank`` (the others pass nothing).
+
+    Every rank must call this collectively; gmsh need only be initialised on ``rank``. Only the
+    physical groups of the cell and facet dimensions are imported (dolfinx 0.5 ignores the others).
+
+    Returns
+    -------
+    (mesh, cell_tags, facet_tags)
+    """
+    from dolfinx.io import gmshio
+
+    import gmsh
+
+    return gmshio.model_to_mesh(gmsh.model, comm, rank, gdim=gdim)
+
+
+def input_global_indices(mesh) -> np.ndarray:
+    """Original (input, zero-based gmsh) index of each local geometry node."""
+    return np.asarray(mesh.geometry.input_global_indices, dtype=np.int64)
+
+
+def geometry_coordinates(mesh) -> np.ndarray:
+    """Local geometry node coordinates, shape (num_nodes, 3)."""
+    return mesh.geometry.x
+
+
+def num_local_entities(mesh, dim: int) -> int:
+    """Owned + ghost entities of dimension ``dim`` on this rank (creates them if needed)."""
+    mesh.topology.create_entities(dim)
+    imap = mesh.topology.index_map(dim)
+    return imap.size_local + imap.num_ghosts
+
+
+def num_owned_entities(mesh, dim: int) -> int:
+    mesh.topology.create_entities(dim)
+    return mesh.topology.index_map(dim).size_local
+
+
+def global_entity_count(mesh, dim: int) -> int:
+    mesh.topology.create_entities(dim)
+    return mesh.topology.index_map(dim).size_global
+
+
+def vertex_to_geometry_node(mesh) -> np.ndarray:
+    """For each local vertex (owned and ghost), the index of its geometry node in ``geometry.x``."""
+    n = num_local_entities(mesh, 0)
+    vertices = np.arange(n, dtype=np.int32)
+    return np.asarray(dolfinx.cpp.mesh.entities_to_geometry(_cpp_mesh(mesh), 0, vertices, False)).reshape(-1)
+
+
+def edge_vertices(mesh) -> np.ndarray:
+    """Vertices of every local edge, shape (num_edges, 2)."""
+    num_local_entities(mesh, 1)
+    mesh.topology.create_connectivity(1, 0)
+    return np.asarray(mesh.topology.connectivity(1, 0).array, dtype=np.int32).reshape(-1, 2)
+
+
+def owned_vertex_mask(mesh) -> np.ndarray:
+    """True for the vertices this rank owns (ghosts False)."""
+    n = num_local_entities(mesh, 0)
+    mask = np.zeros(n, dtype=bool)
+    mask[:num_owned_entities(mesh, 0)] = True
+    return mask
+
+
+def tagged_entities(tags, value: int) -> np.ndarray:
+    """Local indices of the entities of ``tags`` marked ``value`` (sorted)."""
+    return np.sort(np.asarray(tags.find(int(value)), dtype=np.int32))
+
+
+def tag_values(tags) -> np.ndarray:
+    return np.asarray(tags.values)
+
+
+def cell_type_name(mesh) -> str:
+    """'tetrahedron' or 'hexahedron'."""
+    return dolfinx.mesh.to_string(mesh.topology.cell_type)
+
+
+def geometry_degree(mesh) -> int:
+    return int(mesh.geometry.cmap.degree)
+
+
+def write_xdmf(path, mesh, cell_tags=None, facet_tags=None) -> None:
+    """Mesh (with its curved geometry) and tags to XDMF/HDF5 for ParaView (collective)."""
+    mesh.topology.create_connectivity(mesh.topology.dim - 1, mesh.topology.dim)
+    with dolfinx.io.XDMFFile(mesh.comm, str(path), "w") as xdmf:
+        xdmf.write_mesh(mesh)
+        for tags in (cell_tags, facet_tags):
+            if tags is not None:
+                xdmf.write_meshtags(tags)
+
+
+def entity_geometry_nodes(mesh, dim: int, entities) -> np.ndarray:
+    """Geometry node indices (into ``geometry.x``) of each entity, shape (len(entities), nodes per
+    entity): with a quadratic geometry these include the edge (and face) midpoints of the entity."""
+    entities = np.asarray(entities, dtype=np.int32)
+    mesh.topology.create_connectivity(dim, mesh.topology.dim)
+    nodes = dolfinx.cpp.mesh.entities_to_geometry(_cpp_mesh(mesh), dim, entities, False)
+    return np.asarray(nodes).reshape(len(entities), -1)
+
+
+def integrate_one(mesh, facet_tags=None, value=None) -> float:
+    """Global volume of the mesh, or the global area of the facets of ``facet_tags`` marked ``value``
+    (collective; exact up to quadrature on the curved geometry)."""
+    import dolfinx.fem
+    import ufl
+    from mpi4py import MPI
+
+    one = dolfinx.fem.Constant(mesh, 1.0)
+    if facet_tags is None:
+        measure = ufl.dx(domain=mesh)
+    else:
+        measure = ufl.ds(domain=mesh, subdomain_data=facet_tags)(int(value))
+    local = dolfinx.fem.assemble_scalar(dolfinx.fem.form(one * measure))
+    return mesh.comm.allreduce(local, op=MPI.SUM)
+
+
+def entity_dof_coordinates(mesh, dim: int, entities, degree: int = 2) -> np.ndarray:
+    """Coordinates of the degree-``degree`` Lagrange nodes on the closure of ``entities`` (local,
+    owned and ghost), shape (n, 3). With ``degree`` equal to the geometry degree these are the mesh's
+    geometry nodes on those entities (vertices, edge and face midpoints)."""
+    import dolfinx.fem
+
+    V = dolfinx.fem.FunctionSpace(mesh, ("Lagrange", degree))
+    mesh.topology.create_connectivity(dim, mesh.topology.dim)
+    dofs = dolfinx.fem.locate_dofs_topological(V, dim, np.asarray(entities, dtype=np.int32))
+    return V.tabulate_dof_coordinates()[dofs]

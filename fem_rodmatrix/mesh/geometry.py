@@ -1,0 +1,227 @@
+"""gmsh models of the matrix cylinder with the rod on its axis (dimensionless: lengths / L).
+
+Each ``add_*`` function builds the geometry, the physical groups (``Group``) and the mesh of one
+variant in the current gmsh model; gmsh must be initialised (``fem_rodmatrix.mesh.build`` does that
+on rank 0 only). The axis is the x axis, x in [0, 1]; the cross-section is the (y, z) plane.
+
+Variants
+--------
+line
+    OpenCASCADE cylinder r <= R fragmented with the axis segment, so the segment is an embedded
+    curve of the volume and its end points are embedded in the end discs. The axis gets exactly
+    ``axial_layers`` equal edges (transfinite curve); the tet size grows away from it like
+    ``min(h_rod + (grading - 1) r, h_far)``.
+surface, structured
+    Built-in kernel O-grid of the annulus a <= r <= R: four quarter sectors, each a transfinite
+    patch with ``elements_around_hole / 4`` arcs and ``radial_layers`` radial layers in geometric
+    progression (ratio ``grading``) from the hole, extruded along x in ``axial_layers`` uniform
+    layers: hexahedra (recombined) or tetrahedra (each extruded prism split into three).
+surface, tet
+    OpenCASCADE cylinder r <= R minus the cylinder r <= a, meshed with graded tetrahedra of size
+    ``min(h_hole + (grading - 1)(r - a), h_far)``; the hole circles get exactly
+    ``elements_around_hole`` edges.
+
+With ``geometry_order = 2`` gmsh places the edge (and face/cell) midpoints on the true geometry, so
+every node of the hole surface is on r = a, not only the vertices.
+"""
+
+from __future__ import annotations
+
+import math
+
+import gmsh
+import numpy as np
+
+from .groups import Group
+from .spec import MeshSpec, ResolvedSizes
+
+_BBOX_TOL = 1e-6  # gmsh/OCC bounding boxes are padded by ~1e-7
+
+
+def _quiet_options() -> None:
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.option.setNumber("General.Verbosity", 2)
+
+
+def _size_field_options() -> None:
+    """Sizes come from the background field only (not from points, curvature or the boundary)."""
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+
+
+def _set_background_size(expression: str) -> None:
+    field = gmsh.model.mesh.field.add("MathEval")
+    gmsh.model.mesh.field.setString(field, "F", expression)
+    gmsh.model.mesh.field.setAsBackgroundMesh(field)
+
+
+def _classify_surfaces(surfaces, outer_radius: float, hole_radius: float) -> dict:
+    """Map each OCC surface to its Group by its bounding box."""
+    groups: dict = {Group.END_X0: [], Group.END_XL: [], Group.OUTER: [], Group.ROD_SURFACE: []}
+    for dim, tag in surfaces:
+        x0, y0, _, x1, y1, _ = gmsh.model.getBoundingBox(dim, tag)
+        if abs(x1 - x0) < _BBOX_TOL:
+            groups[Group.END_X0 if abs(x0) < _BBOX_TOL else Group.END_XL].append(tag)
+        elif abs(y1 - outer_radius) < _BBOX_TOL and abs(y0 + outer_radius) < _BBOX_TOL:
+            groups[Group.OUTER].append(tag)
+        elif hole_radius > 0 and abs(y1 - hole_radius) < _BBOX_TOL:
+            groups[Group.ROD_SURFACE].append(tag)
+        else:
+            raise RuntimeError(f"unclassified surface {tag} with bounding box {(x0, y0, x1, y1)}")
+    return groups
+
+
+def _add_groups(volumes, surface_groups: dict, curves=()) -> None:
+    gmsh.model.addPhysicalGroup(3, list(volumes), Group.MATRIX)
+    gmsh.model.setPhysicalName(3, Group.MATRIX, Group.MATRIX.name)
+    for group, tags in surface_groups.items():
+        if tags:
+            gmsh.model.addPhysicalGroup(2, tags, group)
+            gmsh.model.setPhysicalName(2, group, group.name)
+    if curves:
+        gmsh.model.addPhysicalGroup(1, list(curves), Group.ROD_LINE)
+        gmsh.model.setPhysicalName(1, Group.ROD_LINE, Group.ROD_LINE.name)
+
+
+def add_line_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
+    """Full cylinder with the axis embedded as a chain of ``sizes.axial_layers`` edges."""
+    occ = gmsh.model.occ
+    cylinder = occ.addCylinder(0, 0, 0, 1, 0, 0, sizes.outer_radius)
+    axis = occ.addLine(occ.addPoint(0, 0, 0), occ.addPoint(1, 0, 0))
+    occ.fragment([(3, cylinder)], [(1, axis)])
+    occ.synchronize()
+    axis_curves = []
+    for dim, tag in gmsh.model.getEntities(1):
+        _, y0, z0, _, y1, z1 = gmsh.model.getBoundingBox(dim, tag)
+        if max(abs(y0), abs(y1), abs(z0), abs(z1)) < _BBOX_TOL:
+            axis_curves.append(tag)
+    if len(axis_curves) != 1:
+        raise RuntimeError(f"expected one axis curve after the fragment, found {axis_curves}")
+    volumes = [tag for _, tag in gmsh.model.getEntities(3)]
+    _add_groups(volumes, _classify_surfaces(gmsh.model.getEntities(2), sizes.outer_radius, 0.0),
+                axis_curves)
+    gmsh.model.mesh.setTransfiniteCurve(axis_curves[0], sizes.axial_layers + 1)
+    _size_field_options()
+    g = sizes.grading - 1.0
+    _set_background_size(f"Min({sizes.size_at_rod!r} + {g!r} * Sqrt(y*y + z*z), {sizes.far_size!r})")
+    _generate(3, spec)
+
+
+def add_surface_tet_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
+    """Cylinder with a hole of radius a, graded tetrahedra."""
+    occ = gmsh.model.occ
+    outer = occ.addCylinder(0, 0, 0, 1, 0, 0, sizes.outer_radius)
+    hole = occ.addCylinder(0, 0, 0, 1, 0, 0, sizes.hole_radius)
+    occ.cut([(3, outer)], [(3, hole)])
+    occ.synchronize()
+    volumes = [tag for _, tag in gmsh.model.getEntities(3)]
+    _add_groups(volumes, _classify_surfaces(gmsh.model.getEntities(2), sizes.outer_radius,
+                                            sizes.hole_radius))
+    for dim, tag in gmsh.model.getEntities(1):
+        _, y0, _, _, y1, _ = gmsh.model.getBoundingBox(dim, tag)
+        if abs(y1 - sizes.hole_radius) < _BBOX_TOL and abs(y0 + sizes.hole_radius) < _BBOX_TOL:
+            gmsh.model.mesh.setTransfiniteCurve(tag, spec.elements_around_hole + 1)
+    _size_field_options()
+    g = sizes.grading - 1.0
+    a = sizes.hole_radius
+    _set_background_size(
+        f"Min({sizes.size_at_rod!r} + {g!r} * Max(Sqrt(y*y + z*z) - {a!r}, 0), {sizes.far_size!r})")
+    _generate(3, spec)
+
+
+def add_surface_structured_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
+    """O-grid annulus extruded along x: hexahedra or split-prism tetrahedra."""
+    geo = gmsh.model.geo
+    hexes = spec.structured_cell == "hexahedron"
+    a, R = sizes.hole_radius, sizes.outer_radius
+    centre = geo.addPoint(0, 0, 0)
+    angles = [k * math.pi / 2 for k in range(4)]
+    p_hole = [geo.addPoint(0, a * math.cos(t), a * math.sin(t)) for t in angles]
+    p_out = [geo.addPoint(0, R * math.cos(t), R * math.sin(t)) for t in angles]
+    arcs_hole = [geo.addCircleArc(p_hole[k], centre, p_hole[(k + 1) % 4]) for k in range(4)]
+    arcs_out = [geo.addCircleArc(p_out[k], centre, p_out[(k + 1) % 4]) for k in range(4)]
+    radials = [geo.addLine(p_hole[k], p_out[k]) for k in range(4)]  # oriented outwards
+    sectors = []
+    for k in range(4):
+        loop = geo.addCurveLoop([radials[k], arcs_out[k], -radials[(k + 1) % 4], -arcs_hole[k]])
+        sectors.append(geo.addPlaneSurface([loop]))
+    per_arc = spec.elements_around_hole // 4
+    for arc in arcs_hole + arcs_out:
+        geo.mesh.setTransfiniteCurve(arc, per_arc + 1)
+    for line in radials:  # first layer at the hole, growing by sizes.grading outwards
+        geo.mesh.setTransfiniteCurve(line, sizes.radial_layers + 1, "Progression", sizes.grading)
+    for surface in sectors:
+        geo.mesh.setTransfiniteSurface(surface, "Alternate" if not hexes else "Left")
+        if hexes:
+            geo.mesh.setRecombine(2, surface)
+    extruded = geo.extrude([(2, s) for s in sectors], 1, 0, 0, numElements=[sizes.axial_layers],
+                           recombine=hexes)
+    geo.synchronize()
+    # per sector: top, volume, then one lateral surface per loop curve: radial_k, outer arc,
+    # radial_(k+1), hole arc
+    volumes, ends_xl, outer, rod = [], [], [], []
+    for k in range(4):
+        top, vol, _, lateral_outer, _, lateral_hole = extruded[6 * k:6 * k + 6]
+        assert top[0] == 2 and vol[0] == 3
+        volumes.append(vol[1])
+        ends_xl.append(top[1])
+        outer.append(lateral_outer[1])
+        rod.append(lateral_hole[1])
+    _add_groups(volumes, {Group.END_X0: sectors, Group.END_XL: ends_xl, Group.OUTER: outer,
+                          Group.ROD_SURFACE: rod})
+    _generate(3, spec)
+
+
+def _generate(dim: int, spec: MeshSpec) -> None:
+    gmsh.model.mesh.generate(dim)
+    if spec.geometry_order > 1:
+        gmsh.model.mesh.setOrder(spec.geometry_order)
+    gmsh.model.mesh.renumberNodes()
+    gmsh.model.mesh.renumberElements()
+
+
+def add_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
+    """Build and mesh the variant that ``spec`` asks for in the current gmsh model."""
+    if spec.coupling == "line":
+        add_line_model(sizes, spec)
+    elif spec.surface_mesh == "structured":
+        add_surface_structured_model(sizes, spec)
+    else:
+        add_surface_tet_model(sizes, spec)
+
+
+def rod_line_vertices() -> tuple[np.ndarray, np.ndarray]:
+    """(zero-based gmsh node indices, x) of the corner nodes of the ROD_LINE edges, sorted by x.
+
+    Zero-based indices are what dolfinx's ``input_global_indices`` holds for a mesh read by gmshio
+    (gmsh tag - 1). Edge midpoints (geometry_order 2) are left out: they are not mesh vertices.
+    """
+    corner = set()
+    for entity in gmsh.model.getEntitiesForPhysicalGroup(1, Group.ROD_LINE):
+        types, _, nodes = gmsh.model.mesh.getElements(1, entity)
+        for etype, enodes in zip(types, nodes):
+            n_per = gmsh.model.mesh.getElementProperties(etype)[3]
+            corner.update(np.asarray(enodes).reshape(-1, n_per)[:, :2].ravel().tolist())
+    tags = np.array(sorted(corner), dtype=np.int64)
+    x = np.array([gmsh.model.mesh.getNode(int(t))[0][0] for t in tags])
+    order = np.argsort(x, kind="stable")
+    return tags[order] - 1, x[order]
+
+
+def volume_cells() -> tuple[int, np.ndarray, np.ndarray]:
+    """(gmsh element type, corner-node connectivity (n, k), node coordinates (N, 3) by zero-based tag)."""
+    types, _, nodes = gmsh.model.mesh.getElements(3)
+    if len(types) != 1:
+        raise RuntimeError(f"expected one volume element type, found {list(types)}")
+    etype = int(types[0])
+    _, _, _, n_per, _, n_corner = gmsh.model.mesh.getElementProperties(etype)
+    conn = np.asarray(nodes[0], dtype=np.int64).reshape(-1, n_per)[:, :n_corner] - 1
+    tags, xyz, _ = gmsh.model.mesh.getNodes()
+    points = np.empty((int(tags.max()), 3))
+    points[np.asarray(tags, dtype=np.int64) - 1] = np.asarray(xyz).reshape(-1, 3)
+    return etype, conn, points
+
+
+def node_count() -> int:
+    return len(gmsh.model.mesh.getNodes()[0])
