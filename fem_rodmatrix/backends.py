@@ -1,5 +1,7 @@
-"""Model back ends for sweeps: ``prepare(study, case, ends)`` pays the one-off cost (mesh, assembly,
-factorisation, condensation) and returns an object whose ``solve(eta)`` gives one result row.
+"""Model back ends for sweeps: ``prepare(study, case)`` pays the one-off cost (mesh, assembly,
+factorisation, condensation) and returns an object whose ``solve(eta, ends)`` gives one result row.
+The condensed matrix does not depend on the rod end conditions (they act on rod dofs only), so one
+preparation serves both end conditions and every eta.
 
 Rows are flat dicts with the columns of ``results.csv`` (see ``sweep.ROW_DOC``). The ``winkler``
 model is the analytic one (``fem_rodmatrix.analytic``); the FE models plug in here.
@@ -20,15 +22,15 @@ class WinklerPrepared:
     dofs = 0
     plane_labels = False
 
-    def __init__(self, study: StudySpec, case: CaseSpec, ends: str):
+    def __init__(self, study: StudySpec, case: CaseSpec):
         if case.foundation == "exact-finite" and case.outer not in ("free", "sleeve"):
             raise ParameterError("case.outer", case.outer, "free or sleeve for the exact-finite foundation")
-        self.study, self.case, self.ends = study, case, ends
+        self.study, self.case = study, case
         self.prepare_time_s = 0.0
 
-    def solve(self, eta: float) -> dict:
+    def solve(self, eta: float, ends: str) -> dict:
         t0 = time.perf_counter()
-        spectrum, _ = winkler_spectrum(eta, self.ends, self.study.rod, self.study.matrix, self.case.foundation,
+        spectrum, _ = winkler_spectrum(eta, ends, self.study.rod, self.study.matrix, self.case.foundation,
                                        self.case.outer if self.case.outer != "fixed" else "sleeve",
                                        "per-mode", self.case.modes)
         modes = [{"n": m["n"], "f": m["f"], "plane": "any", "kind": "local"} for m in spectrum.modes()]
@@ -43,18 +45,18 @@ _BACKENDS = {"winkler": WinklerPrepared}
 
 
 def register_backend(model: str, factory) -> None:
-    """Make ``factory(study, case, ends)`` the back end of ``model``."""
+    """Make ``factory(study, case)`` the back end of ``model``."""
     _BACKENDS[model] = factory
 
 
-def prepare(study: StudySpec, case: CaseSpec, ends: str):
+def prepare(study: StudySpec, case: CaseSpec):
     if case.model not in _BACKENDS:
         _load_fe_backends()
     try:
         factory = _BACKENDS[case.model]
     except KeyError:
         raise ParameterError("case.model", case.model, "one of " + ", ".join(sorted(_BACKENDS))) from None
-    return factory(study, case, ends)
+    return factory(study, case)
 
 
 def _load_fe_backends() -> None:

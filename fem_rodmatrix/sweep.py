@@ -1,5 +1,5 @@
-"""Resumable eta sweeps: one ``prepare`` (factorisation) per case and end condition, one cheap
-``solve(eta)`` per point, each finished point appended to ``results.jsonl`` at once.
+"""Resumable eta sweeps: one ``prepare`` (factorisation) per case, one cheap ``solve(eta, ends)``
+per point, each finished point appended to ``results.jsonl`` at once.
 
 Output directory:
 
@@ -137,13 +137,13 @@ def run_sweep(study: StudySpec, out_dir, log=print) -> list[dict]:
             pid = point_id(study, case, ends, eta)
             if pid in done:
                 continue
-            if prepared_key != (case, ends):  # one factorisation per case and end condition
+            if prepared_key != case:  # one factorisation per case serves both rod ends and all eta
                 t0 = time.perf_counter()
-                prepared, prepared_key = backends.prepare(study, case, ends), (case, ends)
-                log(f"prepared {case.label} ({ends}): {getattr(prepared, 'dofs', 0)} dofs in "
+                prepared, prepared_key = backends.prepare(study, case), case
+                log(f"prepared {case.label}: {getattr(prepared, 'dofs', 0)} dofs in "
                     f"{time.perf_counter() - t0:.2f} s")
             t0 = time.perf_counter()
-            result = prepared.solve(eta)
+            result = prepared.solve(eta, ends)
             n_cr = int(result["critical_n"])
             row = {
                 "point_id": pid, "study": study.name, "label": case.label, "eta": eta, "ends": ends,

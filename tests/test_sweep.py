@@ -44,11 +44,11 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     calls = []
     original = backends.WinklerPrepared.solve
 
-    def counting(self, eta):
+    def counting(self, eta, ends):
         calls.append(eta)
         if len(calls) == 5:
             raise KeyboardInterrupt  # the user kills the sweep during point 5
-        return original(self, eta)
+        return original(self, eta, ends)
 
     monkeypatch.setattr(backends.WinklerPrepared, "solve", counting)
     with pytest.raises(KeyboardInterrupt):
@@ -58,7 +58,7 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     with open(tmp_path / "results.jsonl", "a") as fh:
         fh.write('{"point_id": "trunc')
     calls.clear()
-    monkeypatch.setattr(backends.WinklerPrepared, "solve", lambda self, eta: (calls.append(eta), original(self, eta))[1])
+    monkeypatch.setattr(backends.WinklerPrepared, "solve", lambda self, eta, ends: (calls.append(eta), original(self, eta, ends))[1])
     rows = run_sweep(study, tmp_path, log=quiet)
     total = len(study.cases) * len(study.ends) * 4
     assert len(calls) == total - 4 and len(rows) == total
