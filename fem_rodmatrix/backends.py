@@ -30,7 +30,7 @@ class WinklerPrepared:
 
     def solve(self, eta: float, ends: str) -> dict:
         t0 = time.perf_counter()
-        spectrum, _ = winkler_spectrum(eta, ends, self.study.rod, self.study.matrix, self.case.foundation,
+        spectrum, _ = winkler_spectrum(eta, ends, self.study.rod, self.study.matrix_for(self.case), self.case.foundation,
                                        self.case.outer if self.case.outer != "fixed" else "sleeve",
                                        "per-mode", self.case.modes)
         modes = [{"n": m["n"], "f": m["f"], "plane": "any", "kind": "local"} for m in spectrum.modes()]

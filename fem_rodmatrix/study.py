@@ -12,7 +12,7 @@ from __future__ import annotations
 import hashlib
 import json
 import tomllib
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,7 @@ class CaseSpec:
     matrix_ends: str = "sliding"
     mesh: str = "default"
     rod_element_size_m: float | None = None  # overrides the level's rod element size
+    matrix_radius_m: float | None = None  # overrides the study's matrix radius for this case
     foundation: str = "exact-finite"  # winkler model only
     modes: int = 6
     eta_values: tuple | None = None  # this case's own eta list (else the study grid)
@@ -51,8 +52,9 @@ class CaseSpec:
         require_choice("case.mesh", self.mesh, MESH_LEVELS)
         require_choice("case.foundation", self.foundation, WINKLER_FOUNDATIONS)
         require_integer_at_least("case.modes", self.modes, 2)
-        if self.rod_element_size_m is not None:
-            require_positive("case.rod_element_size_m", self.rod_element_size_m)
+        for name in ("rod_element_size_m", "matrix_radius_m"):
+            if getattr(self, name) is not None:
+                require_positive(f"case.{name}", getattr(self, name))
         if self.model == "axisym" and self.coupling != "surface":
             raise ParameterError("case.coupling", self.coupling, "surface for model axisym (the harmonic "
                                  "model resolves the rod radius)")
@@ -66,7 +68,8 @@ class CaseSpec:
             return f"winkler-{self.foundation}"
         coupling = f"-{self.coupling}" if self.model == "3d" else ""
         size = f"-h{self.rod_element_size_m:g}" if self.rod_element_size_m else ""
-        return f"{self.model}{coupling}-{self.outer}-{self.matrix_ends}-{self.mesh}{size}"
+        radius = f"-R{self.matrix_radius_m:g}" if self.matrix_radius_m else ""
+        return f"{self.model}{coupling}-{self.outer}-{self.matrix_ends}-{self.mesh}{size}{radius}"
 
 
 def _eta_list(name, values) -> tuple:
@@ -113,7 +116,14 @@ class StudySpec:
             raise ParameterError("case", [], "at least one [[case]] table")
         for e in self.ends:
             require_choice("study.ends", e, ROD_ENDS)
-        self.matrix.check_contains(self.rod)
+        for case in self.cases:
+            self.matrix_for(case).check_contains(self.rod)
+
+    def matrix_for(self, case: CaseSpec) -> MatrixSpec:
+        """The study's matrix with the case's radius override applied."""
+        if case.matrix_radius_m is None:
+            return self.matrix
+        return replace(self.matrix, radius_m=case.matrix_radius_m)
 
     def eta_values(self, case: CaseSpec) -> np.ndarray:
         return np.asarray(case.eta_values if case.eta_values is not None else self.eta.values(), dtype=float)

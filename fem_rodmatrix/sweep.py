@@ -98,13 +98,13 @@ def write_tables(rows: list[dict], out_dir: Path) -> None:
 
 def _winkler_columns(study: StudySpec, ends: str, eta: float, case) -> dict:
     """Winkler (eq 7 per mode) and the exact sliding-end reference beside each FE point."""
-    cols = {}
-    spectrum, k_cr = winkler_spectrum(eta, ends, study.rod, study.matrix, "eq7", "free", "per-mode", 4)
+    cols, matrix = {}, study.matrix_for(case)
+    spectrum, _ = winkler_spectrum(eta, ends, study.rod, matrix, "eq7", "free", "per-mode", 4)
     cols.update(winkler_eq7_f_cr=spectrum.f_cr, winkler_eq7_delta_f_over_f_cr=spectrum.delta_f_over_f_cr,
                 winkler_eq7_critical_n=spectrum.critical_n)
     outer = case.outer if case.outer in ("free", "sleeve") else None
     if outer is not None:
-        exact, _ = winkler_spectrum(eta, ends, study.rod, study.matrix, "exact-finite", outer, "per-mode", 4)
+        exact, _ = winkler_spectrum(eta, ends, study.rod, matrix, "exact-finite", outer, "per-mode", 4)
         cols.update(exact_sliding_f_cr=exact.f_cr, exact_sliding_delta_f_over_f_cr=exact.delta_f_over_f_cr,
                     exact_sliding_critical_n=exact.critical_n)
     return cols
@@ -150,7 +150,8 @@ def run_sweep(study: StudySpec, out_dir, log=print) -> list[dict]:
                 "model": case.model, "coupling": case.coupling if case.model != "winkler" else "none",
                 "outer": case.outer, "matrix_ends": case.matrix_ends, "mesh": case.mesh,
                 "matrix_youngs_modulus_pa": float(matrix_youngs_modulus_pa(eta, study.rod)),
-                "k_eq7": float(k_from_eta(eta, n_cr, study.rod, study.matrix, "eq7")),
+                "matrix_radius_m": study.matrix_for(case).radius_m,
+                "k_eq7": float(k_from_eta(eta, n_cr, study.rod, study.matrix_for(case), "eq7")),
                 **result,
                 **_winkler_columns(study, ends, eta, case),
                 "wall_time_s": time.perf_counter() - t0,
