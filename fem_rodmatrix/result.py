@@ -1,0 +1,255 @@
+"""The result of one FE buckling computation, shared by every model (``axisym``, ``3d``).
+
+JSON fields (issue 4): ``eta, ends, model, coupling, f_cr, delta_f_over_f_cr, critical_n, modes
+[{n, f, plane, kind, ...}], global_modes, dofs, wall_time_s, residual_max``, plus ``k_eff`` (the
+foundation stiffness each sine mode feels), the boundary conditions, mesh and solver metadata, stage
+timings, warnings and software versions.
+
+Units: ``f`` in ``pi^2 E_r I_r / L^2`` (paper 001, eq 3); ``k`` in ``pi^4 E_r I_r / L^4``; ``K/G_m``
+dimensionless; SI quantities carry their unit in the key. ``modes`` lists all distinct mode shapes
+(twins in the two lateral planes merged) sorted by f; ``global_modes`` repeats the global ones.
+``f_cr`` and ``delta_f_over_f_cr`` are over local modes only (DESIGN.md section 3, "Global modes").
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .config import MatrixSpec, RodSpec
+from .post.modes import (GLOBAL, LOCAL, PLANE_BOTH, classify_kind, label_modes, merge_plane_twins,
+                         plane_of, spectrum_summary)
+
+
+@dataclass(frozen=True)
+class ModeRecord:
+    """One distinct mode shape.
+
+    ``participation``: outer-surface lateral displacement / rod deflection (RMS along x), the
+    global/local criterion; ``purity``: share of ``int w'^2`` in the sine of the label n;
+    ``residual``: backward error of the eigenpair.
+    """
+
+    f: float
+    n: int
+    plane: str
+    kind: str
+    symmetry: str = ""
+    purity: float = float("nan")
+    participation: float = float("nan")
+    residual: float = float("nan")
+
+    def to_json(self) -> dict:
+        return {"n": self.n, "f": self.f, "plane": self.plane, "kind": self.kind,
+                "symmetry": self.symmetry, "purity": _num(self.purity),
+                "participation": _num(self.participation), "residual": _num(self.residual)}
+
+
+@dataclass(frozen=True)
+class FoundationStiffness:
+    """K_eff(n): condensed matrix energy of the unit deflection sin(n pi x/L) over int sin^2.
+
+    ``k`` in paper-001 units (``K L^4 / (pi^4 E_r I_r)``, at this eta), ``k_over_eta`` the same per
+    unit eta, ``K_over_G`` = K / G_m (independent of eta and the rod's stiffness).
+    """
+
+    n: int
+    k: float
+    k_over_eta: float
+    K_over_G: float
+
+    def to_json(self, rod: RodSpec | None = None, eta: float | None = None) -> dict:
+        out = {"n": self.n, "k": self.k, "k_over_eta": self.k_over_eta, "K_over_G": self.K_over_G}
+        if rod is not None and eta is not None:
+            out["K_n_per_m2"] = self.k * math.pi**4 * rod.bending_stiffness_nm2 / rod.length_m**4
+        return out
+
+
+@dataclass(frozen=True)
+class BucklingResult:
+    """Frozen result of one buckling solve (see module docstring for units)."""
+
+    model: str
+    coupling: str
+    eta: float
+    ends: str
+    outer: str
+    matrix_ends: str
+    modes: tuple
+    dofs: int
+    wall_time_s: float
+    residual_max: float
+    k_eff: tuple = ()
+    solver: str = "condensed"
+    rod: RodSpec = field(default_factory=RodSpec)
+    matrix: MatrixSpec = field(default_factory=MatrixSpec)
+    mesh: tuple = ()  # ((key, value), ...)
+    timings_s: tuple = ()  # ((stage, seconds), ...)
+    warnings: tuple = ()
+
+    def __post_init__(self):
+        modes = tuple(sorted(self.modes, key=lambda m: m.f))
+        object.__setattr__(self, "modes", modes)
+        if not self.warnings:
+            object.__setattr__(self, "warnings", tuple(_global_warnings(modes)))
+
+    # -- derived from eigenvalues (never from labels) -----------------------------------------
+    @property
+    def local_modes(self) -> tuple:
+        return tuple(m for m in self.modes if m.kind == LOCAL)
+
+    @property
+    def global_modes(self) -> tuple:
+        return tuple(m for m in self.modes if m.kind == GLOBAL)
+
+    @property
+    def f(self) -> np.ndarray:
+        """Eigenvalues of all distinct modes, ascending."""
+        return np.array([m.f for m in self.modes])
+
+    @property
+    def f_cr(self) -> float:
+        return spectrum_summary(self.f, [m.kind for m in self.modes])[0]
+
+    @property
+    def delta_f_over_f_cr(self) -> float:
+        return spectrum_summary(self.f, [m.kind for m in self.modes])[1]
+
+    @property
+    def critical_n(self):
+        i = spectrum_summary(self.f, [m.kind for m in self.modes])[2]
+        return None if i is None else self.modes[i].n
+
+    @property
+    def global_critical(self) -> bool:
+        """True when a global (whole-column) mode lies below the lowest local mode."""
+        return bool(self.modes) and self.modes[0].kind == GLOBAL
+
+    def k_eff_of(self, n: int) -> FoundationStiffness:
+        for k in self.k_eff:
+            if k.n == n:
+                return k
+        raise KeyError(n)
+
+    # -- output --------------------------------------------------------------------------------
+    def to_json(self) -> dict:
+        return {
+            "eta": self.eta,
+            "ends": self.ends,
+            "model": self.model,
+            "coupling": self.coupling,
+            "f_cr": _num(self.f_cr),
+            "delta_f_over_f_cr": _num(self.delta_f_over_f_cr),
+            "critical_n": self.critical_n,
+            "modes": [m.to_json() for m in self.modes],
+            "global_modes": [m.to_json() for m in self.global_modes],
+            "dofs": self.dofs,
+            "wall_time_s": self.wall_time_s,
+            "residual_max": _num(self.residual_max),
+            "outer": self.outer,
+            "matrix_ends": self.matrix_ends,
+            "solver": self.solver,
+            "k_eff": [k.to_json(self.rod, self.eta) for k in self.k_eff],
+            "rod": asdict(self.rod),
+            "matrix": asdict(self.matrix),
+            "matrix_youngs_modulus_pa": self.eta * self.rod.bending_stiffness_nm2 / self.rod.length_m**4,
+            "mesh": dict(self.mesh),
+            "timings_s": dict(self.timings_s),
+            "warnings": list(self.warnings),
+            "versions": software_versions(),
+        }
+
+    def dumps(self) -> str:
+        return json.dumps(self.to_json(), indent=2)
+
+
+def mode_records(beam, ends: str, f, q, participation, residuals, *, planes: int = 1,
+                 threshold: float = 0.5, twin_tol: float = 1e-3) -> tuple:
+    """Distinct, labelled modes from eigenvalues and rod eigenvectors (shared by all models).
+
+    Parameters
+    ----------
+    beam : HermiteBeam
+        The rod discretisation of one lateral plane.
+    ends : {"pinned", "clamped"}
+    f : array_like, shape (m,)
+        Dimensionless forces, ascending.
+    q : ndarray, shape (planes * beam.ndofs, m)
+        Rod dofs of each eigenvector; with ``planes=2`` ordered ``[y-plane, z-plane]``
+        (:func:`fem_rodmatrix.rod.two_planes`).
+    participation : array_like, shape (m,)
+        Outer-surface lateral displacement relative to the rod's (global/local criterion).
+    residuals : array_like, shape (m,)
+        Backward errors of the pairs.
+    planes : {1, 2}
+        1 for a model that solves one plane of an exactly degenerate pair (harmonic model: plane
+        ``"yz"``); 2 for a model with both lateral directions (twins merged here).
+    """
+    f = np.asarray(f, dtype=float)
+    q = np.asarray(q, dtype=float)
+    participation = np.asarray(participation, dtype=float)
+    residuals = np.asarray(residuals, dtype=float)
+    kinds = classify_kind(participation, threshold)
+    n_r = beam.ndofs
+    if planes == 1:
+        labels = label_modes(beam, q, ends)
+        return tuple(ModeRecord(float(f[j]), lab.n, PLANE_BOTH, kinds[j], lab.symmetry, lab.purity,
+                                float(participation[j]), float(residuals[j]))
+                     for j, lab in enumerate(labels))
+    gram = beam.geometric_stiffness()
+    qy, qz = q[:n_r], q[n_r:]
+    records = []
+    for group in merge_plane_twins(f, qy, qz, gram, rel_tol=twin_tol):
+        j = group[0]
+        ey, ez = qy[:, j] @ (gram @ qy[:, j]), qz[:, j] @ (gram @ qz[:, j])
+        lab = label_modes(beam, qy[:, j] if ey >= ez else qz[:, j], ends)[0]
+        plane = PLANE_BOTH if len(group) == 2 else plane_of(qy[:, j], qz[:, j], gram)
+        kind = GLOBAL if any(kinds[i] == GLOBAL for i in group) else LOCAL
+        records.append(ModeRecord(float(f[j]), lab.n, plane, kind, lab.symmetry, lab.purity,
+                                  float(max(participation[i] for i in group)),
+                                  float(max(residuals[i] for i in group))))
+    return tuple(records)
+
+
+def _num(x):
+    """JSON has no NaN: None instead."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _global_warnings(modes) -> list[str]:
+    out = []
+    if modes and modes[0].kind == GLOBAL:
+        local = [m for m in modes if m.kind == LOCAL]
+        tail = f" below the lowest local mode (f = {local[0].f:.6g})" if local else " and no local mode was found"
+        out.append(f"a global mode (matrix column bending with the rod, n = {modes[0].n}) is critical: "
+                   f"f = {modes[0].f:.6g}{tail}; f_cr and delta_f_over_f_cr are over local modes")
+    return out
+
+
+def software_versions() -> dict:
+    """Versions of the numerical stack (recorded beside every result)."""
+    out = {}
+    try:
+        from . import __version__
+
+        out["fem_rodmatrix"] = __version__
+    except ImportError:  # pragma: no cover
+        pass
+    for name, getter in (
+        ("numpy", lambda: np.__version__),
+        ("dolfinx", lambda: __import__("dolfinx").__version__),
+        ("petsc", lambda: ".".join(map(str, __import__("petsc4py.PETSc").PETSc.Sys.getVersion()))),
+        ("slepc", lambda: ".".join(map(str, __import__("slepc4py.SLEPc").SLEPc.Sys.getVersion()))),
+        ("gmsh", lambda: __import__("gmsh").__version__),
+    ):
+        try:
+            out[name] = getter()
+        except Exception:  # noqa: BLE001 - a missing optional package is recorded as absent
+            out[name] = None
+    return out

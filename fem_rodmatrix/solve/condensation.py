@@ -1,0 +1,285 @@
+r"""Static condensation of the matrix onto the rod dofs, and the full coupled system.
+
+DESIGN.md section 4. Partition the FE dofs into rod dofs ``r`` (Hermite beam dofs) and the remaining
+free matrix dofs ``f`` (after tying the rod surface to the rod and removing Dirichlet dofs). The
+matrix stiffness is linear in its Young's modulus, which is ``eta`` in dimensionless units, so with
+the blocks assembled at eta = 1
+
+.. math::
+
+    K(\eta) = \begin{pmatrix} K_{rod} + \eta K_{rr} & \eta K_{rf} \\ \eta K_{fr} & \eta K_{ff}
+              \end{pmatrix},\qquad
+    S(\eta) = K_{rod} + \eta S_1,\quad S_1 = K_{rr} - K_{rf} K_{ff}^{-1} K_{fr}.
+
+K_G lives on the rod dofs only, so the condensed pencil ``S(eta) q = lambda K_G q`` has exactly the
+finite eigenvalues of the full pencil, and the matrix part of an eigenvector is recovered by
+``u_f = -K_ff^{-1} K_fr q`` (independent of eta). One factorisation of K_ff (MUMPS) serves a whole
+eta sweep; S_1 costs one solve per rod dof (``n_r`` right-hand sides, done in column chunks).
+
+A Ritz basis ``B`` of rod deflections (columns in rod-dof space) can replace the rod dofs:
+``S_1 -> B^T S_1 B`` costs ``B.shape[1]`` right-hand sides instead of ``n_r`` (``basis=`` argument).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+from petsc4py import PETSc
+
+from .eigen import EigenPairs, dense_buckling_modes
+from .linalg import petsc_local_csr, rod_layout, scipy_to_petsc
+
+
+def _as_petsc(a, comm=None) -> PETSc.Mat:
+    if isinstance(a, PETSc.Mat):
+        return a
+    return scipy_to_petsc(a, comm)
+
+
+def factorize(k_ff: PETSc.Mat, factor: str = "cholesky") -> PETSc.KSP:
+    """Direct MUMPS factorisation of a symmetric matrix (``cholesky`` = LDL^T, also for the
+    indefinite mixed u-p matrix; ``lu`` for a general one), wrapped as a preonly KSP."""
+    ksp = PETSc.KSP().create(k_ff.getComm())
+    ksp.setOperators(k_ff)
+    ksp.setType(PETSc.KSP.Type.PREONLY)
+    pc = ksp.getPC()
+    if factor == "cholesky":
+        k_ff.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        pc.setType(PETSc.PC.Type.CHOLESKY)
+    else:
+        pc.setType(PETSc.PC.Type.LU)
+    pc.setFactorSolverType("mumps")
+    ksp.setUp()
+    return ksp
+
+
+class Condensation:
+    r"""Schur complement ``S_1 = K_rr - K_rf K_ff^{-1} K_fr`` of the matrix at eta = 1.
+
+    Parameters
+    ----------
+    k_ff : PETSc.Mat or scipy sparse, shape (n_f, n_f)
+        Free matrix dofs (symmetric; SPD for the displacement formulation, indefinite for u-p).
+    k_fr : PETSc.Mat or scipy sparse, shape (n_f, n_r)
+        Coupling to the rod dofs, rows laid out like ``k_ff``.
+    k_rr : ndarray, shape (n_r, n_r)
+        Matrix energy of the rod-surface motion with the other dofs held (replicated on all ranks).
+    basis : ndarray, shape (n_r, m), optional
+        Ritz basis of rod deflections; then ``S1`` is ``B^T S_1 B`` (m x m) and ``lift`` takes
+        basis coefficients.
+    chunk : int
+        Right-hand sides per MUMPS multi-RHS solve.
+
+    Attributes
+    ----------
+    S1 : ndarray
+        Symmetric condensed matrix stiffness (replicated on all ranks).
+    timings : dict
+        Wall time in seconds of ``factorisation`` and ``condensation``.
+    """
+
+    def __init__(self, k_ff, k_fr, k_rr, *, basis=None, chunk: int = 96, factor: str = "cholesky"):
+        comm = k_ff.getComm() if isinstance(k_ff, PETSc.Mat) else None
+        self.k_ff = _as_petsc(k_ff, comm)
+        comm = self.k_ff.getComm()
+        mpi = comm.tompi4py()
+        if isinstance(k_fr, PETSc.Mat):
+            kfr_local = petsc_local_csr(k_fr)
+        else:
+            r0, r1 = self.k_ff.getOwnershipRange()
+            kfr_local = sp.csr_matrix(k_fr)[r0:r1]
+        k_rr = np.asarray(k_rr, dtype=float)
+        if basis is not None:
+            basis = np.asarray(basis, dtype=float)
+            kfr_local = sp.csr_matrix(kfr_local @ basis)
+            k_rr = basis.T @ k_rr @ basis
+        self.basis = basis
+        self._kfr_local = sp.csr_matrix(kfr_local)
+        t0 = time.perf_counter()
+        self.ksp = factorize(self.k_ff, factor)
+        t1 = time.perf_counter()
+        n_loc = self._kfr_local.shape[0]
+        n_f = self.k_ff.getSize()[0]
+        m = self._kfr_local.shape[1]
+        schur = np.zeros((m, m))
+        fmat = self.ksp.getPC().getFactorMatrix()
+        for j0 in range(0, m, chunk):
+            j1 = min(m, j0 + chunk)
+            block = np.asfortranarray(self._kfr_local[:, j0:j1].toarray())
+            b = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, j1 - j0)), array=block, comm=comm)
+            x = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, j1 - j0)), comm=comm)
+            x.setUp()
+            b.assemble()
+            x.assemble()
+            fmat.matSolve(b, x)
+            x_local = x.getDenseArray()
+            schur[:, j0:j1] = self._kfr_local.T @ x_local
+            b.destroy()
+            x.destroy()
+        if mpi.size > 1:
+            schur = mpi.allreduce(schur)
+        s1 = k_rr - schur
+        self.S1 = 0.5 * (s1 + s1.T)
+        t2 = time.perf_counter()
+        self.timings = {"factorisation": t1 - t0, "condensation": t2 - t1}
+
+    @property
+    def n_rhs(self) -> int:
+        """Number of right-hand sides the condensation cost."""
+        return self._kfr_local.shape[1]
+
+    def lift(self, q) -> PETSc.Vec:
+        """Matrix dofs of the static response to rod dofs (or basis coefficients) q:
+        ``u_f = -K_ff^{-1} K_fr q`` (eta-independent). Returns a vector laid out like K_ff."""
+        rhs = self.k_ff.createVecRight()
+        rhs.getArray()[:] = -(self._kfr_local @ np.asarray(q, dtype=float))
+        u = self.k_ff.createVecRight()
+        self.ksp.solve(rhs, u)
+        return u
+
+    def stiffness(self, eta: float, k_rod) -> np.ndarray:
+        """Condensed stiffness ``S(eta) = K_rod + eta S_1`` (dense, rod dofs or basis)."""
+        k_rod = np.asarray(k_rod.todense() if sp.issparse(k_rod) else k_rod, dtype=float)
+        if self.basis is not None and k_rod.shape[0] != self.S1.shape[0]:
+            k_rod = self.basis.T @ k_rod @ self.basis
+        return k_rod + eta * self.S1
+
+
+def condensed_buckling_modes(s1, k_rod, k_g, eta: float, free_dofs, n_modes: int,
+                             basis=None) -> EigenPairs:
+    r"""Lowest buckling pairs of ``(K_rod + eta S_1) q = lambda K_G q`` on the free rod dofs.
+
+    Parameters
+    ----------
+    s1 : ndarray, shape (n_r, n_r) or (m, m) with a basis
+        Condensed matrix stiffness at eta = 1 (:class:`Condensation`).
+    k_rod, k_g : array_like, shape (n_r, n_r)
+        Rod bending and geometric stiffness (:class:`~fem_rodmatrix.rod.HermiteBeam`).
+    eta : float
+        Dimensionless matrix stiffness (paper 001, eq 1).
+    free_dofs : array_like of int
+        Rod dofs not fixed by the end conditions (ignored with a basis that already satisfies them).
+    basis : ndarray, shape (n_r, m), optional
+        Ritz basis (columns satisfy the rod end conditions).
+
+    Returns
+    -------
+    EigenPairs
+        ``vectors`` of shape (n_r, n): full rod-dof vectors (zeros on the constrained dofs).
+    """
+    k_rod = np.asarray(k_rod.todense() if sp.issparse(k_rod) else k_rod, dtype=float)
+    k_g = np.asarray(k_g.todense() if sp.issparse(k_g) else k_g, dtype=float)
+    if basis is not None:
+        basis = np.asarray(basis, dtype=float)
+        a = basis.T @ k_rod @ basis + eta * s1
+        b = basis.T @ k_g @ basis
+        pairs = dense_buckling_modes(a, b, n_modes)
+        return EigenPairs(pairs.values, basis @ pairs.vectors, pairs.residuals)
+    free = np.asarray(free_dofs, dtype=int)
+    a = (k_rod + eta * s1)[np.ix_(free, free)]
+    b = k_g[np.ix_(free, free)]
+    pairs = dense_buckling_modes(a, b, n_modes)
+    vec = np.zeros((k_rod.shape[0], pairs.vectors.shape[1]))
+    vec[free] = pairs.vectors
+    return EigenPairs(pairs.values, vec, pairs.residuals)
+
+
+def full_system(k_ff, k_fr, k_rr, k_rod, k_g, eta: float, rod_constrained):
+    r"""Full coupled pencil (K(eta), K_G) as PETSc AIJ, dofs ordered ``[rod dofs, free matrix dofs]``.
+
+    The rod block (rows and columns) is owned by rank 0; the matrix block keeps the layout of
+    ``k_ff``. Rod end conditions are Dirichlet rows: 1 on K's diagonal, zero row/column in K_G.
+    At eta = 0 (bare rod) the matrix block is replaced by the identity (decoupled dofs with
+    infinite eigenvalues), since a zero-modulus matrix block would be singular.
+
+    Returns
+    -------
+    (K, K_G, n_rod) : PETSc.Mat, PETSc.Mat, int
+        In the global numbering rod dof i is row i and free matrix dof j is row ``n_rod + j``.
+    """
+    k_ff = _as_petsc(k_ff)
+    comm = k_ff.getComm()
+    mpi = comm.tompi4py()
+    k_rod = np.asarray(k_rod.todense() if sp.issparse(k_rod) else k_rod, dtype=float)
+    k_g = np.asarray(k_g.todense() if sp.issparse(k_g) else k_g, dtype=float).copy()
+    n_r = k_rod.shape[0]
+    a_rr = k_rod + eta * np.asarray(k_rr, dtype=float)
+    constrained = np.asarray(rod_constrained, dtype=int)
+    a_rr[constrained, :] = 0.0
+    a_rr[:, constrained] = 0.0
+    a_rr[constrained, constrained] = 1.0
+    k_g[constrained, :] = 0.0
+    k_g[:, constrained] = 0.0
+
+    if isinstance(k_fr, PETSc.Mat):
+        kfr_local = petsc_local_csr(k_fr)
+    else:
+        r0, r1 = k_ff.getOwnershipRange()
+        kfr_local = sp.csr_matrix(k_fr)[r0:r1]
+    keep = np.ones(n_r)
+    keep[constrained] = 0.0
+    kfr_local = sp.csr_matrix(kfr_local @ sp.diags(keep * eta))
+    kfr_local.eliminate_zeros()
+    bare = eta == 0.0  # matrix decoupled: identity block, only infinite eigenvalues
+
+    if mpi.size == 1:
+        kff = sp.csr_matrix(petsc_local_csr(k_ff) * eta)
+        if bare:
+            kff = sp.identity(kff.shape[0], format="csr")
+        big = sp.bmat([[sp.csr_matrix(a_rr), kfr_local.T], [kfr_local, kff]], format="csr")
+        kgbig = sp.bmat([[sp.csr_matrix(k_g), None], [None, sp.csr_matrix(kff.shape)]], format="csr")
+        return scipy_to_petsc(big, comm), scipy_to_petsc(kgbig, comm), n_r
+
+    # Parallel: block matrix through MatNest, then converted to AIJ.
+    from .linalg import dense_rod_matrix
+
+    lay = rod_layout(mpi, n_r)
+    n_loc, n_f = k_ff.getLocalSize()[0], k_ff.getSize()[0]
+    rr = dense_rod_matrix(a_rr, comm)
+    gg = dense_rod_matrix(k_g, comm)
+    fr = PETSc.Mat().createAIJ(size=((n_loc, n_f), lay), comm=comm)
+    fr.setPreallocationNNZ((0, 0))
+    fr.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+    r0 = k_ff.getOwnershipRange()[0]
+    coo = kfr_local.tocoo()
+    for i, j, v in zip(coo.row, coo.col, coo.data):
+        fr.setValue(r0 + i, j, v)
+    fr.assemble()
+    rf = fr.copy()
+    rf = rf.transpose()
+    ff = k_ff.copy()
+    if bare:
+        ff.zeroEntries()
+        ff.shift(1.0)
+    else:
+        ff.scale(eta)
+    zero_ff = k_ff.duplicate()
+    zero_ff.zeroEntries()
+    k = PETSc.Mat().createNest([[rr, rf], [fr, ff]], comm=comm).convert("aij")
+    kg = PETSc.Mat().createNest([[gg, None], [None, zero_ff]], comm=comm).convert("aij")
+    return k, kg, n_r
+
+
+
+
+def sine_foundation_k_over_eta(s1, beam, n_values) -> np.ndarray:
+    r"""Effective Winkler modulus felt by ``sin(n pi x)``, per unit eta (DESIGN.md section 4).
+
+    ``K_eff(n) = q_n^T S(eta) q_n / int w_n^2`` (condensed matrix energy of the unit sine deflection
+    over its integral of sin^2), in paper-001 units ``k = K L^4 / (pi^4 E_r I_r)``:
+
+    .. math:: k_n / \eta = q_n^T S_1 q_n / (\pi^4\, q_n^T M q_n),
+
+    ``q_n`` the Hermite interpolant of sin(n pi x), ``M`` the beam mass matrix. With pinned rod ends
+    and sliding matrix ends the sines are exact modes and ``f_n = n^2 + k_n / n^2``.
+    ``s1`` is one lateral plane's block (n_r x n_r). Multiply by ``2 pi^4 (1 + nu)`` for K / G_m.
+    """
+    s1 = np.asarray(s1, dtype=float)
+    m = beam.mass()
+    out = []
+    for n in np.atleast_1d(n_values):
+        q = beam.sine_dofs(int(n))
+        out.append(float(q @ s1 @ q) / (np.pi**4 * float(q @ (m @ q))))
+    return np.array(out)

@@ -1,0 +1,158 @@
+r"""Buckling eigenproblems ``K phi = lambda K_G phi`` (DESIGN.md section 4).
+
+Sign convention: K is the (positive) stiffness, K_G the geometric stiffness of a unit compressive
+force (``int w'^2`` on the rod, zero on every matrix dof), lambda > 0 the critical force in units
+of ``E_r I_r / L^2``; the dimensionless force of paper 001 is ``f = lambda / pi^2``.
+
+Two solvers:
+
+* :func:`dense_buckling_modes`: the condensed system on the free rod dofs (K_G is SPD there), a
+  dense symmetric-definite ``eigh`` (LAPACK); all eigenvalues are finite.
+* :func:`slepc_buckling_modes`: the full FE system, SLEPc Krylov--Schur with shift-and-invert at
+  target 0 (MUMPS LU). K_G is singular (zero on the matrix dofs), so almost all eigenvalues are
+  infinite; shift-and-invert maps them to 0 and returns the smallest finite ones. Dirichlet dofs
+  must have 1 on the diagonal of K and a zero row and column in K_G (:func:`apply_dirichlet`), so
+  they only carry infinite eigenvalues.
+
+Every returned pair is checked by its normwise backward error (SLEPc's ``BACKWARD`` measure)
+``||K x - lambda K_G x|| / ((||K||_inf + |lambda| ||K_G||_inf) ||x||)``: round-off gives ~1e-15;
+anything above ~1e-8 means a wrong pair.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+from petsc4py import PETSc
+
+from ..errors import require_integer_at_least
+
+
+@dataclass(frozen=True)
+class EigenPairs:
+    """Eigenvalues lambda (ascending), eigenvectors (columns or PETSc Vecs) and relative residuals."""
+
+    values: np.ndarray
+    vectors: object
+    residuals: np.ndarray
+
+    @property
+    def f(self) -> np.ndarray:
+        """Dimensionless forces f = lambda / pi^2 (paper 001, eq 3)."""
+        return self.values / np.pi**2
+
+
+def _inf_norm(a) -> float:
+    return float(abs(a).sum(axis=1).max()) if a.shape[0] else 0.0
+
+
+def relative_residuals(a, b, values, vectors) -> np.ndarray:
+    """Backward errors ``||A x - lam B x|| / ((||A|| + |lam| ||B||) ||x||)`` (2-norms of vectors,
+    infinity norms of the matrices) for each column x of ``vectors``; dense or sparse A, B."""
+    vectors = np.asarray(vectors).reshape(a.shape[0], -1)
+    values = np.atleast_1d(values)
+    r = a @ vectors - (b @ vectors) * values[None, :]
+    scale = (_inf_norm(a) + np.abs(values) * _inf_norm(b)) * np.linalg.norm(vectors, axis=0)
+    return np.linalg.norm(r, axis=0) / np.maximum(scale, np.finfo(float).tiny)
+
+
+def dense_buckling_modes(a, b, n_modes: int) -> EigenPairs:
+    """Lowest ``n_modes`` pairs of the symmetric-definite pencil ``A x = lambda B x`` (B SPD).
+
+    Parameters
+    ----------
+    a, b : array_like, shape (m, m)
+        Symmetric; ``b`` positive definite (K_G restricted to the free rod dofs).
+    n_modes : int
+        Number of pairs (clipped to m).
+
+    Returns
+    -------
+    EigenPairs
+        ``vectors`` has shape (m, n), B-orthonormal columns.
+    """
+    n_modes = require_integer_at_least("modes", n_modes, 1)
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    a = 0.5 * (a + a.T)
+    b = 0.5 * (b + b.T)
+    n = min(n_modes, a.shape[0])
+    values, vectors = sla.eigh(a, b, subset_by_index=[0, n - 1])
+    return EigenPairs(values, vectors, relative_residuals(a, b, values, vectors))
+
+
+def apply_dirichlet(k: PETSc.Mat, kg: PETSc.Mat, rows) -> None:
+    """Dirichlet dofs (global indices, any rank may list any): 1 on K's diagonal, zero in K_G."""
+    rows = np.asarray(rows, dtype=PETSc.IntType)
+    k.zeroRowsColumns(rows, diag=1.0)
+    kg.zeroRowsColumns(rows, diag=0.0)
+
+
+def slepc_buckling_modes(k: PETSc.Mat, kg: PETSc.Mat, n_modes: int, *, tol: float = 1e-12,
+                         max_it: int = 500, symmetric: bool = True) -> EigenPairs:
+    r"""Smallest finite eigenvalues of ``K x = lambda K_G x`` by SLEPc shift-and-invert (target 0).
+
+    Parameters
+    ----------
+    k, kg : PETSc.Mat
+        Full-system stiffness and geometric stiffness (same layout, any communicator); Dirichlet
+        rows already applied (:func:`apply_dirichlet`).
+    n_modes : int
+        Number of converged pairs wanted.
+    tol : float
+        SLEPc convergence tolerance.
+    symmetric : bool
+        Solve as GHEP (K, K_G symmetric; K_G semi-definite is fine with shift-and-invert, SLEPc
+        purifies the vectors). ``False`` uses GNHEP.
+
+    Returns
+    -------
+    EigenPairs
+        ``values`` ascending (lambda), ``vectors`` a list of PETSc Vecs, ``residuals`` the relative
+        backward error of each pair (:func:`relative_residuals`, computed here from K and K_G).
+    """
+    from slepc4py import SLEPc
+
+    n_modes = require_integer_at_least("modes", n_modes, 1)
+    eps = SLEPc.EPS().create(k.getComm())
+    eps.setOperators(k, kg)
+    eps.setProblemType(SLEPc.EPS.ProblemType.GHEP if symmetric else SLEPc.EPS.ProblemType.GNHEP)
+    eps.setType(SLEPc.EPS.Type.KRYLOVSCHUR)
+    eps.setDimensions(nev=n_modes, ncv=max(2 * n_modes + 10, 30))
+    eps.setTarget(0.0)
+    eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+    eps.setTolerances(tol=tol, max_it=max_it)
+    st = eps.getST()
+    st.setType(SLEPc.ST.Type.SINVERT)
+    st.setShift(0.0)
+    ksp = st.getKSP()
+    ksp.setType(PETSc.KSP.Type.PREONLY)
+    pc = ksp.getPC()
+    pc.setType(PETSc.PC.Type.LU)
+    pc.setFactorSolverType("mumps")
+    eps.solve()
+    nconv = eps.getConverged()
+    values, vectors = [], []
+    for i in range(nconv):
+        xr = k.createVecRight()
+        lam = eps.getEigenpair(i, xr)
+        values.append(lam.real)
+        vectors.append(xr)
+    eps.destroy()
+    order = np.argsort(values)
+    values = np.asarray(values, dtype=float)[order][:n_modes]
+    vectors = [vectors[i] for i in order][:n_modes]
+    residuals = np.empty(len(vectors))
+    norm_k = k.norm(PETSc.NormType.INFINITY)
+    norm_kg = kg.norm(PETSc.NormType.INFINITY)
+    for i, (lam, x) in enumerate(zip(values, vectors)):
+        kx = k.createVecLeft()
+        bx = kg.createVecLeft()
+        k.mult(x, kx)
+        kg.mult(x, bx)
+        kx.axpy(-lam, bx)
+        scale = (norm_k + abs(lam) * norm_kg) * x.norm()
+        residuals[i] = kx.norm() / max(scale, np.finfo(float).tiny)
+    return EigenPairs(values, vectors, residuals)
