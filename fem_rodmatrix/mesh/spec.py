@@ -138,8 +138,8 @@ _LEVELS = {
                        elements_per_half_wavelength=3, elements_around_hole=12),
         "default": dict(rod_element_size_m=4e-3, far_field_size_m=4e-3, grading=1.5, n_max=8,
                         elements_per_half_wavelength=3, elements_around_hole=12),
-        "fine": dict(rod_element_size_m=2e-3, far_field_size_m=2e-3, grading=1.3, n_max=12,
-                     elements_per_half_wavelength=4, elements_around_hole=20),
+        "fine": dict(rod_element_size_m=2e-3, far_field_size_m=3e-3, grading=1.35, n_max=12,
+                     elements_per_half_wavelength=4, elements_around_hole=16),
     },
     "surface-tet": {
         "coarse": dict(rod_element_size_m=8e-3, far_field_size_m=8e-3, grading=2.0, n_max=4,
