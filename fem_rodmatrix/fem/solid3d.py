@@ -1,0 +1,516 @@
+r"""3D solid buckling model: the matrix cylinder as 3D elasticity, the rod as a two-plane Hermite beam.
+
+DESIGN.md sections 3-4, issue 4. Dimensionless units throughout: lengths / L (the mesh of
+:func:`fem_rodmatrix.mesh.build_mesh` is already scaled), rod bending stiffness 1, matrix Young's
+modulus ``eta = E_m L^4 / (E_r I_r)`` (paper 001, eq 1), eigenvalue ``lambda = pi^2 f``.
+
+Matrix. Small-strain isotropic elasticity at unit Young's modulus, ``a(u, v) = int 2 mu eps:eps +
+lam div u div v`` (P2 tetrahedra or Q2 hexahedra), or the mixed Taylor--Hood form (P2/P1, Q2/Q1)
+for nu -> 1/2 (:func:`fem_rodmatrix.dolfinx_compat.fem3d.elasticity_form`). The matrix stiffness is
+``eta A``. The pre-stress of the matrix from the overall axial compression (~ eps_cr E_m with
+eps_cr ~ 1e-4) is neglected: its geometric stiffness is O(eps_cr) relative to the matrix's own.
+
+Rod. Euler--Bernoulli, Hermite cubic, in the two lateral planes y and z, dofs
+``q = [w_y, w_y', ... | w_z, w_z', ...]`` (:func:`fem_rodmatrix.rod.two_planes`):
+``K_rod = int w_y''^2 + w_z''^2``, ``K_G = int w_y'^2 + w_z'^2`` (unit compressive force).
+Buckling pencil: ``(K_rod + eta S_1) q = lambda K_G q`` (condensed) or the full FE pencil.
+
+Coupling (a prolongation ``u_tied = T q``, never a penalty):
+
+* ``surface`` (resolved radius): every displacement dof on the hole r = a/L follows the rigid
+  section, ``u_y = w_y(x)``, ``u_z = w_z(x)``, ``u_x = -(y w_y'(x) + z w_z'(x))`` (plane sections
+  normal to the deflected axis), evaluated at the dof's own coordinates.
+* ``line`` (Abaqus *EMBEDDED style): the axis line is a chain of mesh edges; every P2 dof on it
+  (vertices and edge midpoints) has ``u_y = w_y(x)``, ``u_z = w_z(x)``, and ``u_x = 0`` (the
+  lateral modes are odd in the lateral coordinate, so this only removes the axial rigid motion).
+  A line load in 3D elasticity has a logarithmic singularity: the stiffness the rod feels depends
+  on the element size at the line and does NOT converge under refinement (measured in
+  tests/test_solid3d.py and benchmarks/bench_solid3d.py).
+
+Boundary conditions (shared names, :mod:`fem_rodmatrix.solve.case`): matrix end faces ``sliding``
+(u_y = u_z = 0) / ``glued`` (u = 0) / ``free``; outer surface ``free`` / ``sleeve`` (u_y = u_z = 0,
+i.e. u_r = u_theta = 0) / ``fixed``; rod ends ``pinned`` / ``clamped`` on the beam dofs. Where a
+tied dof lies on a face with a condition, the tie wins.
+
+Partition (dofs at eta = 1): ``f`` free matrix dofs, ``t`` tied dofs, Dirichlet dofs removed:
+``K_ff = A_ff``, ``K_fr = A_ft T``, ``K_rr = T^T A_tt T``; then
+:class:`fem_rodmatrix.solve.condensation.Condensation` gives ``S_1 = K_rr - K_rf K_ff^{-1} K_fr``,
+which depends neither on eta nor on the rod end conditions: one factorisation serves a sweep and
+both end conditions. The full path (:func:`fem_rodmatrix.solve.condensation.full_system` + SLEPc
+shift-and-invert) solves the same pencil without condensation; the two agree to round-off.
+
+Entry points: :class:`Solid3DModel` (prepared model, ``.solve(eta, ends)`` costs one dense
+eigensolve), :func:`solve_buckling` (one case, like ``fem.axisym.solve_buckling``), and
+:func:`run_buckle_3d` (the ``buckle --model 3d`` CLI back end).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import ParameterError, require_choice, require_integer_at_least
+from ..mesh.groups import Group
+from ..mesh.spec import MeshSpec
+from ..result import BucklingResult, FoundationStiffness, mode_records
+from ..rod.beam import HermiteBeam, two_planes
+from ..solve.case import AXIAL, LATERAL, MATRIX_END_CONSTRAINTS, OUTER_CONSTRAINTS, BucklingCase, SolverSpec
+
+MODEL = "3d"
+FORMULATIONS = ("displacement", "mixed")
+#: Rod-dof spaces for the condensation: every rod dof (exact in the FE space, serves both rod end
+#: conditions) or a Ritz basis of bare-beam buckling modes (fewer right-hand sides, one end condition,
+#: upper bounds). Measured in benchmarks/bench_solid3d.py; ``rod-dofs`` is the default (see there).
+BASES = ("rod-dofs", "ritz")
+X_, Y_, Z_ = 0, 1, 2
+_COMPONENTS = {LATERAL: (Y_, Z_), AXIAL: (X_,)}
+
+
+def _comm_default(comm):
+    if comm is None:
+        from mpi4py import MPI
+
+        return MPI.COMM_WORLD
+    return comm
+
+
+def beam_nodes(mesh_data) -> np.ndarray:
+    """Rod nodes of the beam: the axis vertices (``line``), the axial layers (structured
+    ``surface``) or, for an unstructured hole mesh, uniform nodes at the axial element size."""
+    x = np.asarray(mesh_data.rod_node_x, dtype=float)
+    if x.size >= 2:
+        return x
+    return np.linspace(0.0, 1.0, int(mesh_data.sizes.axial_layers) + 1)
+
+
+def ritz_basis(beam: HermiteBeam, ends: str, modes_per_plane: int) -> np.ndarray:
+    """Ritz basis of rod deflections: the lowest bare-beam buckling modes of one end condition, in
+    both planes (shape ``(2 n_r, 2 m)``; columns vanish on the constrained dofs)."""
+    from ..solve.eigen import dense_buckling_modes
+
+    m = require_integer_at_least("ritz_modes", modes_per_plane, 1)
+    free = beam.free_dofs(ends)
+    k = beam.stiffness().toarray()[np.ix_(free, free)]
+    g = beam.geometric_stiffness().toarray()[np.ix_(free, free)]
+    pairs = dense_buckling_modes(k, g, min(m, free.size))
+    b1 = np.zeros((beam.ndofs, pairs.vectors.shape[1]))
+    b1[free] = pairs.vectors
+    return np.asarray(sp.block_diag([b1, b1]).todense())
+
+
+@dataclass
+class _Partition:
+    """Dof bookkeeping of one rank (local = owned rows of the assembled matrix)."""
+
+    free: np.ndarray  # owned local dofs that are free matrix unknowns (sorted)
+    tied: np.ndarray  # owned local dofs tied to the rod (sorted)
+    t_local: sp.csr_matrix  # rows of T for ``tied`` (shape (len(tied), 2 n_r))
+    dirichlet: np.ndarray  # owned local dofs fixed to zero
+    n_free_global: int
+    n_tied_global: int
+
+
+class Solid3DModel:
+    """Prepared 3D model of one geometry: mesh, assembly at eta = 1, constraints, condensation.
+
+    Mirrors :class:`fem_rodmatrix.fem.axisym.AxisymModel`: ``solve(eta, ends)`` is then a dense
+    eigensolve on the rod dofs (``condensed``), or a SLEPc solve of the whole pencil (``full``).
+
+    Parameters
+    ----------
+    case : BucklingCase
+        Geometry, matrix boundary conditions; its ``eta`` and ``ends`` are the defaults of
+        :meth:`solve`.
+    mesh : MeshSpec
+        Mesh parameters; ``mesh.coupling`` selects ``surface`` or ``line``
+        (:func:`fem_rodmatrix.mesh.mesh_spec_for_level`). Default: ``MeshSpec()`` (surface).
+    formulation : {"displacement", "mixed"}
+        ``displacement``: P2/Q2 displacement only; ``mixed``: Taylor--Hood u-p (free of volumetric
+        locking as nu -> 1/2, indefinite K_ff factorised by MUMPS LDL^T).
+    degree : int
+        Displacement degree (2).
+    method : {"condensed", "full"}
+        ``condensed``: factorise K_ff once, build S_1; ``full``: keep the blocks, solve the whole
+        pencil with SLEPc at each :meth:`solve` (the condensation can still be built later by
+        :meth:`condense`).
+    basis : {"rod-dofs", "ritz"}
+        Condensation space (see ``BASES``). ``ritz`` uses ``ritz_modes`` bare-beam modes per plane of
+        ``case.ends`` and then serves that end condition only.
+    comm : MPI communicator (default COMM_WORLD); every rank must construct the model.
+    mesh_data : MeshData, optional
+        An already built mesh of this geometry (skips the mesh stage).
+    """
+
+    def __init__(self, case: BucklingCase, mesh: MeshSpec | None = None, *, formulation: str = "displacement",
+                 degree: int = 2, method: str = "condensed", basis: str = "rod-dofs", ritz_modes: int = 16,
+                 comm=None, mesh_data=None, use_cache: bool = True):
+        from ..dolfinx_compat import fem3d as dfc
+        from ..mesh import build_mesh
+
+        require_choice("solver", method, ("condensed", "full"))
+        require_choice("formulation", formulation, FORMULATIONS)
+        require_choice("basis", basis, BASES)
+        if degree not in (1, 2, 3) or isinstance(degree, bool):
+            raise ParameterError("degree", degree, "1, 2 or 3")
+        if formulation == "mixed" and degree < 2:
+            raise ParameterError("degree", degree, ">= 2 with the mixed formulation")
+        self.case = case
+        self.mesh_spec = mesh or MeshSpec()
+        self.coupling = self.mesh_spec.coupling
+        if self.coupling == "line" and case.matrix_ends == "free" and case.outer == "free":
+            raise ParameterError(
+                "matrix_ends", case.matrix_ends,
+                "sliding or glued with line coupling and a free outer surface (with free ends and a "
+                "free outer surface nothing holds the rotation of the matrix about the rod axis: a "
+                "line has no torsional grip; use coupling surface, or hold an end or the outer surface)")
+        self.comm = _comm_default(comm)
+        self.formulation, self.mixed, self.degree = formulation, formulation == "mixed", degree
+        self.method, self.basis_kind, self.ritz_modes = method, basis, ritz_modes
+        self.timings = {}
+
+        t0 = time.perf_counter()
+        if mesh_data is None:
+            mesh_data = build_mesh(case.rod, case.matrix, self.mesh_spec, self.comm, use_cache=use_cache)
+        self.mesh_data = mesh_data
+        self.timings["mesh"] = self._max_time(t0)
+
+        t0 = time.perf_counter()
+        self.space = dfc.solid_space(mesh_data.mesh, degree, self.mixed)
+        form = dfc.elasticity_form(self.space, case.matrix.poisson, self.mixed, 2 * degree)
+        self.a1 = dfc.assemble_petsc(form)
+        self.timings["assembly"] = self._max_time(t0)
+
+        t0 = time.perf_counter()
+        self.beam = HermiteBeam(beam_nodes(mesh_data))
+        self.k_rod = two_planes(self.beam.stiffness())
+        self.k_g = two_planes(self.beam.geometric_stiffness())
+        self.n_r = self.k_rod.shape[0]
+        self._locate(dfc)
+        self._blocks()
+        self.timings["constraints"] = self._max_time(t0)
+
+        self.condensation = None
+        self._ritz_ends = None
+        if method == "condensed":
+            self.condense()
+
+    # -- helpers ---------------------------------------------------------------------------------
+    def _max_time(self, t0) -> float:
+        from mpi4py import MPI
+
+        return self.comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
+
+    def _constrained_rod_dofs(self, ends: str) -> np.ndarray:
+        c = self.beam.constrained_dofs(ends)
+        return np.concatenate([c, c + self.beam.ndofs])
+
+    def _free_rod_dofs(self, ends: str) -> np.ndarray:
+        return np.setdiff1d(np.arange(self.n_r), self._constrained_rod_dofs(ends))
+
+    # -- constraints -----------------------------------------------------------------------------
+    def _locate(self, dfc):
+        md = self.mesh_data
+        fdim = md.mesh.topology.dim - 1
+        ft = md.facet_tags
+        self._on = {}
+        for g in (Group.END_X0, Group.END_XL, Group.OUTER):
+            facets = np.asarray(ft.find(int(g)), dtype=np.int32)
+            for c in (X_, Y_, Z_):
+                self._on[g, c] = dfc.component_dofs(self.space, self.mixed, c, fdim, facets)
+        nb = self.beam.ndofs
+        rows, tied, fixed = [], [], []
+        if self.coupling == "surface":
+            holes = np.asarray(md.hole_facets, dtype=np.int32)
+            for c in (X_, Y_, Z_):
+                dofs, xyz = dfc.component_dofs(self.space, self.mixed, c, fdim, holes)
+                x = np.clip(xyz[:, 0], 0.0, 1.0)
+                tied.append(dofs)
+                if c == X_:  # u_x = -(y w_y' + z w_z')
+                    p1 = self.beam.interpolation_matrix(x, 1)
+                    rows.append(sp.hstack([-sp.diags(xyz[:, 1]) @ p1, -sp.diags(xyz[:, 2]) @ p1]))
+                else:
+                    p0 = self.beam.interpolation_matrix(x, 0)
+                    z = sp.csr_matrix(p0.shape)
+                    rows.append(sp.hstack([p0, z] if c == Y_ else [z, p0]))
+        else:
+            edges = np.asarray(md.rod_edges, dtype=np.int32)
+            for c in (Y_, Z_):
+                dofs, xyz = dfc.component_dofs(self.space, self.mixed, c, 1, edges)
+                p0 = self.beam.interpolation_matrix(np.clip(xyz[:, 0], 0.0, 1.0), 0)
+                z = sp.csr_matrix(p0.shape)
+                tied.append(dofs)
+                rows.append(sp.hstack([p0, z] if c == Y_ else [z, p0]))
+            axial, _ = dfc.component_dofs(self.space, self.mixed, X_, 1, edges)
+            fixed.append(axial)  # u_x = 0 on the axis
+            self._axis_count = self.comm.allreduce(int(tied[0].size))
+        tied = np.concatenate(tied)
+        t_local = sp.vstack(rows).tocsr() if rows else sp.csr_matrix((0, 2 * nb))
+        order = np.argsort(tied)
+        tied, t_local = tied[order], t_local[order]
+        for g, name in ((Group.END_X0, self.case.matrix_ends), (Group.END_XL, self.case.matrix_ends),
+                        (Group.OUTER, self.case.outer)):
+            table = OUTER_CONSTRAINTS if g == Group.OUTER else MATRIX_END_CONSTRAINTS
+            for kind in table[name]:
+                for c in _COMPONENTS[kind]:
+                    fixed.append(self._on[g, c][0])
+        fixed = np.unique(np.concatenate(fixed)) if fixed else np.zeros(0, dtype=np.int64)
+        dirichlet = np.setdiff1d(fixed, tied)  # the tie wins
+        n_owned = dfc.owned_dof_count(self.space)
+        mask = np.ones(n_owned, dtype=bool)
+        mask[tied] = False
+        mask[dirichlet] = False
+        free = np.flatnonzero(mask)
+        from mpi4py import MPI
+
+        self.part = _Partition(free, tied, t_local, dirichlet,
+                               self.comm.allreduce(int(free.size), op=MPI.SUM),
+                               self.comm.allreduce(int(tied.size), op=MPI.SUM))
+        self._offset = dfc.owned_global_offset(self.space)
+        self._n_owned = n_owned
+        self.n_all = dfc.global_dof_count(self.space)
+
+    def _blocks(self):
+        """K_ff (PETSc, distributed like the free dofs), K_fr (PETSc AIJ) and K_rr (dense)."""
+        from petsc4py import PETSc
+
+        from ..solve.linalg import petsc_local_csr, rod_layout
+
+        p = self.part
+        is_f = PETSc.IS().createGeneral((p.free + self._offset).astype(PETSc.IntType), comm=self.comm)
+        is_t = PETSc.IS().createGeneral((p.tied + self._offset).astype(PETSc.IntType), comm=self.comm)
+        self.k_ff = self.a1.createSubMatrix(is_f, is_f)
+        a_ft = self.a1.createSubMatrix(is_f, is_t)
+        a_tt = self.a1.createSubMatrix(is_t, is_t)
+        # T in the global order of the tied IS (concatenation of the ranks' owned tied dofs)
+        t_global = sp.vstack(self.comm.allgather(p.t_local)).tocsr()
+        kfr_local = (petsc_local_csr(a_ft) @ t_global).tocsr()
+        krr = np.asarray((p.t_local.T @ (petsc_local_csr(a_tt) @ t_global)).todense())
+        krr = self.comm.allreduce(krr)
+        self.k_rr = 0.5 * (krr + krr.T)
+        n_loc = kfr_local.shape[0]
+        kfr_local.sort_indices()
+        self.k_fr = PETSc.Mat().createAIJ(
+            size=((n_loc, p.n_free_global), rod_layout(self.comm, self.n_r)),
+            csr=(kfr_local.indptr.astype(PETSc.IntType), kfr_local.indices.astype(PETSc.IntType),
+                 kfr_local.data), comm=self.comm)
+        self.k_fr.assemble()
+        self._kfr_local = kfr_local
+        for obj in (a_ft, a_tt, is_f, is_t):
+            obj.destroy()
+
+    # -- condensation ----------------------------------------------------------------------------
+    def condense(self, basis: str | None = None, ends: str | None = None):
+        """Factorise K_ff and build the condensed S_1 (rod dofs or a Ritz basis of ``ends``)."""
+        from ..solve.condensation import Condensation
+
+        basis = basis or self.basis_kind
+        require_choice("basis", basis, BASES)
+        b = None
+        if basis == "ritz":
+            ends = ends or self.case.ends
+            b = ritz_basis(self.beam, ends, self.ritz_modes)
+            self._ritz_ends = ends
+        factor = "cholesky"
+        self.condensation = Condensation(self.k_ff, self.k_fr, self.k_rr, basis=b, factor=factor)
+        self.basis_kind = basis
+        self.timings.update(self.condensation.timings)
+        return self.condensation
+
+    # -- sizes -----------------------------------------------------------------------------------
+    @property
+    def dofs(self) -> int:
+        """Unknowns of the coupled FE system: free matrix dofs + rod dofs."""
+        return int(self.part.n_free_global + self.n_r)
+
+    @property
+    def s1(self) -> np.ndarray:
+        """Condensed matrix stiffness at eta = 1 (rod dofs, or the Ritz basis)."""
+        if self.condensation is None:
+            raise ParameterError("solver", self.method, "condensed (S_1 is built by the condensed path)")
+        return self.condensation.S1
+
+    def s1_rod_dofs(self) -> np.ndarray:
+        """S_1 on all rod dofs (only with ``basis='rod-dofs'``)."""
+        if self.basis_kind != "rod-dofs":
+            raise ParameterError("basis", self.basis_kind, "rod-dofs for S_1 on all rod dofs")
+        return self.s1
+
+    # -- fields ----------------------------------------------------------------------------------
+    def owned_field(self, q, u_free_local) -> np.ndarray:
+        """Owned dof values of the whole FE space (local ordering) from rod dofs q and this rank's
+        free matrix values (the layout of K_ff)."""
+        u = np.zeros(self._n_owned)
+        u[self.part.tied] = self.part.t_local @ np.asarray(q)
+        u[self.part.free] = u_free_local
+        return u
+
+    def participation(self, q, u_owned) -> float:
+        r"""Outer-surface lateral displacement relative to the rod's: the least-squares factor
+        ``alpha = sum_i u_lat(X_i) . w(x_i) / sum_i |w(x_i)|^2`` over the outer-surface dofs (its
+        rigid co-motion with the rod; ``|alpha| ~ 1`` for whole-column bending, ~ exp(-q (R - a))
+        for local modes). Collective."""
+        from mpi4py import MPI
+
+        dy, xy = self._on[Group.OUTER, Y_]
+        dz, xz = self._on[Group.OUTER, Z_]
+        nb = self.beam.ndofs
+        q = np.asarray(q)
+        wy = self.beam.evaluate(q[:nb], np.clip(xy[:, 0], 0, 1)) if dy.size else np.zeros(0)
+        wz = self.beam.evaluate(q[nb:], np.clip(xz[:, 0], 0, 1)) if dz.size else np.zeros(0)
+        num = float(u_owned[dy] @ wy + u_owned[dz] @ wz)
+        den = float(wy @ wy + wz @ wz)
+        num, den = self.comm.allreduce(np.array([num, den]), op=MPI.SUM)
+        return abs(num) / max(den, np.finfo(float).tiny)
+
+    def k_eff(self, eta: float, n_max: int = 12) -> tuple:
+        """K_eff(n), n = 1..n_max: the condensed matrix energy of ``sin(n pi x)`` in the y plane over
+        ``int sin^2`` (:func:`fem_rodmatrix.solve.condensation.sine_foundation_k_over_eta`)."""
+        from ..solve.condensation import sine_foundation_k_over_eta
+
+        if self.condensation is None or self.basis_kind != "rod-dofs":
+            return ()
+        nb = self.beam.ndofs
+        n = np.arange(1, n_max + 1)
+        per_eta = sine_foundation_k_over_eta(self.s1[:nb, :nb], self.beam, n)
+        nu = self.case.matrix.poisson
+        return tuple(FoundationStiffness(int(m), float(eta * k), float(k), float(k * 2 * np.pi**4 * (1 + nu)))
+                     for m, k in zip(n, per_eta))
+
+    # -- solve -----------------------------------------------------------------------------------
+    def eigenpairs(self, eta: float, ends: str, n_eig: int, method: str):
+        """Rod eigenvectors q (2 n_r x m, replicated), f, residuals and this rank's owned fields."""
+        from ..solve.linalg import vec_to_numpy_all
+
+        if method == "condensed":
+            from ..solve.condensation import condensed_buckling_modes
+
+            if self.condensation is None:
+                self.condense()
+            if self.basis_kind == "ritz" and ends != self._ritz_ends:
+                raise ParameterError("ends", ends, f"{self._ritz_ends} (the Ritz basis of this model)")
+            basis = self.condensation.basis
+            pairs = condensed_buckling_modes(self.s1, self.k_rod, self.k_g, eta, self._free_rod_dofs(ends),
+                                             n_eig, basis=basis)
+            q = pairs.vectors
+            fields = []
+            for j in range(q.shape[1]):
+                coef = q[:, j] if basis is None else np.linalg.lstsq(basis, q[:, j], rcond=None)[0]
+                u_f = self.condensation.lift(coef)
+                fields.append(self.owned_field(q[:, j], u_f.getArray(readonly=True).copy()))
+                u_f.destroy()
+            return pairs.values, q, pairs.residuals, fields
+        from ..solve.condensation import full_system
+        from ..solve.eigen import slepc_buckling_modes
+
+        kk, kg, n_r = full_system(self.k_ff, self.k_fr, self.k_rr, self.k_rod, self.k_g, eta,
+                                  self._constrained_rod_dofs(ends))
+        pairs = slepc_buckling_modes(kk, kg, n_eig)
+        q, fields = [], []
+        for v in pairs.vectors:
+            local = v.getArray(readonly=True)
+            rod_part = local[:n_r] if self.comm.rank == 0 else np.zeros(n_r)
+            rod_part = self.comm.bcast(np.array(rod_part), root=0)
+            q.append(rod_part)
+            fields.append(self.owned_field(rod_part, local[n_r:] if self.comm.rank == 0 else local.copy()))
+        del vec_to_numpy_all
+        kk.destroy()
+        kg.destroy()
+        q = np.column_stack(q) if q else np.zeros((n_r, 0))
+        return pairs.values, q, pairs.residuals, fields
+
+    def solve(self, eta: float | None = None, ends: str | None = None, n_modes: int = 6,
+              global_threshold: float = 0.5, method: str | None = None) -> BucklingResult:
+        """Buckling modes at ``eta`` for rod ``ends`` (defaults: the case's); ``n_modes`` distinct
+        mode shapes are reported (2 n_modes + 2 eigenpairs are computed: every lateral mode comes
+        as a y/z twin)."""
+        from ..config import require_eta
+
+        t_start = time.perf_counter()
+        eta = self.case.eta if eta is None else require_eta(eta)
+        ends = self.case.ends if ends is None else ends
+        require_choice("ends", ends, ("pinned", "clamped"))
+        method = method or self.method
+        require_choice("solver", method, ("condensed", "full"))
+        n_modes = require_integer_at_least("modes", n_modes, 1)
+        timings = dict(self.timings)
+        t0 = time.perf_counter()
+        values, q, residuals, fields = self.eigenpairs(eta, ends, 2 * n_modes + 2, method)
+        timings["eigen"] = self._max_time(t0)
+        if values.size < 2:
+            raise RuntimeError(f"only {values.size} eigenpair(s) converged")
+        part = [self.participation(q[:, j], fields[j]) for j in range(q.shape[1])]
+        f = values / np.pi**2
+        modes = mode_records(self.beam, ends, f, q, part, residuals, planes=2, threshold=global_threshold)
+        modes = modes[:n_modes]
+        self.last_fields, self.last_rod, self.last_f = fields, q, f
+        setup = sum(v for k, v in self.timings.items())
+        st = self.mesh_data.stats
+        info = {"variant": self.mesh_spec.variant, "cells": st.num_cells, "cell_type": st.cell_type,
+                "axial_elements": self.beam.n_elements, "rod_element_size": float(np.max(np.diff(self.beam.nodes))),
+                "degree": self.degree, "formulation": self.formulation, "basis": self.basis_kind,
+                "ranks": self.comm.size, "matrix_dofs_total": self.n_all,
+                **{k: v for k, v in self.mesh_spec.as_dict().items()}}
+        return BucklingResult(
+            model=MODEL, coupling=self.coupling, eta=eta, ends=ends, outer=self.case.outer,
+            matrix_ends=self.case.matrix_ends, modes=modes, dofs=self.dofs,
+            wall_time_s=setup + time.perf_counter() - t_start,
+            residual_max=float(np.max(residuals)), k_eff=self.k_eff(eta), solver=method,
+            rod=self.case.rod, matrix=self.case.matrix, mesh=tuple(sorted(info.items())),
+            timings_s=tuple(timings.items()))
+
+    # -- output ----------------------------------------------------------------------------------
+    def write_vtk(self, directory, n_modes: int = 4) -> list:
+        """Write the lowest modes of the last :meth:`solve`: the matrix displacement at full P2/Q2
+        resolution (``mode_NN.pvd``, VTKFile) and the rod centreline as a polyline
+        (``rod_mode_NN.vtk``, legacy VTK, written by rank 0). Returns the paths (rank 0)."""
+        from pathlib import Path
+
+        from ..dolfinx_compat import fem3d as dfc
+
+        if not hasattr(self, "last_fields"):
+            raise ParameterError("vtk", str(directory), "a model that has been solved first")
+        out = Path(directory)
+        if self.comm.rank == 0:
+            out.mkdir(parents=True, exist_ok=True)
+        self.comm.barrier()
+        paths = []
+        x = np.linspace(0.0, 1.0, 20 * self.beam.n_elements + 1)
+        nb = self.beam.ndofs
+        for j in range(min(n_modes, len(self.last_fields))):
+            scale = 1.0 / max(np.max(np.abs(self.last_rod[:, j])), np.finfo(float).tiny)
+            u = dfc.displacement_function(self.space, self.mixed, self.last_fields[j] * scale,
+                                          name=f"u_mode{j}")
+            p = out / f"mode_{j:02d}.pvd"
+            dfc.write_vtk_functions(p, self.comm, [u])
+            paths.append(p)
+            if self.comm.rank == 0:
+                wy = self.beam.evaluate(self.last_rod[:nb, j] * scale, x)
+                wz = self.beam.evaluate(self.last_rod[nb:, j] * scale, x)
+                rp = out / f"rod_mode_{j:02d}.vtk"
+                _write_polyline(rp, np.column_stack([x, wy, wz]), f"rod centreline, mode {j}, "
+                                f"f = {self.last_f[j]:.8g}")
+                paths.append(rp)
+        return paths
+
+
+def _write_polyline(path, points: np.ndarray, title: str) -> None:
+    """Legacy-VTK polydata with one polyline (the deflected rod axis, x / L; deflection in y, z)."""
+    n = points.shape[0]
+    lines = ["# vtk DataFile Version 3.0", title[:250], "ASCII", "DATASET POLYDATA", f"POINTS {n} double"]
+    lines += [f"{p[0]:.12g} 0 0" for p in points]
+    lines += [f"LINES 1 {n + 1}", " ".join(map(str, [n] + list(range(n))))]
+    lines += [f"POINT_DATA {n}", "VECTORS w double"]
+    lines += [f"0 {p[1]:.12g} {p[2]:.12g}" for p in points]
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+def solve_buckling(case: BucklingCase, mesh: MeshSpec | None = None, solver: SolverSpec | None = None, *,
+                   formulation: str = "displacement", comm=None) -> BucklingResult:
+    """One buckling solve of the 3D model (mirrors ``fem.axisym.solve_buckling``)."""
+    solver = solver or SolverSpec()
+    model = Solid3DModel(case, mesh, formulation=formulation, method=solver.method, comm=comm)
+    return model.solve(case.eta, case.ends, solver.n_modes, solver.global_threshold)
