@@ -1,0 +1,146 @@
+"""``fem-rodmatrix buckle``: linear buckling of the rod in the matrix by an FE model.
+
+Models are dispatched through ``MODEL_RUNNERS``: ``"module:function"`` strings, imported only when
+used (dolfinx stays out of ``--help``). A runner has the signature
+``runner(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult`` and reads its own mesh
+options from ``args``; every model shares the case, solver, output and JSON code below.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+from ..config import MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS
+from ..errors import ParameterError, require_choice, require_integer_at_least, require_open_interval
+from .common import add_rod_matrix_options, print_json, rod_matrix_from_args
+
+#: model name -> "module:function" (the 3D model plugs in here)
+MODEL_RUNNERS = {
+    "axisym": "fem_rodmatrix.fem.axisym:buckle_from_args",
+    "3d": "fem_rodmatrix.fem.solid:buckle_from_args",
+}
+COUPLINGS = ("surface", "line")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "buckle",
+        help="FE linear buckling: f_n, f_cr, Delta f/f_cr, K_eff(n) (axisym or 3d model)",
+        description="Linear buckling of the rod embedded in the matrix cylinder. f is in units of "
+        "pi^2 E_r I_r / L^2 (1 = Euler load of the pinned bare rod); eta = E_m L^4 / (E_r I_r) "
+        "(0 = bare rod). Defaults: the paper's FE case, pinned rod, sliding matrix ends, outer "
+        "surface held laterally (sleeve).",
+    )
+    p.add_argument("--model", default="axisym", help="axisym (harmonic meridian model, fast, exact 3D "
+                   "physics for this axisymmetric geometry) or 3d")
+    p.add_argument("--eta", type=float, required=True, help="dimensionless matrix stiffness E_m L^4/(E_r I_r)")
+    p.add_argument("--ends", default="pinned", help="rod ends: " + ", ".join(ROD_ENDS))
+    p.add_argument("--outer", default="sleeve", help="outer surface r = R: free, sleeve (lateral "
+                   "displacement held, axially free) or fixed")
+    p.add_argument("--matrix-ends", default="sliding", help="matrix end faces: sliding (lateral held, "
+                   "axially free; the exact-reference case), glued or free")
+    p.add_argument("--coupling", default="surface", help="rod-matrix coupling: surface (resolved rod "
+                   "radius) or line (3d only)")
+    p.add_argument("--modes", type=int, default=6, help="number of distinct modes to compute (>= 2)")
+    p.add_argument("--solver", default="condensed", help="condensed (Schur complement on the rod "
+                   "dofs + dense eigensolve) or full (SLEPc shift-and-invert on the whole system)")
+    p.add_argument("--global-threshold", type=float, default=0.5, help="participation (outer-surface "
+                   "over rod lateral displacement) from which a mode counts as global")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument("--vtk", metavar="DIR", help="write the lowest modes for ParaView into DIR")
+    add_rod_matrix_options(p)
+    mesh = p.add_argument_group("mesh options")
+    mesh.add_argument("--level", default="default", help="refinement level: coarse, default or fine")
+    mesh.add_argument("--rod-element-size-m", type=float, help="element length along the rod (overrides "
+                      "the level's axial count)")
+    ax = p.add_argument_group("axisym options")
+    ax.add_argument("--refine", type=int, default=0, help="uniform refinements of the meridian mesh (each "
+                    "halves both element sizes)")
+    ax.add_argument("--n-x", type=int, help="axial elements (overrides the level)")
+    ax.add_argument("--n-r", type=int, help="radial elements, geometric in r (overrides the level)")
+    ax.add_argument("--cell", default="triangle", help="triangle or quadrilateral")
+    ax.add_argument("--formulation", default="mixed", help="mixed (P2/P1 displacement-pressure, default) "
+                    "or displacement (P2 only; locks as nu -> 0.5)")
+    p.set_defaults(func=run)
+
+
+def case_from_args(args):
+    """BucklingCase and SolverSpec from the parsed options (ParameterError on bad input)."""
+    from ..solve.case import BucklingCase, SolverSpec
+
+    require_choice("ends", args.ends, ROD_ENDS)
+    require_choice("outer", args.outer, OUTER_SURFACE)
+    require_choice("matrix_ends", args.matrix_ends, MATRIX_ENDS)
+    require_choice("coupling", args.coupling, COUPLINGS)
+    require_integer_at_least("modes", args.modes, 2)
+    require_open_interval("global_threshold", args.global_threshold, 0.0, float("inf"))
+    rod, matrix = rod_matrix_from_args(args)
+    case = BucklingCase(eta=args.eta, ends=args.ends, outer=args.outer, matrix_ends=args.matrix_ends,
+                        rod=rod, matrix=matrix)
+    solver = SolverSpec(method=args.solver, n_modes=args.modes, global_threshold=args.global_threshold)
+    return case, solver
+
+
+def load_runner(model: str):
+    require_choice("model", model, tuple(MODEL_RUNNERS))
+    module_name, func = MODEL_RUNNERS[model].split(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        if exc.name == module_name:
+            raise ParameterError("model", model, "a model that is installed (the " + model
+                                 + " model is not built yet)") from None
+        raise
+    return getattr(module, func)
+
+
+def run(args) -> int:
+    case, solver = case_from_args(args)
+    require_choice("model", args.model, tuple(MODEL_RUNNERS))
+    if args.model == "axisym" and args.coupling != "surface":
+        raise ParameterError("coupling", args.coupling, "surface for --model axisym (the harmonic model "
+                             "resolves the rod radius)")
+    runner = load_runner(args.model)
+    result = runner(args, case, solver)
+    if _rank() != 0:
+        return 0
+    for w in result.warnings:
+        print(f"fem-rodmatrix buckle: warning: {w}", file=sys.stderr)
+    if args.json:
+        print_json(result.to_json())
+    else:
+        print(format_result(result))
+    return 0
+
+
+def _rank() -> int:
+    try:
+        from mpi4py import MPI
+
+        return MPI.COMM_WORLD.rank
+    except ImportError:  # pragma: no cover
+        return 0
+
+
+def format_result(result) -> str:
+    """Human-readable table of a BucklingResult."""
+    lines = [
+        f"model {result.model} ({result.coupling}), eta = {result.eta:g}, ends {result.ends}, outer "
+        f"{result.outer}, matrix ends {result.matrix_ends}, solver {result.solver}",
+        f"dofs {result.dofs}, wall time {result.wall_time_s:.2f} s, max residual {result.residual_max:.1e}",
+        f"f_cr = {_fmt(result.f_cr)}   Delta f/f_cr = {_fmt(result.delta_f_over_f_cr)}   "
+        f"critical n = {result.critical_n}",
+        "",
+        f"{'f':>12} {'n':>3} {'plane':>5} {'kind':>6} {'symmetry':>13} {'participation':>13}",
+    ]
+    for m in result.modes:
+        lines.append(f"{m.f:12.6f} {m.n:3d} {m.plane:>5} {m.kind:>6} {m.symmetry:>13} {m.participation:13.3e}")
+    if result.k_eff:
+        lines += ["", f"{'n':>3} {'k_eff':>12} {'K_eff/G_m':>10}"]
+        lines += [f"{k.n:3d} {k.k:12.4f} {k.K_over_G:10.5f}" for k in result.k_eff[:10]]
+    return "\n".join(lines)
+
+
+def _fmt(x) -> str:
+    return "n/a" if x != x else f"{x:.6g}"  # NaN check

@@ -1,0 +1,163 @@
+"""Every dolfinx-version-specific FE call of the harmonic model (written for dolfinx 0.5.2).
+
+Function spaces, meshes built from arrays, facet tags, form compilation and assembly to scipy,
+Dirichlet/tie dof location, dof coordinates, and function vector access live here and only here.
+
+Porting notes for dolfinx >= 0.9 (the only places to change):
+
+- elements: 0.5 uses ``ufl.VectorElement`` / ``ufl.MixedElement`` and
+  ``dolfinx.fem.FunctionSpace(mesh, element)``; 0.9 uses ``basix.ufl.element(..., shape=(3,))``,
+  ``basix.ufl.mixed_element`` and ``dolfinx.fem.functionspace(mesh, element)``.
+- ``create_mesh_from_arrays``: 0.5 ``dolfinx.mesh.create_mesh(comm, cells, x, ufl.Mesh(...))``; 0.9
+  takes a basix coordinate element (``ufl.Mesh(basix.ufl.element("Lagrange", cell, 1, shape=(2,)))``).
+- ``collapse`` returns ``(space, map)`` in both; ``locate_dofs_topological`` with a pair of spaces
+  is unchanged.
+- ``assemble_csr``: 0.5 ``dolfinx.fem.petsc.assemble_matrix(form)``; 0.9 also offers
+  ``dolfinx.fem.assemble_matrix(form).to_scipy()``.
+- quadrature degree through ``ufl.dx(metadata=...)`` is unchanged; ``form_compiler_params`` was
+  renamed ``form_compiler_options`` in 0.6.
+- ``function_values``: ``Function.x.array`` in 0.5 and 0.9.
+- ``write_vtk``: ``dolfinx.io.VTKFile`` in 0.5 and 0.9 (``VTXWriter`` is the alternative).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import dolfinx
+import dolfinx.fem
+import dolfinx.fem.petsc
+import dolfinx.mesh
+import ufl
+
+DOLFINX_VERSION = dolfinx.__version__
+
+_CELLS = {"triangle": dolfinx.mesh.CellType.triangle, "quadrilateral": dolfinx.mesh.CellType.quadrilateral}
+
+
+def create_mesh_from_arrays(comm, cells: np.ndarray, points: np.ndarray, cell: str):
+    """2D mesh of straight-sided (degree-1) ``cell`` ("triangle" or "quadrilateral") from arrays.
+
+    ``cells`` (num_cells, 3 or 4) vertex indices (quadrilaterals in dolfinx's tensor order
+    (0,0), (1,0), (0,1), (1,1)); ``points`` (num_points, 2). Every rank passes the full arrays when
+    ``comm`` is COMM_SELF.
+    """
+    domain = ufl.Mesh(ufl.VectorElement("Lagrange", cell, 1, dim=2))
+    return dolfinx.mesh.create_mesh(comm, np.asarray(cells, dtype=np.int64),
+                                    np.asarray(points, dtype=np.float64), domain)
+
+
+def tag_boundary_facets(mesh, markers: dict):
+    """Facet MeshTags from ``{tag: callable(x) -> bool array}`` on boundary facets (x shape (3, n))."""
+    fdim = mesh.topology.dim - 1
+    mesh.topology.create_connectivity(fdim, mesh.topology.dim)
+    idx, val = [], []
+    for tag, marker in markers.items():
+        facets = dolfinx.mesh.locate_entities_boundary(mesh, fdim, marker)
+        idx.append(facets)
+        val.append(np.full(facets.size, int(tag), dtype=np.int32))
+    idx = np.concatenate(idx)
+    val = np.concatenate(val)
+    order = np.argsort(idx, kind="stable")
+    idx, val = idx[order], val[order]
+    keep = np.r_[True, idx[1:] != idx[:-1]]  # a facet belongs to one group (first wins)
+    return dolfinx.mesh.meshtags(mesh, fdim, idx[keep].astype(np.int32), val[keep])
+
+
+def tagged_facets(tags, value: int) -> np.ndarray:
+    return tags.indices[tags.values == int(value)]
+
+
+def harmonic_space(mesh, degree: int = 2, mixed: bool = False):
+    """Space of the harmonic amplitudes (U, V, W): vector Lagrange of ``degree`` with 3 components
+    on the 2D meridian mesh; with ``mixed`` also a scalar pressure amplitude of degree - 1
+    (Taylor--Hood)."""
+    cell = mesh.ufl_cell()
+    ve = ufl.VectorElement("Lagrange", cell, degree, dim=3)
+    if not mixed:
+        return dolfinx.fem.FunctionSpace(mesh, ve)
+    pe = ufl.FiniteElement("Lagrange", cell, degree - 1)
+    return dolfinx.fem.FunctionSpace(mesh, ufl.MixedElement([ve, pe]))
+
+
+def displacement_subspace(space, mixed: bool, component: int):
+    """The scalar subspace of displacement ``component`` (0 = U, 1 = V, 2 = W)."""
+    return space.sub(0).sub(component) if mixed else space.sub(component)
+
+
+def component_dofs(space, mixed: bool, component: int, facets, fdim: int = 1):
+    """Dofs of one displacement component on ``facets`` and their (x, r) coordinates.
+
+    Returns
+    -------
+    (dofs, coords) : ndarray of int (indices into the full space's dof vector), ndarray (n, 2)
+    """
+    sub = displacement_subspace(space, mixed, component)
+    collapsed, _ = sub.collapse()
+    pairs = dolfinx.fem.locate_dofs_topological((sub, collapsed), fdim, np.asarray(facets, dtype=np.int32))
+    parent, local = (np.asarray(p, dtype=np.int64) for p in pairs)  # 0.5: [parent dofs, collapsed dofs]
+    coords = collapsed.tabulate_dof_coordinates()[local, :2]
+    return parent, coords
+
+
+def all_component_dofs(space, mixed: bool, component: int):
+    """Every dof of one displacement component and its (x, r) coordinates."""
+    sub = displacement_subspace(space, mixed, component)
+    collapsed, parent = sub.collapse()
+    coords = collapsed.tabulate_dof_coordinates()[:, :2]
+    return np.asarray(parent, dtype=np.int64), coords
+
+
+def num_dofs(space) -> int:
+    """Global number of scalar dofs of ``space``."""
+    im = space.dofmap.index_map
+    return im.size_global * space.dofmap.index_map_bs
+
+
+def trial_test(space):
+    return ufl.TrialFunction(space), ufl.TestFunction(space)
+
+
+def split_mixed(u, mixed: bool):
+    """``(displacement, pressure)`` of a trial/test function (pressure None without ``mixed``)."""
+    if mixed:
+        return ufl.split(u)
+    return u, None
+
+
+def spatial_coordinate(mesh):
+    return ufl.SpatialCoordinate(mesh)
+
+
+def measure_dx(mesh, quadrature_degree: int):
+    return ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": int(quadrature_degree)})
+
+
+def assemble_csr(bilinear_form):
+    """Assemble a UFL bilinear form (no boundary conditions) to a scipy CSR matrix (serial)."""
+    import scipy.sparse as sp
+
+    a = dolfinx.fem.petsc.assemble_matrix(dolfinx.fem.form(bilinear_form))
+    a.assemble()
+    indptr, indices, data = a.getValuesCSR()
+    out = sp.csr_matrix((data, indices, indptr), shape=a.getSize())
+    a.destroy()
+    return out
+
+
+def function_from_values(space, values: np.ndarray, name: str = "u"):
+    """A dolfinx Function on ``space`` whose dof vector is ``values``."""
+    f = dolfinx.fem.Function(space, name=name)
+    f.x.array[:] = values
+    return f
+
+
+def interpolate_displacement(space, mixed: bool, fn) -> np.ndarray:
+    """Dof vector of ``space`` with the displacement interpolated from ``fn(x) -> (3, n)`` (x: (3, n)
+    points) and zero pressure."""
+    f = dolfinx.fem.Function(space)
+    if mixed:
+        f.sub(0).interpolate(fn)
+    else:
+        f.interpolate(fn)
+    return f.x.array.copy()
