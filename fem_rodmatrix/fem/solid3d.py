@@ -55,7 +55,7 @@ import scipy.sparse as sp
 from ..errors import ParameterError, require_choice, require_integer_at_least
 from ..mesh.groups import Group
 from ..mesh.spec import MeshSpec
-from ..result import BucklingResult, FoundationStiffness, mode_records
+from ..result import BucklingResult, FoundationStiffness
 from ..rod.beam import HermiteBeam, two_planes
 from ..solve.case import AXIAL, LATERAL, MATRIX_END_CONSTRAINTS, OUTER_CONSTRAINTS, BucklingCase, SolverSpec
 
@@ -66,6 +66,9 @@ FORMULATIONS = ("displacement", "mixed")
 #: upper bounds). Measured in benchmarks/bench_solid3d.py; ``rod-dofs`` is the default (see there).
 BASES = ("rod-dofs", "ritz")
 X_, Y_, Z_ = 0, 1, 2
+#: (relative eigenvalue gap, span residual) below which two pairs are one y/z twin
+TWIN_TOL_STRUCTURED = (1e-3, 1e-2)
+TWIN_TOL_UNSTRUCTURED = (5e-2, 0.5)
 _COMPONENTS = {LATERAL: (Y_, Z_), AXIAL: (X_,)}
 
 
@@ -127,9 +130,12 @@ class Solid3DModel:
     mesh : MeshSpec
         Mesh parameters; ``mesh.coupling`` selects ``surface`` or ``line``
         (:func:`fem_rodmatrix.mesh.mesh_spec_for_level`). Default: ``MeshSpec()`` (surface).
-    formulation : {"displacement", "mixed"}
-        ``displacement``: P2/Q2 displacement only; ``mixed``: Taylor--Hood u-p (free of volumetric
-        locking as nu -> 1/2, indefinite K_ff factorised by MUMPS LDL^T).
+    formulation : {"mixed", "displacement"}
+        ``mixed`` (default): Taylor--Hood u-p, P2/P1 or Q2/Q1 (free of volumetric locking as
+        nu -> 1/2; indefinite K_ff, factorised by MUMPS LDL^T); ``displacement``: P2/Q2 only. At the
+        paper's nu = 0.495 the displacement form locks: on the coarse structured mesh (R = 1 cm,
+        sleeve) K_eff(n = 1..4) is 3-4 % too stiff against the exact K(q), the mixed form 0.3 %
+        (same mesh, ~5 % more dofs, ~30 % more factorisation time).
     degree : int
         Displacement degree (2).
     method : {"condensed", "full"}
@@ -144,7 +150,7 @@ class Solid3DModel:
         An already built mesh of this geometry (skips the mesh stage).
     """
 
-    def __init__(self, case: BucklingCase, mesh: MeshSpec | None = None, *, formulation: str = "displacement",
+    def __init__(self, case: BucklingCase, mesh: MeshSpec | None = None, *, formulation: str = "mixed",
                  degree: int = 2, method: str = "condensed", basis: str = "rod-dofs", ritz_modes: int = 16,
                  comm=None, mesh_data=None, use_cache: bool = True):
         from ..dolfinx_compat import fem3d as dfc
@@ -338,6 +344,16 @@ class Solid3DModel:
             raise ParameterError("basis", self.basis_kind, "rod-dofs for S_1 on all rod dofs")
         return self.s1
 
+    @property
+    def twin_tolerances(self) -> tuple[float, float]:
+        """(eigenvalue, span) tolerances of the y/z twin merge: tight on the structured O-grid, whose
+        90-degree symmetry makes twins exact to round-off; loose on tetrahedral meshes (``line``,
+        ``surface-tet``), whose asymmetry splits twins by up to ~1-2 % on coarse meshes (measured:
+        split 0.3-1.2 %, span residual 0.01-0.37 for twins vs > 0.99 for distinct shapes)."""
+        if self.mesh_spec.variant == "surface-hex":
+            return TWIN_TOL_STRUCTURED
+        return TWIN_TOL_UNSTRUCTURED
+
     # -- fields ----------------------------------------------------------------------------------
     def owned_field(self, q, u_free_local) -> np.ndarray:
         """Owned dof values of the whole FE space (local ordering) from rod dofs q and this rank's
@@ -443,7 +459,8 @@ class Solid3DModel:
             raise RuntimeError(f"only {values.size} eigenpair(s) converged")
         part = [self.participation(q[:, j], fields[j]) for j in range(q.shape[1])]
         f = values / np.pi**2
-        modes = mode_records(self.beam, ends, f, q, part, residuals, planes=2, threshold=global_threshold)
+        modes, split = mode_records_3d(self.beam, ends, f, q, part, residuals, global_threshold,
+                                       *self.twin_tolerances)
         modes = modes[:n_modes]
         self.last_fields, self.last_rod, self.last_f = fields, q, f
         setup = sum(v for k, v in self.timings.items())
@@ -451,7 +468,7 @@ class Solid3DModel:
         info = {"variant": self.mesh_spec.variant, "cells": st.num_cells, "cell_type": st.cell_type,
                 "axial_elements": self.beam.n_elements, "rod_element_size": float(np.max(np.diff(self.beam.nodes))),
                 "degree": self.degree, "formulation": self.formulation, "basis": self.basis_kind,
-                "ranks": self.comm.size, "matrix_dofs_total": self.n_all,
+                "ranks": self.comm.size, "matrix_dofs_total": self.n_all, "twin_split_max": split,
                 **{k: v for k, v in self.mesh_spec.as_dict().items()}}
         return BucklingResult(
             model=MODEL, coupling=self.coupling, eta=eta, ends=ends, outer=self.case.outer,
@@ -496,6 +513,32 @@ class Solid3DModel:
         return paths
 
 
+def mode_records_3d(beam, ends, f, q, participation, residuals, threshold, rel_tol, span_tol):
+    """Distinct labelled modes of a two-plane rod (:func:`fem_rodmatrix.result.mode_records` with
+    ``planes=2``, plus a span tolerance for meshes that split the twins). Returns the records and the
+    largest relative split of a merged twin pair."""
+    from ..post.modes import GLOBAL, LOCAL, PLANE_BOTH, classify_kind, label_modes, merge_plane_twins, plane_of
+    from ..result import ModeRecord
+
+    kinds = classify_kind(participation, threshold)
+    gram = beam.geometric_stiffness()
+    n_r = beam.ndofs
+    qy, qz = q[:n_r], q[n_r:]
+    records, split = [], 0.0
+    for group in merge_plane_twins(f, qy, qz, gram, rel_tol=rel_tol, span_tol=span_tol):
+        j = group[0]
+        ey, ez = qy[:, j] @ (gram @ qy[:, j]), qz[:, j] @ (gram @ qz[:, j])
+        lab = label_modes(beam, qy[:, j] if ey >= ez else qz[:, j], ends)[0]
+        plane = PLANE_BOTH if len(group) == 2 else plane_of(qy[:, j], qz[:, j], gram)
+        if len(group) == 2:
+            split = max(split, abs(f[group[1]] - f[group[0]]) / abs(f[group[0]]))
+        kind = GLOBAL if any(kinds[i] == GLOBAL for i in group) else LOCAL
+        records.append(ModeRecord(float(f[j]), lab.n, plane, kind, lab.symmetry, lab.purity,
+                                  float(max(participation[i] for i in group)),
+                                  float(max(residuals[i] for i in group))))
+    return tuple(records), float(split)
+
+
 def _write_polyline(path, points: np.ndarray, title: str) -> None:
     """Legacy-VTK polydata with one polyline (the deflected rod axis, x / L; deflection in y, z)."""
     n = points.shape[0]
@@ -509,8 +552,51 @@ def _write_polyline(path, points: np.ndarray, title: str) -> None:
 
 
 def solve_buckling(case: BucklingCase, mesh: MeshSpec | None = None, solver: SolverSpec | None = None, *,
-                   formulation: str = "displacement", comm=None) -> BucklingResult:
+                   formulation: str = "mixed", comm=None) -> BucklingResult:
     """One buckling solve of the 3D model (mirrors ``fem.axisym.solve_buckling``)."""
     solver = solver or SolverSpec()
     model = Solid3DModel(case, mesh, formulation=formulation, method=solver.method, comm=comm)
     return model.solve(case.eta, case.ends, solver.n_modes, solver.global_threshold)
+
+
+#: Matrix radius (m) of the paper's geometry, for which the named mesh levels are sized.
+_LEVEL_MATRIX_RADIUS_M = 0.01
+
+
+def mesh_spec_3d(level: str = "default", coupling: str = "surface", matrix=None, **overrides) -> MeshSpec:
+    """The named mesh level for the 3D model, with the far-field size scaled to the matrix radius.
+
+    The levels of :func:`fem_rodmatrix.mesh.mesh_spec_for_level` are sized for R = 1 cm; for a wider
+    matrix (the ``unbounded`` study, R >= L) their far-field cap would fill the whole cylinder with
+    near-field elements (235k dofs at the coarse level for R = L). Here the cap grows like
+    ``far_field_size_m * R / 1 cm`` (the local modes decay like exp(-n pi r / L) and the grading
+    already resolves the near field); explicit ``overrides`` win.
+    """
+    from ..mesh import mesh_spec_for_level
+
+    spec = mesh_spec_for_level(level, coupling=coupling)
+    changes = {}
+    if matrix is not None and matrix.radius_m > _LEVEL_MATRIX_RADIUS_M and "far_field_size_m" not in overrides:
+        changes["far_field_size_m"] = spec.far_field_size_m * matrix.radius_m / _LEVEL_MATRIX_RADIUS_M
+    changes.update(overrides)
+    return spec.with_changes(**changes) if changes else spec
+
+
+def run_buckle_3d(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult:
+    """Runner of ``fem-rodmatrix buckle --model 3d`` (``commands/buckle.py``: ``MODEL_RUNNERS``).
+
+    Reads ``args.coupling``, ``args.level``, ``args.rod_element_size_m``, ``args.formulation`` and
+    ``args.vtk``; runs under ``mpirun -n N`` (only rank 0 prints)."""
+    formulation = getattr(args, "formulation", "mixed") or "mixed"
+    require_choice("formulation", formulation, FORMULATIONS)
+    overrides = {}
+    size = getattr(args, "rod_element_size_m", None)
+    if size is not None:
+        overrides["rod_element_size_m"] = size
+    spec = mesh_spec_3d(getattr(args, "level", "default"), getattr(args, "coupling", "surface"), case.matrix,
+                        **overrides)
+    model = Solid3DModel(case, spec, formulation=formulation, method=solver.method)
+    result = model.solve(case.eta, case.ends, solver.n_modes, solver.global_threshold)
+    if getattr(args, "vtk", None):
+        model.write_vtk(args.vtk, n_modes=min(solver.n_modes, 4))
+    return result
