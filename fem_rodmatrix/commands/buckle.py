@@ -18,7 +18,7 @@ from .common import add_rod_matrix_options, print_json, rod_matrix_from_args
 #: model name -> "module:function" (the 3D model plugs in here)
 MODEL_RUNNERS = {
     "axisym": "fem_rodmatrix.fem.axisym:buckle_from_args",
-    "3d": "fem_rodmatrix.fem.solid:buckle_from_args",
+    "3d": "fem_rodmatrix.fem.solid3d:run_buckle_3d",
 }
 COUPLINGS = ("surface", "line")
 
@@ -92,7 +92,10 @@ def load_runner(model: str):
             raise ParameterError("model", model, "a model that is installed (the " + model
                                  + " model is not built yet)") from None
         raise
-    return getattr(module, func)
+    runner = getattr(module, func, None)
+    if runner is None:
+        raise ParameterError("model", model, f"a model whose back end {MODEL_RUNNERS[model]} exists")
+    return runner
 
 
 def run(args) -> int:
