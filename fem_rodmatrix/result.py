@@ -167,7 +167,8 @@ class BucklingResult:
 
 
 def mode_records(beam, ends: str, f, q, participation, residuals, *, planes: int = 1,
-                 threshold: float = 0.5, twin_tol: float = 1e-3) -> tuple:
+                 threshold: float = 0.5, twin_tol: float = 1e-3, span_tol: float = 1e-2,
+                 return_split: bool = False):
     """Distinct, labelled modes from eigenvalues and rod eigenvectors (shared by all models).
 
     Parameters
@@ -187,6 +188,15 @@ def mode_records(beam, ends: str, f, q, participation, residuals, *, planes: int
     planes : {1, 2}
         1 for a model that solves one plane of an exactly degenerate pair (harmonic model: plane
         ``"yz"``); 2 for a model with both lateral directions (twins merged here).
+    twin_tol, span_tol : float
+        Eigenvalue and span tolerances of :func:`fem_rodmatrix.post.modes.merge_plane_twins`
+        (loosen both on meshes without the 90-degree symmetry, which split the twins).
+    return_split : bool
+        Also return the largest relative eigenvalue split of a merged twin pair (0 for planes=1).
+
+    Returns
+    -------
+    tuple of ModeRecord, or (records, split) with ``return_split``
     """
     f = np.asarray(f, dtype=float)
     q = np.asarray(q, dtype=float)
@@ -196,14 +206,17 @@ def mode_records(beam, ends: str, f, q, participation, residuals, *, planes: int
     n_r = beam.ndofs
     if planes == 1:
         labels = label_modes(beam, q, ends)
-        return tuple(ModeRecord(float(f[j]), lab.n, PLANE_BOTH, kinds[j], lab.symmetry, lab.purity,
-                                float(participation[j]), float(residuals[j]))
-                     for j, lab in enumerate(labels))
+        records = tuple(ModeRecord(float(f[j]), lab.n, PLANE_BOTH, kinds[j], lab.symmetry, lab.purity,
+                                   float(participation[j]), float(residuals[j]))
+                        for j, lab in enumerate(labels))
+        return (records, 0.0) if return_split else records
     gram = beam.geometric_stiffness()
     qy, qz = q[:n_r], q[n_r:]
-    records = []
-    for group in merge_plane_twins(f, qy, qz, gram, rel_tol=twin_tol):
+    records, split = [], 0.0
+    for group in merge_plane_twins(f, qy, qz, gram, rel_tol=twin_tol, span_tol=span_tol):
         j = group[0]
+        if len(group) == 2:
+            split = max(split, abs(f[group[1]] - f[group[0]]) / abs(f[group[0]]))
         ey, ez = qy[:, j] @ (gram @ qy[:, j]), qz[:, j] @ (gram @ qz[:, j])
         lab = label_modes(beam, qy[:, j] if ey >= ez else qz[:, j], ends)[0]
         plane = PLANE_BOTH if len(group) == 2 else plane_of(qy[:, j], qz[:, j], gram)
@@ -211,7 +224,7 @@ def mode_records(beam, ends: str, f, q, participation, residuals, *, planes: int
         records.append(ModeRecord(float(f[j]), lab.n, plane, kind, lab.symmetry, lab.purity,
                                   float(max(participation[i] for i in group)),
                                   float(max(residuals[i] for i in group))))
-    return tuple(records)
+    return (tuple(records), float(split)) if return_split else tuple(records)
 
 
 def _num(x):

@@ -255,3 +255,16 @@ def test_condensation_and_full_solve_agree_on_two_ranks(problem, tmp_path):
     par = np.load(out)
     np.testing.assert_allclose(par[0], serial.values, rtol=1e-10)
     np.testing.assert_allclose(par[1], serial.values, rtol=1e-9)
+
+
+def test_mode_records_reports_twin_split():
+    beam = HermiteBeam.uniform(30)
+    s3 = beam.sine_dofs(3)
+    qy = np.column_stack([s3, 0 * s3])
+    qz = np.column_stack([0 * s3, s3])
+    f = np.array([10.0, 10.05])  # a 0.5 % split, as on a tetrahedral mesh
+    recs = mode_records(beam, "pinned", f, np.vstack([qy, qz]), np.zeros(2), np.zeros(2), planes=2)
+    assert len(recs) == 2  # the default eigenvalue tolerance (1e-3) keeps them apart
+    recs, split = mode_records(beam, "pinned", f, np.vstack([qy, qz]), np.zeros(2), np.zeros(2), planes=2,
+                               twin_tol=2e-2, span_tol=0.1, return_split=True)
+    assert len(recs) == 1 and recs[0].plane == "yz" and abs(split - 0.005) < 1e-12
