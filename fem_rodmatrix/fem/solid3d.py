@@ -55,7 +55,7 @@ import scipy.sparse as sp
 from ..errors import ParameterError, require_choice, require_integer_at_least
 from ..mesh.groups import Group
 from ..mesh.spec import MeshSpec
-from ..result import BucklingResult, FoundationStiffness
+from ..result import BucklingResult, FoundationStiffness, mode_records
 from ..rod.beam import HermiteBeam, two_planes
 from ..solve.case import AXIAL, LATERAL, MATRIX_END_CONSTRAINTS, OUTER_CONSTRAINTS, BucklingCase, SolverSpec
 
@@ -459,8 +459,9 @@ class Solid3DModel:
             raise RuntimeError(f"only {values.size} eigenpair(s) converged")
         part = [self.participation(q[:, j], fields[j]) for j in range(q.shape[1])]
         f = values / np.pi**2
-        modes, split = mode_records_3d(self.beam, ends, f, q, part, residuals, global_threshold,
-                                       *self.twin_tolerances)
+        twin_tol, span_tol = self.twin_tolerances
+        modes, split = mode_records(self.beam, ends, f, q, part, residuals, planes=2, threshold=global_threshold,
+                                    twin_tol=twin_tol, span_tol=span_tol, return_split=True)
         modes = modes[:n_modes]
         self.last_fields, self.last_rod, self.last_f = fields, q, f
         setup = sum(v for k, v in self.timings.items())
@@ -511,32 +512,6 @@ class Solid3DModel:
                                 f"f = {self.last_f[j]:.8g}")
                 paths.append(rp)
         return paths
-
-
-def mode_records_3d(beam, ends, f, q, participation, residuals, threshold, rel_tol, span_tol):
-    """Distinct labelled modes of a two-plane rod (:func:`fem_rodmatrix.result.mode_records` with
-    ``planes=2``, plus a span tolerance for meshes that split the twins). Returns the records and the
-    largest relative split of a merged twin pair."""
-    from ..post.modes import GLOBAL, LOCAL, PLANE_BOTH, classify_kind, label_modes, merge_plane_twins, plane_of
-    from ..result import ModeRecord
-
-    kinds = classify_kind(participation, threshold)
-    gram = beam.geometric_stiffness()
-    n_r = beam.ndofs
-    qy, qz = q[:n_r], q[n_r:]
-    records, split = [], 0.0
-    for group in merge_plane_twins(f, qy, qz, gram, rel_tol=rel_tol, span_tol=span_tol):
-        j = group[0]
-        ey, ez = qy[:, j] @ (gram @ qy[:, j]), qz[:, j] @ (gram @ qz[:, j])
-        lab = label_modes(beam, qy[:, j] if ey >= ez else qz[:, j], ends)[0]
-        plane = PLANE_BOTH if len(group) == 2 else plane_of(qy[:, j], qz[:, j], gram)
-        if len(group) == 2:
-            split = max(split, abs(f[group[1]] - f[group[0]]) / abs(f[group[0]]))
-        kind = GLOBAL if any(kinds[i] == GLOBAL for i in group) else LOCAL
-        records.append(ModeRecord(float(f[j]), lab.n, plane, kind, lab.symmetry, lab.purity,
-                                  float(max(participation[i] for i in group)),
-                                  float(max(residuals[i] for i in group))))
-    return tuple(records), float(split)
 
 
 def _write_polyline(path, points: np.ndarray, title: str) -> None:
