@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 import time
 from pathlib import Path
@@ -69,6 +70,17 @@ def read_rows(out_dir: Path) -> list[dict]:
         except json.JSONDecodeError:
             continue
     return rows
+
+
+def _finite_or_none(value):
+    """NaN/inf never reach an output file: undefined values are stored as null (CSV: empty)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    return value
 
 
 def _flat(row: dict) -> dict:
@@ -157,6 +169,9 @@ def run_sweep(study: StudySpec, out_dir, log=print) -> list[dict]:
                 "wall_time_s": time.perf_counter() - t0,
                 "prepare_time_s": float(getattr(prepared, "prepare_time_s", 0.0)),
             }
+            if row["delta_f_over_f_cr"] is None or not math.isfinite(row["delta_f_over_f_cr"]):
+                row.setdefault("warnings", []).append("fewer than two local modes found: Delta f/f_cr undefined")
+            row = _finite_or_none(row)
             journal.write(json.dumps(row) + "\n")
             journal.flush()
             os.fsync(journal.fileno())
@@ -164,6 +179,6 @@ def run_sweep(study: StudySpec, out_dir, log=print) -> list[dict]:
             write_tables(rows, out_dir)
             warn = "  WARNING: a global (column) mode is critical" if result.get("global_critical") else ""
             log(f"[{index:>4}/{total}] {case.label:<34} {ends:<8} eta={eta:10.4g}  f_cr={row['f_cr']:9.5g}  "
-                f"n_cr={n_cr:<3d} df/f={row['delta_f_over_f_cr']:8.4f}  {row['wall_time_s']:.2f} s{warn}")
+                f"n_cr={n_cr:<3d} df/f={row['delta_f_over_f_cr'] or float('nan'):8.4f}  {row['wall_time_s']:.2f} s{warn}")
     write_tables(rows, out_dir)
     return rows

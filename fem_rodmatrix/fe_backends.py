@@ -1,0 +1,62 @@
+"""FE back ends of the sweep (imports dolfinx): the harmonic (``axisym``) and the ``3d`` model.
+
+Each wraps a prepared model (mesh, assembly, one factorisation, condensation S_1) and turns its
+``BucklingResult`` into a sweep row. Importing this module registers both with ``backends``.
+"""
+
+from __future__ import annotations
+
+import time
+
+from .backends import register_backend
+from .solve.case import BucklingCase
+from .study import CaseSpec, StudySpec
+
+
+class _PreparedFE:
+    """Common part: build the model once, ``solve(eta, ends)`` = dense eigensolve on rod dofs."""
+
+    def __init__(self, study: StudySpec, case: CaseSpec):
+        t0 = time.perf_counter()
+        self.case = case
+        bc = BucklingCase(eta=0.0, ends=study.ends[0], outer=case.outer, matrix_ends=case.matrix_ends,
+                          rod=study.rod, matrix=study.matrix_for(case))
+        self.model = self._build(bc, case)
+        self.dofs = self.model.dofs
+        self.prepare_time_s = time.perf_counter() - t0
+
+    def solve(self, eta: float, ends: str) -> dict:
+        t0 = time.perf_counter()
+        result = self.model.solve(eta, ends, n_modes=self.case.modes)
+        local = [m.to_json() for m in result.local_modes]
+        return {
+            "f_cr": result.f_cr, "delta_f_over_f_cr": result.delta_f_over_f_cr,
+            "critical_n": result.critical_n, "modes": local,
+            "global_modes": [m.to_json() for m in result.global_modes],
+            "global_critical": result.global_critical, "dofs": result.dofs,
+            "residual_max": result.residual_max, "solve_time_s": time.perf_counter() - t0,
+            "k_eff_over_shear": [k.K_over_G for k in sorted(result.k_eff, key=lambda k: k.n)],
+            "mesh_info": dict(result.mesh), "warnings": list(result.warnings),
+        }
+
+
+class AxisymPrepared(_PreparedFE):
+    @staticmethod
+    def _build(bc, case):
+        from .fem.axisym import AxisymModel
+        from .mesh.meridian import MeridianMeshSpec
+
+        return AxisymModel(bc, MeridianMeshSpec(level=case.mesh, rod_element_size_m=case.rod_element_size_m))
+
+
+class Solid3DPrepared(_PreparedFE):
+    @staticmethod
+    def _build(bc, case):
+        from .fem.solid3d import Solid3DModel, mesh_spec_3d
+
+        overrides = {} if case.rod_element_size_m is None else {"rod_element_size_m": case.rod_element_size_m}
+        return Solid3DModel(bc, mesh_spec_3d(case.mesh, case.coupling, bc.matrix, **overrides))
+
+
+register_backend("axisym", AxisymPrepared)
+register_backend("3d", Solid3DPrepared)
