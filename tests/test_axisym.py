@@ -278,3 +278,25 @@ def test_cli_vtk_option(tmp_path):
     out = _cli("--eta", "1e5", "--level", "coarse", "--modes", "2", "--vtk", str(tmp_path / "v"))
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "v" / "mode_00.vtk").exists() and (tmp_path / "v" / "rod_mode_01.vtk").exists()
+
+
+# ------------------------------------------------------------------------- against the 3D model
+@pytest.mark.slow
+@pytest.mark.parametrize("ends,matrix_ends", [("pinned", "sliding"), ("clamped", "glued")])
+def test_agrees_with_3d_surface_model_within_its_discretisation_error(ends, matrix_ends):
+    """The harmonic model is the 3D problem: the 3D ``surface`` model on its coarse mesh must sit
+    within its own discretisation error (measured against the exact reference where one exists,
+    bounded by 0.5 % otherwise) of the converged harmonic result."""
+    from fem_rodmatrix.fem.solid3d import mesh_spec_3d, solve_buckling
+
+    case = BucklingCase(eta=ETA, ends=ends, outer="sleeve", matrix_ends=matrix_ends)
+    ax = AxisymModel(case, MeridianMeshSpec(level="fine")).solve(n_modes=3)
+    d3 = solve_buckling(case, mesh_spec_3d("coarse", "surface", case.matrix))
+    gap = abs(d3.f_cr / ax.f_cr - 1)
+    if matrix_ends == "sliding":
+        exact = np.sort(_exact_pinned_sliding(case))[0]
+        assert abs(ax.f_cr / exact - 1) < 1e-5
+        err_3d = abs(d3.f_cr / exact - 1)
+        assert abs(gap - err_3d) < 1e-5, (gap, err_3d)  # the 3D error is the whole gap
+    assert gap < 5e-3, gap
+    assert d3.critical_n == ax.critical_n
