@@ -83,6 +83,10 @@ def _finite_or_none(value):
     return value
 
 
+def _show(value) -> str:
+    return "   (none)" if value is None else f"{value:9.5g}"
+
+
 def _flat(row: dict) -> dict:
     flat = {k: v for k, v in row.items() if k not in ("modes", "global_modes")}
     for i in range(CSV_MODES):
@@ -156,14 +160,14 @@ def run_sweep(study: StudySpec, out_dir, log=print) -> list[dict]:
                     f"{time.perf_counter() - t0:.2f} s")
             t0 = time.perf_counter()
             result = prepared.solve(eta, ends)
-            n_cr = int(result["critical_n"])
+            n_cr = int(result["critical_n"] or 0)
             row = {
                 "point_id": pid, "study": study.name, "label": case.label, "eta": eta, "ends": ends,
                 "model": case.model, "coupling": case.coupling if case.model != "winkler" else "none",
                 "outer": case.outer, "matrix_ends": case.matrix_ends, "mesh": case.mesh,
                 "matrix_youngs_modulus_pa": float(matrix_youngs_modulus_pa(eta, study.rod)),
                 "matrix_radius_m": study.matrix_for(case).radius_m,
-                "k_eq7": float(k_from_eta(eta, n_cr, study.rod, study.matrix_for(case), "eq7")),
+                "k_eq7": float(k_from_eta(eta, n_cr, study.rod, study.matrix_for(case), "eq7")) if n_cr else None,
                 **result,
                 **_winkler_columns(study, ends, eta, case),
                 "wall_time_s": time.perf_counter() - t0,
@@ -178,7 +182,7 @@ def run_sweep(study: StudySpec, out_dir, log=print) -> list[dict]:
             rows.append(row)
             write_tables(rows, out_dir)
             warn = "  WARNING: a global (column) mode is critical" if result.get("global_critical") else ""
-            log(f"[{index:>4}/{total}] {case.label:<34} {ends:<8} eta={eta:10.4g}  f_cr={row['f_cr']:9.5g}  "
-                f"n_cr={n_cr:<3d} df/f={row['delta_f_over_f_cr'] or float('nan'):8.4f}  {row['wall_time_s']:.2f} s{warn}")
+            log(f"[{index:>4}/{total}] {case.label:<34} {ends:<8} eta={eta:10.4g}  f_cr={_show(row['f_cr'])}  "
+                f"n_cr={n_cr:<3d} df/f={_show(row['delta_f_over_f_cr'])}  {row['wall_time_s']:.2f} s{warn}")
     write_tables(rows, out_dir)
     return rows

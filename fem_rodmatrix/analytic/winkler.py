@@ -25,6 +25,7 @@ from ..errors import ParameterError, require_integer_at_least, require_nonnegati
 from .spectrum import Spectrum, sorted_spectrum
 
 FAMILIES = ("symmetric", "antisymmetric")
+LABEL_SINES = 80  # sine terms used to label clamped modes by their dominant half-wave count
 
 
 def _check_k(k):
@@ -139,10 +140,9 @@ def _basis(size: int, quad_points: int) -> _ClampedBasis:
 
 
 @functools.lru_cache(maxsize=16)
-def _plot_values(size: int, points: int = 2001) -> np.ndarray:
-    """Basis values on an equispaced grid of s, for counting half-waves."""
-    x = np.linspace(-1.0, 1.0, points)
-    return np.array([_evaluate(size, [j], [1.0], x) for j in range(size)])
+def _label_projections(size: int, n_sine: int = LABEL_SINES) -> np.ndarray:
+    """Sine coefficients of every basis function, for labelling (exact Gauss quadrature)."""
+    return _sine_projections(_basis(size, max(size + 12, 2 * n_sine + 20)), n_sine)
 
 
 def _sine_projections(basis: _ClampedBasis, n_sine: int) -> np.ndarray:
@@ -161,7 +161,7 @@ def clamped_galerkin_spectrum(
     The foundation is the constant ``k`` (energy pi^4 k int y^2) or, when ``k_sine`` (shape (N,))
     is given, diagonal in the sine basis: energy pi^4 sum_n k_n b_n^2 / 2 with b_n the sine
     coefficients of y (truncated at N terms; b_n decays like n^-3 for clamped shapes).
-    ``family`` restricts to one symmetry family. Half-wave counts come from the interior zeros.
+    ``family`` restricts to one symmetry family. Half-wave counts: the dominant sine in int y'^2.
     In x = 2 s - 1: int y_ss^2 ds = 8 int y_xx^2 dx, int y_s^2 ds = 2 int y_x^2 dx,
     int y^2 ds = int y^2 dx / 2.
     """
@@ -187,28 +187,23 @@ def clamped_galerkin_spectrum(
         labels += [fam] * lam.size
     forces = np.concatenate(forces)
     order = np.argsort(forces)[:n_modes]
-    samples = _plot_values(basis_size)
     all_vectors = [(idx, vec[:, j]) for idx, vec in mode_shapes for j in range(vec.shape[1])]
-    half_waves = [count_half_waves(all_vectors[i][1] @ samples[all_vectors[i][0]]) for i in order]
+    half_waves = [_dominant_sine(basis_size, *all_vectors[i]) for i in order]
     return Spectrum(forces[order], np.array(half_waves), tuple(labels[i] for i in order))
 
 
-def _evaluate(size: int, idx, coef, x) -> np.ndarray:
+def _dominant_sine(size: int, idx, coef) -> int:
+    """Half-wave count n: the sine sin(n pi s) carrying the largest share of int y'^2.
+
+    With y = sum b_n sin(n pi s), int y'^2 ds = sum (n pi b_n)^2 / 2, so the shares are n^2 b_n^2.
+    This is the same label as the FE models' (``fem_rodmatrix.post.modes``): it gives the bare
+    clamped modes (f = 4, 8.18, 16, 24.2) the labels 1, 2, 3, 4.
+    """
     full = np.zeros(size)
     full[idx] = coef
-    return (1 - x**2) ** 2 * np.polynomial.legendre.legval(x, full)
-
-
-def count_half_waves(shape: np.ndarray) -> int:
-    """Half-wave count of a sampled mode shape: the number of interior local maxima of |y|.
-
-    Counting humps rather than sign changes also labels the bare clamped modes 1 - cos(2 pi m s)
-    (which touch zero without changing sign) correctly as m-fold.
-    """
-    mag = np.abs(shape)
-    tol = 1e-6 * mag.max()
-    peaks = (mag[1:-1] > mag[:-2]) & (mag[1:-1] >= mag[2:]) & (mag[1:-1] > tol)
-    return int(np.count_nonzero(peaks))
+    b = _label_projections(size) @ full
+    n = np.arange(1, b.size + 1)
+    return int(np.argmax((n * b) ** 2) + 1)
 
 
 def clamped_spectrum(k=0.0, k_sine=None, n_modes: int = 8, basis_size: int = 40) -> Spectrum:

@@ -242,15 +242,19 @@ class AxisymModel:
         return u
 
     def participation(self, q, u_all) -> float:
-        """Outer-surface lateral displacement over rod deflection (RMS along x).
+        """Least-squares co-motion of the outer surface with the rod (same definition as the 3D model).
 
-        The y displacement averaged over the circle is ``(V - W) / 2``; at the rod it is w."""
+        ``alpha = sum_i u_y(R, x_i) w(x_i) / sum_i w(x_i)^2`` over the outer-surface nodes, with the
+        circle-averaged lateral displacement ``u_y = (V - W) / 2``: ~1 for whole-column bending,
+        ~exp(-q (R - a)) for a local mode. A projection rather than an RMS ratio, so a clamped local
+        mode whose small n = 1 sine content reaches the outer surface is not mistaken for a
+        column mode."""
         dv, xv = self._dofs_on[Group.OUTER, V_]
         dw, xw = self._dofs_on[Group.OUTER, W_]
         ov, ow = np.argsort(xv[:, 0]), np.argsort(xw[:, 0])
         lateral = 0.5 * (u_all[dv[ov]] - u_all[dw[ow]])
         w = self.beam.evaluate(q, xv[ov, 0])
-        return float(np.sqrt(np.mean(lateral**2) / max(np.mean(w**2), np.finfo(float).tiny)))
+        return float(abs(lateral @ w) / max(w @ w, np.finfo(float).tiny))
 
     def k_eff(self, eta: float, n_max: int = 12) -> tuple:
         """K_eff(n) for n = 1..n_max from the condensed S_1 (see result.FoundationStiffness)."""
