@@ -30,7 +30,7 @@ $(STAMP_PIP): $(STAMP_APT) pyproject.toml constraints.txt
 	@touch $@
 
 run: setup
-	$(PY) -m fem_rodmatrix.cli run-default
+	$(PY) -m fem_rodmatrix.cli sweep --study paper_fe --out runs/paper_fe
 
 test: setup
 	$(PY) -m pytest -q

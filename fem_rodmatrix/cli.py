@@ -13,7 +13,7 @@ import sys
 
 from .errors import ParameterError
 
-COMMAND_MODULES = ("winkler", "winkler_plot", "mesh", "buckle", "sweep", "report", "run_default")
+COMMAND_MODULES = ("winkler", "winkler_plot", "mesh", "buckle", "sweep", "report")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -40,7 +40,19 @@ class _PreparedFE:
         }
 
 
+    def write_vtk(self, directory, eta: float, ends: str, n_modes: int = 2) -> list:
+        """Solve at (eta, ends) and write the lowest modes as VTK (matrix field + rod polyline)."""
+        result = self.model.solve(eta, ends, n_modes=self.case.modes)
+        self._write(directory, result, n_modes)
+        return [f"f = {m.f:.6g}, n = {m.n}, {m.kind}" for m in result.modes[:n_modes]]
+
+
 class AxisymPrepared(_PreparedFE):
+    def _write(self, directory, result, n_modes):
+        from .post.vtk_axisym import write_axisym_modes
+
+        write_axisym_modes(directory, self.model, result, n_modes=n_modes)
+
     @staticmethod
     def _build(bc, case):
         from .fem.axisym import AxisymModel
@@ -50,6 +62,9 @@ class AxisymPrepared(_PreparedFE):
 
 
 class Solid3DPrepared(_PreparedFE):
+    def _write(self, directory, result, n_modes):
+        self.model.write_vtk(directory, n_modes=n_modes)
+
     @staticmethod
     def _build(bc, case):
         from .fem.solid3d import Solid3DModel, mesh_spec_3d

@@ -126,7 +126,28 @@ def _winkler_columns(study: StudySpec, ends: str, eta: float, case) -> dict:
     return cols
 
 
-def run_sweep(study: StudySpec, out_dir, log=print) -> list[dict]:
+def showcase_modes(prepared, case, rows: list[dict], out_dir: Path, log=print) -> None:
+    """VTK + PNG renders of the two lowest modes of ``case`` at the eta where Delta f/f_cr is
+    smallest (the likeliest coil), for each rod end condition; skipped if already rendered."""
+    if not hasattr(prepared, "write_vtk"):
+        return
+    from .post.render import render_modes_isolated
+
+    for ends in ("pinned", "clamped"):
+        mine = [r for r in rows if r["label"] == case.label and r["ends"] == ends
+                and r["delta_f_over_f_cr"] is not None]
+        if not mine:
+            continue
+        best = min(mine, key=lambda r: r["delta_f_over_f_cr"])
+        directory = out_dir / "vtk" / case.label / f"{ends}_eta{best['eta']:.6g}"
+        if (directory / "render_01.png").exists():
+            continue
+        titles = prepared.write_vtk(directory, best["eta"], ends)
+        render_modes_isolated(directory, 2, [f"{case.label}, {ends}, eta = {best['eta']:.4g}: {t}" for t in titles])
+        log(f"wrote VTK and renders of {case.label} ({ends}, eta = {best['eta']:.4g}) to {directory}")
+
+
+def run_sweep(study: StudySpec, out_dir, log=print, vtk: bool = True) -> list[dict]:
     """Run (or resume) every (case, ends, eta) point of ``study``; returns all rows."""
     from .config import matrix_youngs_modulus_pa
 
@@ -154,6 +175,8 @@ def run_sweep(study: StudySpec, out_dir, log=print) -> list[dict]:
             if pid in done:
                 continue
             if prepared_key != case:  # one factorisation per case serves both rod ends and all eta
+                if vtk and prepared is not None:
+                    showcase_modes(prepared, prepared_key, rows, out_dir, log)
                 t0 = time.perf_counter()
                 prepared, prepared_key = backends.prepare(study, case), case
                 log(f"prepared {case.label}: {getattr(prepared, 'dofs', 0)} dofs in "
@@ -184,5 +207,7 @@ def run_sweep(study: StudySpec, out_dir, log=print) -> list[dict]:
             warn = "  WARNING: a global (column) mode is critical" if result.get("global_critical") else ""
             log(f"[{index:>4}/{total}] {case.label:<34} {ends:<8} eta={eta:10.4g}  f_cr={_show(row['f_cr'])}  "
                 f"n_cr={n_cr:<3d} df/f={_show(row['delta_f_over_f_cr'])}  {row['wall_time_s']:.2f} s{warn}")
+    if vtk and prepared is not None:
+        showcase_modes(prepared, prepared_key, rows, out_dir, log)
     write_tables(rows, out_dir)
     return rows

@@ -32,7 +32,8 @@ def test_every_study_file_says_what_question_it_answers():
 @pytest.mark.parametrize("name", sorted(SHRINK))
 def test_study_runs_shrunk(name, tmp_path):
     study = load_study(name, SHRINK[name])
-    rows = run_sweep(study, tmp_path, log=lambda *_: None)
+    render = name == "paper_fe"  # one study renders its mode shapes (pyvista off-screen)
+    rows = run_sweep(study, tmp_path, log=lambda *_: None, vtk=render)
     expected = sum(len(study.eta_values(c)) for c in study.cases) * len(study.ends)
     assert len(rows) == expected
     for r in rows:
@@ -45,4 +46,12 @@ def test_study_runs_shrunk(name, tmp_path):
     assert "nan" not in text.lower()
     build_report(tmp_path)
     assert (tmp_path / "report.md").stat().st_size > 0
+    if render:
+        pngs = sorted(tmp_path.glob("vtk/*/*/render_*.png"))
+        # two modes x two rod ends for each FE case (axisym and 3d)
+        assert len(pngs) == 8, pngs
+        for png in pngs:
+            assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000
+        assert sorted(tmp_path.glob("vtk/3d*/*/mode_00.pvd")) and sorted(tmp_path.glob("vtk/axisym*/*/mode_00.vtk"))
+        assert "render_00.png" in (tmp_path / "report.md").read_text()
     json.loads((tmp_path / "results.json").read_text())

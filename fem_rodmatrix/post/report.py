@@ -195,6 +195,16 @@ def build_report(run_dir) -> Path:
             dw = max(abs(r["f_cr"] / r["winkler_eq7_f_cr"] - 1) for r in sel)
             de = [abs(r["f_cr"] / r["exact_sliding_f_cr"] - 1) for r in sel if "exact_sliding_f_cr" in r]
             lines.append(f"| {label} | {ends} | {dw:.3%} | {max(de):.3%} |" if de else f"| {label} | {ends} | {dw:.3%} | n/a |")
+    renders = sorted(run_dir.glob("vtk/*/*/render_*.png"))
+    lines += ["", "## Mode shapes (VTK for ParaView beside each picture)", ""]
+    if renders:
+        lines.append("The two lowest modes of each FE case at the eta of its smallest Delta f/f_cr "
+                     "(matrix field on the axial section in the plane of the deflection; rod above).")
+        for png in renders:
+            rel = png.relative_to(run_dir)
+            lines += ["", f"`{rel.parent}`", "", f"![{rel}]({rel})"]
+    else:
+        lines.append("No mode shapes were written (analytic cases only, or the sweep ran with vtk off).")
     path = run_dir / "report.md"
     tmp = path.with_name("report.md.part")
     tmp.write_text("\n".join(lines) + "\n")
