@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import tempfile
 import time
-import warnings
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -86,7 +85,6 @@ class MeshData:
     key: str
     path: Path | None  # the cached .msh (None with use_cache=False)
     cache_hit: bool
-    groups: type = field(default=Group)
 
     @property
     def length_scale_m(self) -> float:
@@ -121,7 +119,8 @@ def build_mesh(rod: RodSpec | None = None, matrix: MatrixSpec | None = None, spe
 
     gmsh runs on ``rank`` only: it reads the cached mesh for these parameters from ``cache_dir``
     (default ``meshes/``, see ``fem_rodmatrix.mesh.cache``) or builds and caches it; dolfinx then
-    distributes it. Lengths are divided by ``rod.length_m``.
+    distributes it. Lengths are divided by ``rod.length_m``. gmsh is initialised and finalised
+    here, so do not call this while holding a gmsh session of your own.
 
     Parameters
     ----------
@@ -132,10 +131,22 @@ def build_mesh(rod: RodSpec | None = None, matrix: MatrixSpec | None = None, spe
     use_cache
         False: build in a temporary directory and leave the cache alone.
 
+    Returns
+    -------
+    MeshData
+        The mesh, its tags, the rod entities (``line``) or hole facets (``surface``) and the stats.
+
     Raises
     ------
     ParameterError
         Bad geometry or sizes (raised on every rank, before any collective call).
+    RuntimeError
+        On every rank if gmsh failed on ``rank`` (which re-raises the original error).
+
+    Warns
+    -----
+    UserWarning
+        From ``resolve_sizes`` (unusual slenderness, tet hole size set by the circumference).
     """
     from mpi4py import MPI
 
@@ -145,10 +156,7 @@ def build_mesh(rod: RodSpec | None = None, matrix: MatrixSpec | None = None, spe
     rod = RodSpec() if rod is None else rod
     matrix = MatrixSpec() if matrix is None else matrix
     spec = MeshSpec() if spec is None else spec
-    with warnings.catch_warnings():
-        if comm.rank != rank:
-            warnings.simplefilter("ignore")
-        sizes = resolve_sizes(rod, matrix, spec, warn=comm.rank == rank)
+    sizes = resolve_sizes(rod, matrix, spec, warn=comm.rank == rank)  # warnings from one rank only
 
     status, info = None, None
     if comm.rank == rank:
