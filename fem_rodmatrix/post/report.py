@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import ParameterError
 
+SPARSE_POINTS = 8  # fewer points per case are drawn as markers only
 REFERENCES = (("winkler_eq7", "Winkler eq 7 (per mode)", "k--"), ("exact_sliding", "exact, sliding ends", "k:"))
 
 
@@ -55,8 +56,9 @@ def _plot_delta(rows, labels, ends_list, path):
     for ax, ends in zip(axes[:, 0], ends_list):
         for i, label in enumerate(labels):
             eta, d = _series(rows, label, ends, "delta_f_over_f_cr")
-            if eta.size:
-                ax.plot(eta, d, "-o", ms=2.5, color=f"C{i}", label=label)
+            if eta.size:  # a few check points are markers, a curve is a line
+                style = "-o" if eta.size >= SPARSE_POINTS else "D"
+                ax.plot(eta, d, style, ms=2.5 if eta.size >= SPARSE_POINTS else 6, color=f"C{i}", label=label)
         ref_label = labels[0]
         for key, name, style in REFERENCES:
             eta, d = _series(rows, ref_label, ends, f"{key}_delta_f_over_f_cr")
@@ -86,9 +88,10 @@ def _plot_forces(rows, labels, ends_list, path):
             if not sel:
                 continue
             eta = [r["eta"] for r in sel]
-            for j in range(min(4, min(len(r["modes"]) for r in sel))):
-                ax.plot(eta, [r["modes"][j]["f"] for r in sel], "-", color=f"C{i}", lw=1.0,
-                        label=label if j == 0 else None, alpha=1.0 - 0.2 * j)
+            marker = "" if len(sel) >= SPARSE_POINTS else "D"
+            for j, (style, what) in enumerate((("-", "f_cr"), ("--", "f_2"))):
+                values = [r["modes"][j]["f"] if len(r["modes"]) > j else np.nan for r in sel]
+                ax.plot(eta, values, style + marker, color=f"C{i}", lw=1.1, ms=5, label=f"{label}: {what}")
             glob = [(r["eta"], m["f"]) for r in sel for m in r.get("global_modes", [])]
             if glob:
                 ax.plot(*zip(*glob), "x", color=f"C{i}", ms=4, label=f"{label}: global modes")
@@ -96,7 +99,7 @@ def _plot_forces(rows, labels, ends_list, path):
         if eta.size and np.isfinite(f).any():
             ax.plot(eta, f, "k:", label="exact f_cr, sliding ends")
         ax.set_ylabel("f = F L² / (π² E_r I_r)")
-        ax.set_title(f"{ends} rod ends: lowest modes", fontsize=10)
+        ax.set_title(f"{ends} rod ends: the two lowest local modes", fontsize=10)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[-1, 0].set_xlabel("η")
