@@ -4,6 +4,7 @@ and study-file validation."""
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from fem_rodmatrix import backends
@@ -113,3 +114,14 @@ def test_unwritable_output_directory_is_refused(tmp_path):
     with pytest.raises(ParameterError) as info:
         run_sweep(load_study("template", SMALL), blocker / "sub", log=quiet)
     assert info.value.parameter == "--out"
+
+
+def test_local_minima_refines_a_v_shaped_crossing():
+    from fem_rodmatrix.post.report import local_minima
+
+    # pinned Winkler Delta f/f_cr on a coarse k grid around the degeneracy k = 36 (paper 001, eq 6)
+    from fem_rodmatrix.analytic.winkler import pinned_delta_f_over_f_cr
+
+    k = np.linspace(20.0, 50.0, 11)
+    (found,) = local_minima(k, pinned_delta_f_over_f_cr(k))
+    assert abs(found - 36.0) < 0.5  # grid spacing 3, nearest grid point 35: refined to < 1/6 spacing

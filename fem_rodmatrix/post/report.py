@@ -32,9 +32,25 @@ def _series(rows, label, ends, key):
 
 
 def local_minima(eta, values) -> list[float]:
-    """eta at the interior local minima of a sampled curve (the near-degenerate, coiling points)."""
-    idx = [i for i in range(1, len(values) - 1) if values[i] < values[i - 1] and values[i] <= values[i + 1]]
-    return [float(eta[i]) for i in idx]
+    """eta at the interior local minima of a sampled Delta f/f_cr curve (the near-degenerate,
+    coiling points). Near a crossing of two modes the curve is V-shaped, so each grid minimum is
+    refined by intersecting the straight lines through its two neighbours on either side (kept
+    only if the intersection falls between those neighbours)."""
+    eta, values = np.asarray(eta, float), np.asarray(values, float)
+    out = []
+    for i in range(1, len(values) - 1):
+        if not (values[i] < values[i - 1] and values[i] <= values[i + 1]):
+            continue
+        refined = eta[i]
+        if 2 <= i <= len(values) - 3:
+            s_left = (values[i - 1] - values[i - 2]) / (eta[i - 1] - eta[i - 2])
+            s_right = (values[i + 2] - values[i + 1]) / (eta[i + 2] - eta[i + 1])
+            if s_left < 0 < s_right:
+                x = (values[i + 1] - values[i - 1] + s_left * eta[i - 1] - s_right * eta[i + 1]) / (s_left - s_right)
+                if eta[i - 1] <= x <= eta[i + 1]:
+                    refined = x
+        out.append(float(refined))
+    return out
 
 
 def critical_n_ranges(eta, n) -> list[tuple[int, float, float]]:
