@@ -66,6 +66,8 @@ def run_case(coupling, case_name, level, formulation, comm, full=False, ritz=Fal
         f = np.array([m.f for m in res.modes])
         local = np.array([m.f for m in res.local_modes])
         err_cr = (res.f_cr - ref[0]) / ref[0]
+        k4 = min(4, local.size)
+        err4 = float(np.max(np.abs(local[:k4] - ref[:k4]) / ref[:k4]))
         row = {"coupling": coupling, "case": case_name, "level": level, "ends": ends,
                "formulation": formulation, "ranks": comm.size, "dofs": model.dofs,
                "rod_elements": model.beam.n_elements,
@@ -74,7 +76,7 @@ def run_case(coupling, case_name, level, formulation, comm, full=False, ritz=Fal
                "prepare_s": prep, "solve_s": t_solve, "f": f.tolist(), "n": [m.n for m in res.modes],
                "kind": [m.kind for m in res.modes], "f_local": local.tolist(),
                "f_cr": res.f_cr, "delta_f_over_f_cr": res.delta_f_over_f_cr, "critical_n": res.critical_n,
-               "f_ref": ref.tolist(), "f_cr_rel_error": err_cr, "residual_max": res.residual_max,
+               "f_ref": ref.tolist(), "f_cr_rel_error": err_cr, "f1to4_max_rel_error": err4, "residual_max": res.residual_max,
                "K_over_G": [k.K_over_G for k in res.k_eff[:10]]}
         if full:
             t2 = time.perf_counter()
@@ -131,7 +133,7 @@ def format_row(r) -> str:
             f"h {r['h_rod']:.4f} | mesh {t.get('mesh', 0):6.1f} asm {t.get('assembly', 0):5.1f} "
             f"fact {t.get('factorisation', 0):7.1f} cond {t.get('condensation', 0):6.1f} "
             f"eig {r['solve_s']:5.2f} s | f_cr {r['f_cr']:8.3f} (n={r['critical_n']}) ref {r['f_ref'][0]:8.3f} "
-            f"err {r['f_cr_rel_error']:+.2e} | local f: {f}"
+            f"err {r['f_cr_rel_error']:+.2e} max|err f1..4| {r['f1to4_max_rel_error']:.2e} | local f: {f}"
             + (f" | full-cond {r['full_vs_condensed_max_rel']:.1e}" if "full_vs_condensed_max_rel" in r else ""))
 
 
@@ -154,14 +156,17 @@ def main(argv=None) -> int:
             for level in args.levels:
                 rows += run_case(coupling, case_name, level, args.formulation, comm, args.full, args.ritz,
                                  out=lambda s: print(s, flush=True))
-    surf = [r for r in rows if r.get("coupling") == "surface" and r.get("case") == "unbounded"
-            and r.get("ends") == "pinned"]
-    if comm.rank == 0 and len(surf) >= 2:
-        h = np.array([r["h_rod"] for r in surf])
-        e = np.abs([r["f_cr_rel_error"] for r in surf])
-        order = np.polyfit(np.log(h), np.log(e), 1)[0]
-        print(f"surface, unbounded, pinned: observed order of f_cr in h_rod = {order:.2f} "
-              f"(errors {', '.join(f'{x:.2e}' for x in e)})")
+    for case_name in args.cases:
+        for ends in ("pinned", "clamped"):
+            surf = [r for r in rows if r.get("coupling") == "surface" and r.get("case") == case_name
+                    and r.get("ends") == ends]
+            if comm.rank == 0 and len(surf) >= 2:
+                h = np.array([r["h_rod"] for r in surf])
+                for key in ("f_cr_rel_error", "f1to4_max_rel_error"):
+                    e = np.abs([r[key] for r in surf])
+                    order = np.polyfit(np.log(h), np.log(e), 1)[0]
+                    print(f"surface, {case_name}, {ends}: observed order of |{key}| in h_rod = {order:.2f} "
+                          f"(errors {', '.join(f'{x:.2e}' for x in e)})")
     for case_name in args.cases:
         line = [r for r in rows if r.get("coupling") == "line" and r.get("case") == case_name]
         for ends in ("pinned", "clamped"):

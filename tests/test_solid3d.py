@@ -172,21 +172,44 @@ def test_line_drift_does_not_shrink_like_convergence():
 
 # -- ladder step 5: surface convergence (slow) -------------------------------------------------------
 @pytest.mark.slow
-def test_surface_converges_to_exact_reference_unbounded():
-    """surface + pinned + sliding + unbounded matrix (R = L, outer free) -> exact f_n. Reports the
-    observed order of the f_cr error in the axial element size over three meshes."""
+def test_surface_close_to_exact_reference_unbounded():
+    """surface + pinned + sliding + unbounded matrix (R = L, outer free): the exact f_n
+    (foundation_exact, per-mode k_n) to 1e-3 on f_cr and 1.5e-3 on f_1..f_4 at the coarse and
+    default levels (measured: f_cr -7.6e-4 / +6.4e-4; the coarse axial error is negative, the
+    12-sector cross-section error positive, so f_cr is not monotone over these two levels)."""
     ref = _exact("pinned", UNBOUNDED, "free")
-    hs, errs = [], []
-    for level in ("coarse", "default", "fine"):
+    for level in ("coarse", "default"):
         model = Solid3DModel(_case(UNBOUNDED, "free"), mesh_spec_3d(level, "surface", UNBOUNDED))
         res = model.solve(ETA, "pinned")
+        f = np.array([m.f for m in res.local_modes])[:4]
+        err = np.abs(f / ref[:4] - 1)
+        print(f"surface unbounded pinned {level}: f_cr error {res.f_cr / ref[0] - 1:+.2e}, f_1..4 {err}")
+        assert abs(res.f_cr / ref[0] - 1) < 1e-3, (level, res.f_cr, ref[0])
+        assert np.all(err < 1.5e-3), (level, f, ref[:4])
+        assert all(m.kind == "local" for m in res.modes)
+
+
+@pytest.mark.slow
+def test_surface_axial_convergence_order():
+    """Observed order of the axial discretisation (Hermite rod + Q2/Q1 along x) at a fixed O-grid
+    cross-section: h = 8, 4, 2 mm, pinned, sliding ends, R = 1 cm sleeve (exact reference exists).
+    The order from successive differences (no reference needed) is ~4 (eigenvalue of a 2nd-order
+    energy-norm method); the remaining gap to the exact value is the cross-section error."""
+    ref = _exact("pinned", SLEEVE, "sleeve")
+    fs, hs = [], []
+    for size in (8e-3, 4e-3, 2e-3):
+        spec = mesh_spec_3d("coarse", "surface", SLEEVE, rod_element_size_m=size, n_max=1,
+                            elements_per_half_wavelength=1)
+        model = Solid3DModel(_case(), spec)
+        res = model.solve(ETA, "pinned")
+        fs.append(np.array([m.f for m in res.local_modes])[:4])
         hs.append(float(np.max(np.diff(model.beam.nodes))))
-        errs.append(abs(res.f_cr - ref[0]) / ref[0])
-    order = np.polyfit(np.log(hs), np.log(errs), 1)[0]
-    print(f"surface unbounded pinned: h {hs}, f_cr errors {errs}, observed order {order:.2f}")
-    assert errs[-1] < errs[0], errs
-    assert errs[-1] < 5e-3, errs
-    assert order > 1.0, f"observed order {order:.2f} (errors {errs})"
+    d1, d2 = np.abs(fs[1] - fs[0]), np.abs(fs[2] - fs[1])
+    order = np.log(d1 / d2) / np.log(hs[0] / hs[1])
+    print(f"axial series h {hs}: f_1..4 {fs}, observed orders {order}, errors of the finest "
+          f"{fs[2] / ref[:4] - 1}")
+    assert np.all(order > 2.5), order
+    assert np.all(np.abs(fs[2] / ref[:4] - 1) < 2e-3)
 
 
 @pytest.mark.slow

@@ -451,6 +451,10 @@ class Solid3DModel:
         method = method or self.method
         require_choice("solver", method, ("condensed", "full"))
         n_modes = require_integer_at_least("modes", n_modes, 1)
+        if method == "full" and eta == 0.0:
+            raise ParameterError("eta", eta, "> 0 with solver full (at eta = 0 the matrix block of the full "
+                                 "pencil vanishes and K is singular; the condensed solver gives the bare rod "
+                                 "exactly)")
         timings = dict(self.timings)
         t0 = time.perf_counter()
         values, q, residuals, fields = self.eigenpairs(eta, ends, 2 * n_modes + 2, method)
