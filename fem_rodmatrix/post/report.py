@@ -62,14 +62,32 @@ def critical_n_ranges(eta, n) -> list[tuple[int, float, float]]:
     return out
 
 
-def _plot_delta(rows, labels, ends_list, path):
+def _panels(ends_list):
+    """One panel per rod end condition, stacked, sharing the eta axis."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(ends_list), 1, figsize=(8.5, 3.4 * len(ends_list)), sharex=True, squeeze=False)
-    for ax, ends in zip(axes[:, 0], ends_list):
+    return fig, axes[:, 0]
+
+
+def _finish(fig, axes, path, xlabel="η = E_m L⁴ / (E_r I_r)"):
+    import matplotlib.pyplot as plt
+
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1].set_xlabel(xlabel)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _plot_delta(rows, labels, ends_list, path):
+    fig, axes = _panels(ends_list)
+    for ax, ends in zip(axes, ends_list):
         for i, label in enumerate(labels):
             eta, d = _series(rows, label, ends, "delta_f_over_f_cr")
             if eta.size:  # a few check points are markers, a curve is a line
@@ -83,22 +101,12 @@ def _plot_delta(rows, labels, ends_list, path):
         ax.set_ylabel("Δf / f_cr")
         ax.set_title(f"{ends} rod ends", fontsize=10)
         ax.set_ylim(bottom=0)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    axes[-1, 0].set_xlabel("η = E_m L⁴ / (E_r I_r)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _finish(fig, axes, path)
 
 
 def _plot_forces(rows, labels, ends_list, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(len(ends_list), 1, figsize=(8.5, 3.4 * len(ends_list)), sharex=True, squeeze=False)
-    for ax, ends in zip(axes[:, 0], ends_list):
+    fig, axes = _panels(ends_list)
+    for ax, ends in zip(axes, ends_list):
         for i, label in enumerate(labels):
             sel = sorted((r for r in rows if r["label"] == label and r["ends"] == ends), key=lambda r: r["eta"])
             if not sel:
@@ -116,12 +124,7 @@ def _plot_forces(rows, labels, ends_list, path):
             ax.plot(eta, f, "k:", label="exact f_cr, sliding ends")
         ax.set_ylabel("f = F L² / (π² E_r I_r)")
         ax.set_title(f"{ends} rod ends: the two lowest local modes", fontsize=10)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    axes[-1, 0].set_xlabel("η")
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _finish(fig, axes, path)
 
 
 def _plot_k_eff(rows, study, path) -> bool:
