@@ -363,6 +363,73 @@ class Solid3DModel:
         u[self.part.free] = u_free_local
         return u
 
+    def lift_fields(self, q) -> list:
+        """Owned FE fields of rod eigenvectors (columns of q) by the static lift
+        ``u_f = -K_ff^{-1} K_fr q`` (one solve each, with the condensation's factorisation)."""
+        basis = self.condensation.basis
+        fields = []
+        for j in range(q.shape[1]):
+            coef = q[:, j] if basis is None else np.linalg.lstsq(basis, q[:, j], rcond=None)[0]
+            u_f = self.condensation.lift(coef)
+            fields.append(self.owned_field(q[:, j], u_f.getArray(readonly=True).copy()))
+            u_f.destroy()
+        return fields
+
+    def _participation_forms(self):
+        r"""Rod-dof matrices ``(C, D)`` with ``participation(q) = |q^T C q| / q^T D q`` (condensed path).
+
+        ``D = W^T W`` and ``C = -sym(Y^T K_fr)``, ``Y = K_ff^{-1} E^T W``: W evaluates the rod
+        deflection at the outer-surface lateral dofs, E picks those dofs out of the free ones. Costs
+        one batch of 2 n_r right-hand sides with the existing factorisation, once; then every eta of a
+        sweep gets the participations without a single lift. Outer ``sleeve``/``fixed``: zero."""
+        if getattr(self, "_pforms", None) is not None:
+            return self._pforms
+        from petsc4py import PETSc
+
+        nb = self.beam.ndofs
+        rows_w, free_pos = [], []
+        pos = np.full(self._n_owned, -1, dtype=np.int64)
+        pos[self.part.free] = np.arange(self.part.free.size)
+        for c, cols in ((Y_, slice(0, nb)), (Z_, slice(nb, 2 * nb))):
+            dofs, xyz = self._on[Group.OUTER, c]
+            p0 = self.beam.interpolation_matrix(np.clip(xyz[:, 0], 0, 1), 0) if dofs.size else sp.csr_matrix((0, nb))
+            w = sp.lil_matrix((dofs.size, self.n_r))
+            w[:, cols] = p0
+            rows_w.append(w.tocsr())
+            free_pos.append(pos[dofs])
+        w = sp.vstack(rows_w).tocsr()
+        fp = np.concatenate(free_pos)
+        d = self.comm.allreduce(np.asarray((w.T @ w).todense()))
+        keep = fp >= 0  # outer dofs that are free (end-face corners may be held)
+        n_loc = self.part.free.size
+        g = sp.csr_matrix((np.ones(int(keep.sum())), (fp[keep], np.flatnonzero(keep))), shape=(n_loc, w.shape[0])) @ w
+        g = np.asfortranarray(g.toarray())
+        n_f = self.part.n_free_global
+        fmat = self.condensation.ksp.getPC().getFactorMatrix()
+        b = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, self.n_r)), array=g, comm=self.comm)
+        x = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, self.n_r)), comm=self.comm)
+        x.setUp()
+        b.assemble()
+        x.assemble()
+        fmat.matSolve(b, x)
+        c = -(x.getDenseArray().T @ self._kfr_local)
+        b.destroy()
+        x.destroy()
+        c = self.comm.allreduce(np.asarray(c))
+        self._pforms = (0.5 * (c + c.T), d)
+        return self._pforms
+
+    def participation_condensed(self, q) -> np.ndarray:
+        """Participations of rod eigenvectors (columns of q) without lifting them."""
+        if self.case.outer != "free":
+            return np.zeros(q.shape[1])  # outer surface held laterally: no column motion at all
+        t0 = time.perf_counter()
+        c, d = self._participation_forms()
+        self.timings.setdefault("participation_setup", time.perf_counter() - t0)
+        num = np.einsum("ij,ij->j", q, c @ q)
+        den = np.einsum("ij,ij->j", q, d @ q)
+        return np.abs(num) / np.maximum(den, np.finfo(float).tiny)
+
     def participation(self, q, u_owned) -> float:
         r"""Outer-surface lateral displacement relative to the rod's: the least-squares factor
         ``alpha = sum_i u_lat(X_i) . w(x_i) / sum_i |w(x_i)|^2`` over the outer-surface dofs (its
@@ -397,7 +464,8 @@ class Solid3DModel:
 
     # -- solve -----------------------------------------------------------------------------------
     def eigenpairs(self, eta: float, ends: str, n_eig: int, method: str):
-        """Rod eigenvectors q (2 n_r x m, replicated), f, residuals and this rank's owned fields."""
+        """Eigenvalues lambda, rod eigenvectors q (2 n_r x m, replicated), residuals and this rank's
+        owned fields (``None`` on the condensed path: :meth:`lift_fields` computes them on demand)."""
         from ..solve.linalg import vec_to_numpy_all
 
         if method == "condensed":
@@ -410,14 +478,7 @@ class Solid3DModel:
             basis = self.condensation.basis
             pairs = condensed_buckling_modes(self.s1, self.k_rod, self.k_g, eta, self._free_rod_dofs(ends),
                                              n_eig, basis=basis)
-            q = pairs.vectors
-            fields = []
-            for j in range(q.shape[1]):
-                coef = q[:, j] if basis is None else np.linalg.lstsq(basis, q[:, j], rcond=None)[0]
-                u_f = self.condensation.lift(coef)
-                fields.append(self.owned_field(q[:, j], u_f.getArray(readonly=True).copy()))
-                u_f.destroy()
-            return pairs.values, q, pairs.residuals, fields
+            return pairs.values, pairs.vectors, pairs.residuals, None
         from ..solve.condensation import full_system
         from ..solve.eigen import slepc_buckling_modes
 
@@ -461,7 +522,10 @@ class Solid3DModel:
         timings["eigen"] = self._max_time(t0)
         if values.size < 2:
             raise RuntimeError(f"only {values.size} eigenpair(s) converged")
-        part = [self.participation(q[:, j], fields[j]) for j in range(q.shape[1])]
+        if fields is None:
+            part = self.participation_condensed(q)
+        else:
+            part = [self.participation(q[:, j], fields[j]) for j in range(q.shape[1])]
         f = values / np.pi**2
         twin_tol, span_tol = self.twin_tolerances
         modes, split = mode_records(self.beam, ends, f, q, part, residuals, planes=2, threshold=global_threshold,
@@ -492,8 +556,10 @@ class Solid3DModel:
 
         from ..dolfinx_compat import fem3d as dfc
 
-        if not hasattr(self, "last_fields"):
+        if not hasattr(self, "last_rod"):
             raise ParameterError("vtk", str(directory), "a model that has been solved first")
+        if self.last_fields is None:
+            self.last_fields = self.lift_fields(self.last_rod[:, :n_modes])
         out = Path(directory)
         if self.comm.rank == 0:
             out.mkdir(parents=True, exist_ok=True)
