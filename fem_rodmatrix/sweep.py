@@ -88,7 +88,9 @@ def _show(value) -> str:
 
 
 def _flat(row: dict) -> dict:
-    flat = {k: v for k, v in row.items() if k not in ("modes", "global_modes")}
+    """One CSV row: scalars as they are, the lowest modes spelled out, other lists/dicts as JSON."""
+    flat = {k: (json.dumps(v) if isinstance(v, (list, dict)) else v)
+            for k, v in row.items() if k not in ("modes", "global_modes")}
     for i in range(CSV_MODES):
         mode = row["modes"][i] if i < len(row["modes"]) else {}
         for key in ("f", "n", "plane", "kind"):
