@@ -180,6 +180,8 @@ def build_report(run_dir) -> Path:
              "![Delta f / f_cr vs eta](delta_f_vs_eta.png)", "", "![f_n vs eta](f_vs_eta.png)", "",
              "![K_eff](k_eff.png)" + ("" if has_fe_k else " (no FE K_eff stored: analytic curves only)"), "",
              "## Minima of Delta f / f_cr (eta where two modes nearly coincide: coiling expected)", "",
+             "The exact sliding-end reference (outer free or sleeve only) is a spectrum of all modes: with a",
+             "free outer surface its lowest ones are column modes, so its Delta f is not the local one.", "",
              "| case | ends | eta of minima | Winkler eq 7 minima | exact sliding minima |", "|---|---|---|---|---|"]
     fmt = lambda xs: ", ".join(f"{x:.4g}" for x in xs) or "none in range"  # noqa: E731
     for label in labels:
@@ -187,8 +189,11 @@ def build_report(run_dir) -> Path:
             eta, d = _series(rows, label, ends, "delta_f_over_f_cr")
             if eta.size < 3:
                 continue
-            refs = [local_minima(*_series(rows, label, ends, f"{k}_delta_f_over_f_cr")) for k, _, _ in REFERENCES]
-            lines.append(f"| {label} | {ends} | {fmt(local_minima(eta, d))} | {fmt(refs[0])} | {fmt(refs[1])} |")
+            refs = []
+            for key, _, _ in REFERENCES:
+                e_ref, d_ref = _series(rows, label, ends, f"{key}_delta_f_over_f_cr")
+                refs.append(fmt(local_minima(e_ref, d_ref)) if np.isfinite(d_ref).any() else "n/a")
+            lines.append(f"| {label} | {ends} | {fmt(local_minima(eta, d))} | {refs[0]} | {refs[1]} |")
     lines += ["", "## Critical half-wave count by eta range", "", "| case | ends | n: eta range | Winkler eq 7 |",
               "|---|---|---|---|"]
     for label in labels:
