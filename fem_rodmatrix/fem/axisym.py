@@ -42,7 +42,7 @@ COMM_SELF (identical results on all ranks).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -142,6 +142,9 @@ class AxisymModel:
 
         require_choice("solver", method, ("condensed", "full"))
         require_choice("formulation", formulation, FORMULATIONS)
+        from ..solve.resolution import check_formulation
+
+        check_formulation(formulation, case.matrix.poisson)
         mixed = formulation == "mixed"
         self.formulation = formulation
         if degree not in (1, 2, 3) or isinstance(degree, bool):
@@ -325,18 +328,54 @@ class AxisymModel:
         timings["eigen"] = time.perf_counter() - t0
         if pairs.values.size < 2:
             raise RuntimeError(f"only {pairs.values.size} eigenpair(s) converged")
+        resolution = self.check_resolution(eta, ends, modes)
         self.last_fields = fields
         self.last_rod = q
         k_eff = self.k_eff(eta) if self.condensation is not None else ()
         setup = sum(v for k, v in self.timings.items())
-        info = dict(self.mesh_info, degree=self.degree, formulation=self.formulation)
-        return BucklingResult(
+        info = dict(self.mesh_info, degree=self.degree, formulation=self.formulation,
+                    elements_per_half_wave=round(resolution.elements_per_half_wave, 3),
+                    resolution_error_estimate=float(f"{resolution.estimated_error:.3g}"))
+        result = BucklingResult(
             model=MODEL, coupling=COUPLING, eta=eta, ends=ends, outer=self.case.outer,
             matrix_ends=self.case.matrix_ends, modes=modes, dofs=self.dofs,
             wall_time_s=setup + time.perf_counter() - t_start,
             residual_max=float(np.max(pairs.residuals)), k_eff=k_eff, solver=method,
             rod=self.case.rod, matrix=self.case.matrix, mesh=tuple(sorted(info.items())),
             timings_s=tuple(timings.items()))
+        if resolution.warnings:  # keep the global-mode warnings BucklingResult derives
+            result = replace(result, warnings=tuple(result.warnings) + resolution.warnings)
+        return result
+
+    def check_resolution(self, eta: float, ends: str, modes):
+        """Refuse (ParameterError) or warn when the rod elements do not resolve the modes that define
+        the critical load (:mod:`fem_rodmatrix.solve.resolution`).
+
+        Strict (refusal above 1 % estimated error) for the two lowest local modes (f_cr, Delta f/f_cr),
+        or, when a global column mode is critical, for the two lowest modes overall; in that case the
+        local pair, already reported as secondary, is checked with a warning only (on a thin free
+        matrix the first local modes can have many more half-waves than the critical column mode)."""
+        from dataclasses import replace as _replace
+
+        from ..solve.resolution import check_resolution, winkler_balance_n
+
+        local = [m for m in modes if m.kind == "local"][:2]
+        global_critical = bool(modes) and modes[0].kind == "global"
+        strict = list(modes[:2]) if global_critical or not local else local
+        boundary = None
+        if eta > 0 and not (ends == "pinned" and self.case.matrix_ends == "sliding"):
+            boundary = winkler_balance_n(eta, self.case.rod, self.case.matrix)
+        options = dict(formulation=self.formulation, poisson=self.case.matrix.poisson,
+                       length_m=self.case.rod.length_m, parameter="rod_element_size_m")
+        h = np.diff(self.beam.nodes)
+        res = check_resolution(h, [m.n for m in strict], boundary_n=boundary, other_n=[m.n for m in modes],
+                               **options)
+        if global_critical and local:
+            extra = check_resolution(h, [m.n for m in local], refuse=float("inf"), **options)
+            if extra.warnings:
+                res = _replace(res, warnings=res.warnings + tuple(f"local modes (a global mode is critical): {w}"
+                                                                  for w in extra.warnings))
+        return res
 
 
 def solve_buckling(case: BucklingCase, mesh: MeridianMeshSpec | None = None,
