@@ -40,8 +40,28 @@ both end conditions. The full path (:func:`fem_rodmatrix.solve.condensation.full
 shift-and-invert) solves the same pencil without condensation; the two agree to round-off.
 
 Entry points: :class:`Solid3DModel` (prepared model, ``.solve(eta, ends)`` costs one dense
-eigensolve), :func:`solve_buckling` (one case, like ``fem.axisym.solve_buckling``), and
-:func:`run_buckle_3d` (the ``buckle --model 3d`` CLI back end).
+eigensolve), :func:`solve_buckling` (one case, like ``fem.axisym.solve_buckling``),
+:func:`run_buckle_3d` (the ``buckle --model 3d`` CLI back end) and :func:`mesh_spec_3d` (the named
+mesh levels with the far field scaled to wide matrices).
+
+Measured choices (benchmarks/bench_solid3d.py, eta = 1e5, sliding matrix ends; numbers in the
+closing note of issue 4):
+
+* formulation: ``mixed`` by default. The displacement form locks at nu = 0.495 (K_eff 3-4 % too
+  stiff on the coarse O-grid, against 0.3 % for Taylor--Hood on the same mesh).
+* condensation space: all rod dofs (``rod-dofs``) by default. On the coarse unbounded mesh the
+  condensation over all 56 rod dofs costs 11.5 s against 166 s of factorisation, serves both rod
+  end conditions and is exact in the FE space; a Ritz basis of 8 bare-beam modes per plane saves
+  ~9 s but is per end condition and leaves f_1..8 too high by up to 7e-5 (pinned) / 4e-3
+  (clamped), 16 modes per plane still 7e-5 (pinned). The factorisation dominates, so the
+  smaller Ritz right-hand side count buys almost nothing.
+* participation (global/local criterion): two rod-dof quadratic forms precomputed once (one more
+  batch of 2 n_r right-hand sides, only for a free outer surface), so a sweep point needs no lift.
+* ``line`` drifts by about -10 % per halving of the axial element size (both rod ends, R = 1 cm
+  and R = L): f_cr(h) ~ f_0 + c ln h, the signature of the line load's log singularity.
+* cost: MUMPS with Debian's reference BLAS factorises the default structured mesh (88k dofs,
+  R = 1 cm) in 60-160 s; the factorisation is > 80 % of the preparation. An optimised BLAS
+  (libopenblas0) would cut it several-fold.
 """
 
 from __future__ import annotations
@@ -568,7 +588,8 @@ class Solid3DModel:
         x = np.linspace(0.0, 1.0, 20 * self.beam.n_elements + 1)
         nb = self.beam.ndofs
         for j in range(min(n_modes, len(self.last_fields))):
-            scale = 1.0 / max(np.max(np.abs(self.last_rod[:, j])), np.finfo(float).tiny)
+            w_abs = np.hypot(self.beam.evaluate(self.last_rod[:nb, j], x), self.beam.evaluate(self.last_rod[nb:, j], x))
+            scale = 1.0 / max(np.max(w_abs), np.finfo(float).tiny)  # unit peak rod deflection
             u = dfc.displacement_function(self.space, self.mixed, self.last_fields[j] * scale,
                                           name=f"u_mode{j}")
             p = out / f"mode_{j:02d}.pvd"
