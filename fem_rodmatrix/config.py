@@ -75,6 +75,15 @@ def eta_from_matrix_modulus(matrix_youngs_modulus_pa, rod: RodSpec):
     return matrix_youngs_modulus_pa * rod.length_m**4 / rod.bending_stiffness_nm2
 
 
+#: largest eta the FE models accept: the critical half-wave count grows like ~eta^(1/4) / 3 (~330 at
+#: 1e12, which needs ~800 rod elements); beyond, the meshes of this tool cannot resolve the mode
+ETA_MAX = 1e12
+
+
 def require_eta(eta) -> float:
-    """eta must be finite and >= 0 (0 is the bare rod)."""
-    return require_nonnegative("eta", eta)
+    """eta must be finite, >= 0 (0 is the bare rod) and <= ETA_MAX."""
+    x = require_nonnegative("eta", eta)
+    if x > ETA_MAX:
+        raise ParameterError("eta", eta, f"<= {ETA_MAX:g} (the critical mode would have ~{x ** 0.25 / 3:.3g} "
+                             "half-waves: beyond the meshes of this tool)")
+    return x

@@ -19,6 +19,9 @@ class ParameterError(ValueError):
 
 
 def _finite_number(parameter: str, value) -> float:
+    # a string ("1e-4" from a quoted TOML value) or a boolean is not a number, even if float() takes it
+    if isinstance(value, (str, bytes, bool)):
+        raise ParameterError(parameter, value, "a real number (not a string or boolean)")
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -80,3 +83,28 @@ def require_nonnegative_array(parameter: str, value):
     if not np.all(np.isfinite(x)) or np.any(x < 0):
         raise ParameterError(parameter, x.tolist(), "finite and >= 0")
     return x
+
+
+def require_writable_directory(parameter: str, path) -> None:
+    """The directory ``path`` exists and is writable, or can be created: checked without leaving
+    anything behind (a probe directory is made and removed in the nearest existing ancestor, which is
+    reliable also for root, for whom permission bits do not apply)."""
+    import os
+    import tempfile
+    from pathlib import Path
+
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise ParameterError(parameter, str(path), "a directory (this path is a file)")
+    ancestor = target
+    while not ancestor.exists():
+        if ancestor.parent == ancestor:
+            break
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise ParameterError(parameter, str(path), f"a directory that can be created ({ancestor} is a file)")
+    try:
+        probe = tempfile.mkdtemp(prefix=".write-test-", dir=ancestor)
+        os.rmdir(probe)
+    except OSError as exc:
+        raise ParameterError(parameter, str(path), f"a writable directory ({ancestor}: {exc.strerror})") from None

@@ -104,6 +104,17 @@ def run(args) -> int:
     if args.model == "axisym" and args.coupling != "surface":
         raise ParameterError("coupling", args.coupling, "surface for --model axisym (the harmonic model "
                              "resolves the rod radius)")
+    if args.vtk:  # refuse before the solve, and without creating anything
+        from ..errors import require_writable_directory
+
+        require_writable_directory("vtk", args.vtk)
+    if args.model == "3d":
+        from ..fem.solid3d import mesh_spec_3d
+        from .common import check_3d_mesh_budget
+
+        require_choice("level", args.level, ("coarse", "default", "fine"))
+        overrides = {} if args.rod_element_size_m is None else {"rod_element_size_m": args.rod_element_size_m}
+        check_3d_mesh_budget(case.rod, case.matrix, mesh_spec_3d(args.level, args.coupling, case.matrix, **overrides))
     runner = load_runner(args.model)
     result = runner(args, case, solver)
     if _rank() != 0:

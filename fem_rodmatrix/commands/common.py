@@ -29,6 +29,32 @@ def rod_matrix_from_args(args) -> tuple[RodSpec, MatrixSpec]:
     return rod, matrix
 
 
+#: largest 3D mesh accepted, in P2 displacement dofs (the default surface mesh has ~9e4, the fine one
+#: ~3e5 and needs several GB for MUMPS; ~1e6 would not fit this tool's 24 GB machines)
+MAX_3D_DOFS = 1_000_000
+#: largest mesh the ``mesh`` command builds (no solve; the tet fine level has ~2.6e6)
+MAX_MESH_DOFS = 15_000_000
+
+
+def check_3d_mesh_budget(rod, matrix, spec, parameter: str = "rod_element_size_m",
+                         max_dofs: float = MAX_3D_DOFS) -> None:
+    """Refuse a 3D mesh whose estimated size is far beyond what a direct solver can factorise here,
+    before gmsh runs (an element size of 1e-6 m would otherwise mesh for hours)."""
+    from ..errors import ParameterError
+    from ..mesh.spec import estimate_tet_count, resolve_sizes
+
+    sizes = resolve_sizes(rod, matrix, spec, warn=False)
+    if spec.variant in ("surface-hex", "surface-prismtet"):
+        dofs = 25.5 * sizes.axial_layers * sizes.radial_layers * spec.elements_around_hole
+    else:  # tetrahedra: ~4.6 P2 dofs per cell (meshes/README.md)
+        dofs = 4.6 * estimate_tet_count(sizes.hole_radius, sizes.outer_radius, sizes.size_at_rod, sizes.grading,
+                                        sizes.far_size)
+    if dofs > max_dofs:
+        raise ParameterError(parameter, getattr(spec, parameter, None),
+                             f"a 3D mesh of <= {max_dofs:.2g} P2 dofs (this one: ~{dofs:.2g}, "
+                             f"{sizes.axial_layers} axial layers; raise the element sizes)")
+
+
 def print_json(obj) -> None:
     json.dump(obj, sys.stdout, indent=2)
     sys.stdout.write("\n")

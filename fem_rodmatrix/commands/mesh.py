@@ -7,7 +7,7 @@ import shutil
 from pathlib import Path
 
 from ..errors import ParameterError, require_choice
-from .common import add_rod_matrix_options, print_json, rod_matrix_from_args
+from .common import MAX_MESH_DOFS, add_rod_matrix_options, check_3d_mesh_budget, print_json, rod_matrix_from_args
 
 _LEVEL_CHOICES = ("coarse", "default", "fine", "all")
 _OVERRIDES = (  # (MeshSpec field = option dest, type)
@@ -63,10 +63,18 @@ def run(args) -> int:
 
     from ..mesh import build_mesh
 
+    from ..errors import require_writable_directory
+
     specs = _specs(args)  # validates everything before gmsh starts
     rod, matrix = rod_matrix_from_args(args)
     if args.out and len(specs) > 1:
         raise ParameterError("out", args.out, "a single --level (not all)")
+    if args.out:
+        require_writable_directory("out", Path(args.out).parent)
+    if args.cache_dir:
+        require_writable_directory("cache_dir", args.cache_dir)
+    for _, spec in specs:
+        check_3d_mesh_budget(rod, matrix, spec, max_dofs=MAX_MESH_DOFS)
     comm = MPI.COMM_WORLD
     rows = []
     for level, spec in specs:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..errors import ParameterError
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("sweep", help="run or resume a study's eta sweep", description=__doc__)
@@ -13,13 +15,61 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+def preflight(study) -> None:
+    """Refuse, before anything is written, a study whose FE cases cannot resolve their largest eta.
+
+    Per FE case: the mesh sizes are validated (meridian caps, 3D mesh budget) and the rod elements
+    are checked against the critical half-wave count predicted for the case's largest eta
+    (:func:`fem_rodmatrix.solve.resolution.winkler_balance_n`; for clamped rods also its end boundary
+    layer). This is the a-priori part of the check every FE solve repeats with the computed modes, so
+    a sweep is not stopped half-way by a point its mesh cannot resolve.
+    """
+    from ..solve.resolution import PRIOR_FACTOR, check_resolution, winkler_balance_n
+
+    for index, case in enumerate(study.cases):
+        if case.model == "winkler":
+            continue
+        matrix = study.matrix_for(case)
+        rod = study.rod
+        if case.model == "axisym":
+            from ..mesh.meridian import MeridianMeshSpec
+
+            n_axial = MeridianMeshSpec(level=case.mesh, rod_element_size_m=case.rod_element_size_m).counts(
+                rod.length_m)[0]
+        else:
+            from ..fem.solid3d import mesh_spec_3d
+            from ..mesh.spec import resolve_sizes
+            from .common import check_3d_mesh_budget
+
+            overrides = {} if case.rod_element_size_m is None else {"rod_element_size_m": case.rod_element_size_m}
+            spec = mesh_spec_3d(case.mesh, case.coupling, matrix, **overrides)
+            check_3d_mesh_budget(rod, matrix, spec, parameter=f"case.{index}.rod_element_size_m")
+            n_axial = resolve_sizes(rod, matrix, spec, warn=False).axial_layers
+        eta = float(max(study.eta_values(case)))
+        if eta <= 0:
+            continue
+        n_b, found = winkler_balance_n(eta, rod, matrix)
+        for ends in study.ends:
+            boundary = (n_b, found) if (ends != "pinned" or case.matrix_ends != "sliding") else None
+            try:
+                check_resolution([1.0 / n_axial], [int(PRIOR_FACTOR * n_b)] if found else [1], boundary_n=boundary,
+                                 poisson=matrix.poisson, length_m=rod.length_m)
+            except ParameterError as exc:
+                raise ParameterError(f"case.{index}.mesh", case.mesh,
+                                     f"a mesh that resolves eta = {eta:.4g} ({case.label}, {ends} rod): {exc.allowed}"
+                                     ) from None
+
+
 def run(args) -> int:
+    from ..errors import require_writable_directory
     from ..post.report import build_report
     from ..study import load_study
     from ..sweep import run_sweep
 
     study = load_study(args.study, args.set)
     out = args.out or f"runs/{study.name}"
+    require_writable_directory("--out", out)
+    preflight(study)
     run_sweep(study, out)
     if not args.no_report:
         print(f"report: {build_report(out)}")

@@ -357,25 +357,34 @@ class AxisymModel:
         matrix the first local modes can have many more half-waves than the critical column mode)."""
         from dataclasses import replace as _replace
 
-        from ..solve.resolution import check_resolution, winkler_balance_n
+        from ..solve.resolution import PRIOR_FACTOR, check_resolution, slenderness_warnings, winkler_balance_n
 
         local = [m for m in modes if m.kind == "local"][:2]
         global_critical = bool(modes) and modes[0].kind == "global"
         strict = list(modes[:2]) if global_critical or not local else local
-        boundary = None
-        if eta > 0 and not (ends == "pinned" and self.case.matrix_ends == "sliding"):
-            boundary = winkler_balance_n(eta, self.case.rod, self.case.matrix)
+        boundary, prior = None, None
+        if eta > 0:
+            n_b, found = winkler_balance_n(eta, self.case.rod, self.case.matrix)
+            # a lower bound on the critical count, unless k_n outgrows n^4 (then the modes stay long)
+            prior = int(PRIOR_FACTOR * n_b) if found else None
+            if not (ends == "pinned" and self.case.matrix_ends == "sliding"):
+                boundary = (n_b, found)  # the modes are not pure sines: end boundary layers
         options = dict(formulation=self.formulation, poisson=self.case.matrix.poisson,
                        length_m=self.case.rod.length_m, parameter="rod_element_size_m")
         h = np.diff(self.beam.nodes)
-        res = check_resolution(h, [m.n for m in strict], boundary_n=boundary, other_n=[m.n for m in modes],
-                               **options)
+        if global_critical:
+            res = check_resolution(h, [m.n for m in strict], other_n=[m.n for m in modes], **options)
+        else:
+            res = check_resolution(h, [m.n for m in strict], boundary_n=boundary, prior_n=prior,
+                                   other_n=[m.n for m in modes], **options)
         if global_critical and local:
-            extra = check_resolution(h, [m.n for m in local], refuse=float("inf"), **options)
+            extra = check_resolution(h, [m.n for m in local], boundary_n=boundary, prior_n=prior,
+                                     refuse=float("inf"), **options)
             if extra.warnings:
                 res = _replace(res, warnings=res.warnings + tuple(f"local modes (a global mode is critical): {w}"
                                                                   for w in extra.warnings))
-        return res
+        thick = slenderness_warnings(self.case.rod)
+        return _replace(res, warnings=res.warnings + thick) if thick else res
 
 
 def solve_buckling(case: BucklingCase, mesh: MeridianMeshSpec | None = None,

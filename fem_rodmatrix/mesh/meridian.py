@@ -26,6 +26,10 @@ from .groups import Group
 #: Named refinement levels: (axial elements, radial elements). ``refine`` doubles both.
 MERIDIAN_LEVELS = {"coarse": (24, 12), "default": (48, 24), "fine": (96, 48)}
 MERIDIAN_CELLS = ("triangle", "quadrilateral")
+#: largest meridian mesh accepted: axial elements (the condensation costs 2 (n_x + 1) solves) and
+#: rectangles (~13 mixed P2/P1 dofs each: 1.5e5 rectangles ~ 2e6 dofs, a few GB for MUMPS)
+MAX_AXIAL_ELEMENTS = 4096
+MAX_RECTANGLES = 150_000
 
 
 @dataclass(frozen=True)
@@ -76,7 +80,24 @@ class MeridianMeshSpec:
             nx = max(4, math.ceil(length_m / self.rod_element_size_m - 1e-9))
         if self.n_r is not None:
             nr = self.n_r
-        return nx * 2**self.refine, nr * 2**self.refine
+        nx, nr = nx * 2**self.refine, nr * 2**self.refine
+        if self.refine:
+            culprit = ("refine", self.refine)
+        elif self.rod_element_size_m is not None:
+            culprit = ("rod_element_size_m", self.rod_element_size_m)
+        elif self.n_x is None and self.n_r is not None:
+            culprit = ("n_r", self.n_r)
+        else:
+            culprit = ("n_x", self.n_x if self.n_x is not None else nx)
+        if nx > MAX_AXIAL_ELEMENTS:
+            if culprit[0] == "n_r":
+                culprit = ("n_x", nx)
+            raise ParameterError(culprit[0], culprit[1], f"a mesh with <= {MAX_AXIAL_ELEMENTS} axial elements "
+                                 f"(this one has {nx}: {2 * (nx + 1)} condensation solves)")
+        if nx * nr > MAX_RECTANGLES:
+            raise ParameterError(culprit[0], culprit[1], f"a meridian mesh of <= {MAX_RECTANGLES} rectangles "
+                                 f"(this one: {nx} x {nr} = {nx * nr}, ~{13 * nx * nr:.2g} dofs)")
+        return nx, nr
 
     def with_changes(self, **changes) -> "MeridianMeshSpec":
         unknown = sorted(set(changes) - set(asdict(self)))

@@ -57,6 +57,9 @@ MIXED_ERROR_MODEL = (0.18, 6.3)
 DISPLACEMENT_MAX_POISSON = 0.499
 #: largest half-wave count searched for the Winkler balance
 BALANCE_N_MAX = 400
+#: the critical half-wave count is at least this share of the Winkler balance count (measured ratio
+#: n_cr / n_b = 0.79-0.94 for a/L = 1e-4..1e-2, R/L = 0.02..10, eta = 1e5..1e8; 1 for constant k)
+PRIOR_FACTOR = 0.75
 
 
 def estimated_error(elements_per_half_wave, formulation: str = "mixed", poisson: float | None = None) -> float:
@@ -117,6 +120,20 @@ def winkler_balance_n(eta: float, rod, matrix, n_max: int = BALANCE_N_MAX) -> tu
     return int(n[hit[0]]), True
 
 
+def _percent(err: float) -> str:
+    return "> 100 %" if err > 1 else f"{err:.2%}"
+
+
+def slenderness_warnings(rod) -> tuple:
+    """A warning when L/a < 10: the Euler--Bernoulli rod with rigid sections is then a poor model of
+    the physical rod (shear and section deformation, paper 003: their effect scales like (a/L)^2)."""
+    ratio = rod.length_m / rod.radius_m
+    if ratio < 10:
+        return (f"rod slenderness L/a = {ratio:.3g} < 10: results are those of an Euler-Bernoulli rod with rigid "
+                "sections, which a rod this thick is not (shear deformation matters)",)
+    return ()
+
+
 @dataclass(frozen=True)
 class Resolution:
     """Outcome of :func:`check_resolution` (lengths in units of L unless ``_m``)."""
@@ -132,7 +149,7 @@ class Resolution:
 
 def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mixed",
                      poisson: float | None = None, length_m: float | None = None,
-                     boundary_n: tuple[int, bool] | None = None, other_n=(),
+                     boundary_n: tuple[int, bool] | None = None, prior_n: int | None = None, other_n=(),
                      parameter: str = "rod_element_size_m", refuse: float = REFUSE_ERROR,
                      warn: float = WARN_ERROR) -> Resolution:
     """Check that the rod elements resolve the modes that define f_cr and Delta f/f_cr.
@@ -150,6 +167,10 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
     boundary_n : (int, bool), optional
         :func:`winkler_balance_n` where the modes are not pure sines (clamped ends or non-sliding
         matrix ends); it is checked like a half-wave count.
+    prior_n : int, optional
+        An a-priori lower bound on the critical half-wave count (``0.75 *`` :func:`winkler_balance_n`,
+        see :data:`PRIOR_FACTOR`): the labels of badly under-resolved modes saturate near the number
+        of rod elements, so they alone would understate the scale to resolve.
     other_n : sequence of int
         Half-wave counts of further reported modes: a warning only, never a refusal.
     refuse, warn : float
@@ -172,6 +193,8 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
     counts = [int(n) for n in np.atleast_1d(critical_n) if int(n) > 0] or [1]
     n_modes = max(counts)
     n_check, source = n_modes, "mode"
+    if prior_n is not None and int(prior_n) > n_check:
+        n_check = int(prior_n)
     found = True
     if boundary_n is not None and int(boundary_n[0]) > n_check:
         n_check, found, source = int(boundary_n[0]), bool(boundary_n[1]), "boundary"
@@ -186,7 +209,7 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
         return f"{v * length_m:.3g} m" if length_m else f"{v:.3g} L"
 
     if source == "mode":
-        what = (f"the critical mode (n = {n_check}, half-wavelength L/{n_check} = {size(1.0 / n_check)}) "
+        what = (f"the critical mode (n {'=' if n_check == n_modes else '>='} {n_check}, half-wavelength L/{n_check} = {size(1.0 / n_check)}) "
                 f"spans {x:.2f} rod elements")
     else:
         what = (f"the end boundary layer (Winkler balance n^4 = k_n at n {'=' if found else '>'} {n_check}, "
@@ -195,7 +218,7 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
         if not found:
             what += (" (the foundation stiffens as fast as the rod bends: a rod softer than the matrix at "
                      "its own scale, whose clamped-end corner singularity converges slowly)")
-    shown = "> 100 %" if err > 1 else f"{err:.2%}"
+    shown = _percent(err)
     if math.isfinite(need):
         fix = f"<= {size(h_req)} (>= {n_req} rod elements along the rod) for ~{warn:.1%}"
     else:
@@ -212,6 +235,6 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
         e_hi = estimated_error(1.0 / (n_hi * h), formulation, poisson)
         if e_hi > warn:
             warnings.append(f"higher reported modes are under-resolved: n = {n_hi} spans {1.0 / (n_hi * h):.2f} "
-                            f"rod elements per half-wave, estimated f error {e_hi:.2%} (f_cr and Delta f/f_cr "
+                            f"rod elements per half-wave, estimated f error {_percent(e_hi)} (f_cr and Delta f/f_cr "
                             "are not affected)")
     return Resolution(n_check, h, x, err, h_req, n_req, tuple(warnings))

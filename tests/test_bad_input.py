@@ -1,0 +1,308 @@
+"""The bad-input catalogue (issue 7): every invalid input is refused with one clear message.
+
+Through the CLI (a subprocess each): exit status 2, exactly one ``error:`` line on stderr naming the
+parameter, no traceback, nothing on stdout, nothing written into the output directory. Through the
+API: :class:`~fem_rodmatrix.errors.ParameterError` whose ``parameter`` is the one named.
+
+``docs/bad_input.md`` is generated from this catalogue with the messages the code gives today::
+
+    .venv/bin/python tests/test_bad_input.py --markdown docs/bad_input.md
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+OUT = "OUT"  # placeholder in argv: the (not yet existing) output directory of the case
+FILE = "FILE"  # placeholder: an existing regular file (a path below it cannot be a directory)
+
+STUDY_HEAD = '[study]\nname = "bad"\nends = ["pinned"]\n[eta]\nstart = 1e5\nstop = 2e5\npoints = 2\n'
+STUDY_FILES = {
+    "malformed.toml": '[study]\nname = "bad"\n[eta\nstart = 1e5\n',
+    "unknown_case_key.toml": STUDY_HEAD + '[[case]]\nmodel = "axisym"\nmesh_level = "coarse"\n',
+    "unknown_section.toml": STUDY_HEAD + '[solver]\nmethod = "full"\n[[case]]\nmodel = "winkler"\n',
+    "no_case.toml": STUDY_HEAD,
+    "string_number.toml": STUDY_HEAD.replace("points = 2", 'points = 2\n[rod]\nlength_m = "0.097"')
+    + '[[case]]\nmodel = "winkler"\n',
+}
+
+#: (id, argv after ``fem-rodmatrix``, the parameter the message must name, what it is)
+CLI_CASES = [
+    # numbers
+    ("eta-not-a-number", ["buckle", "--eta", "abc"], "--eta", "non-numeric value (argparse)"),
+    ("eta-negative", ["buckle", "--eta", "-1"], "eta", "negative eta"),
+    ("eta-nan", ["buckle", "--eta", "nan"], "eta", "NaN"),
+    ("eta-too-large", ["buckle", "--eta", "1e13"], "eta", "eta beyond any mesh (n_cr ~ 600)"),
+    ("modes-not-an-integer", ["buckle", "--eta", "1e5", "--modes", "2.5"], "--modes", "non-integer count (argparse)"),
+    ("modes-too-few", ["buckle", "--eta", "1e5", "--modes", "1"], "modes", "fewer than 2 modes"),
+    # moduli and lengths
+    ("rod-modulus-zero", ["buckle", "--eta", "1e5", "--rod-youngs-modulus-pa", "0"], "rod_youngs_modulus_pa",
+     "non-positive modulus"),
+    ("rod-radius-negative", ["buckle", "--eta", "1e5", "--rod-radius-m=-1e-4"], "rod_radius_m",
+     "negative length"),
+    ("length-zero", ["buckle", "--eta", "1e5", "--length-m", "0"], "length_m", "zero length"),
+    ("matrix-radius-zero", ["buckle", "--eta", "1e5", "--matrix-radius-m", "0"], "matrix_radius_m",
+     "zero matrix radius"),
+    ("rod-equals-matrix-radius", ["buckle", "--eta", "1e5", "--rod-radius-m", "0.01"], "rod_radius_m", "a = R"),
+    ("rod-wider-than-matrix", ["buckle", "--eta", "1e5", "--rod-radius-m", "0.02"], "rod_radius_m", "a > R"),
+    ("rod-longer-radius-than-length", ["winkler", "--ends", "pinned", "--k", "1", "--rod-radius-m", "0.2",
+                                       "--matrix-radius-m", "0.5"], "rod_radius_m", "a >= L"),
+    # Poisson ratio and formulation
+    ("poisson-half", ["buckle", "--eta", "1e5", "--matrix-poisson", "0.5"], "matrix_poisson",
+     "nu = 0.5 (any formulation)"),
+    ("poisson-above-half", ["buckle", "--eta", "1e5", "--matrix-poisson", "0.7"], "matrix_poisson", "nu > 0.5"),
+    ("displacement-form-near-incompressible", ["buckle", "--eta", "1e5", "--matrix-poisson", "0.4999",
+                                               "--formulation", "displacement"], "formulation",
+     "nu > 0.499 without the mixed formulation"),
+    ("formulation-unknown", ["buckle", "--eta", "1e5", "--formulation", "hybrid"], "formulation",
+     "unknown formulation"),
+    # names
+    ("ends-unknown", ["buckle", "--eta", "1e5", "--ends", "fixed"], "ends", "unknown rod end condition"),
+    ("outer-unknown", ["buckle", "--eta", "1e5", "--outer", "bogus"], "outer", "unknown outer-surface condition"),
+    ("matrix-ends-unknown", ["buckle", "--eta", "1e5", "--matrix-ends", "welded"], "matrix_ends",
+     "unknown matrix-end condition"),
+    ("coupling-line-axisym", ["buckle", "--eta", "1e5", "--coupling", "line"], "coupling",
+     "line coupling with the harmonic model"),
+    ("coupling-unknown-3d", ["buckle", "--model", "3d", "--eta", "1e5", "--coupling", "tube"], "coupling",
+     "unknown coupling"),
+    ("model-unknown", ["buckle", "--eta", "1e5", "--model", "2d"], "model", "unknown model"),
+    ("solver-unknown", ["buckle", "--eta", "1e5", "--solver", "magic"], "solver", "unknown solver"),
+    ("winkler-foundation-unknown", ["winkler", "--ends", "pinned", "--eta", "1e5", "--foundation", "eq9"],
+     "foundation", "unknown foundation model"),
+    ("winkler-outer-fixed", ["winkler", "--ends", "clamped", "--eta", "1e5", "--outer", "fixed"], "outer",
+     "outer surface without an exact foundation"),
+    ("winkler-k-negative", ["winkler", "--ends", "pinned", "--k", "-1"], "k", "negative spring stiffness"),
+    # meshes
+    ("mesh-level-unknown", ["buckle", "--eta", "1e5", "--level", "ultra"], "mesh level", "unknown mesh level"),
+    ("n-x-too-small", ["buckle", "--eta", "1e5", "--n-x", "2"], "n_x", "too few axial elements"),
+    ("element-larger-than-rod", ["buckle", "--eta", "1e5", "--rod-element-size-m", "0.2"], "rod_element_size_m",
+     "element longer than the rod"),
+    ("element-impossibly-small", ["buckle", "--eta", "1e5", "--rod-element-size-m", "1e-9"], "rod_element_size_m",
+     "1e8 axial elements (would exhaust memory)"),
+    ("refine-too-much", ["buckle", "--eta", "1e5", "--refine", "5"], "refine", "1.5e6 x 768 meridian cells"),
+    ("element-impossibly-small-3d", ["buckle", "--model", "3d", "--eta", "1e5", "--rod-element-size-m", "1e-6"],
+     "rod_element_size_m", "a 3D mesh of ~4e8 dofs"),
+    ("under-resolved", ["buckle", "--eta", "1e7", "--level", "coarse"], "rod_element_size_m",
+     "critical half-wavelength under-resolved (n = 18 on 24 elements)"),
+    ("mesh-grading", ["mesh", "--grading", "5"], "grading", "grading outside [1, 3]"),
+    ("mesh-elements-around", ["mesh", "--elements-around-hole", "10"], "elements_around_hole",
+     "too few elements around the hole"),
+    # output locations
+    ("vtk-below-a-file", ["buckle", "--eta", "1e5", "--level", "coarse", "--vtk", f"{FILE}/vtk"], "vtk",
+     "VTK directory below a regular file"),
+    ("vtk-unwritable", ["buckle", "--eta", "1e5", "--level", "coarse", "--vtk", "/proc/fem-rodmatrix-test/vtk"],
+     "vtk", "VTK directory that cannot be created"),
+    ("mesh-out-below-a-file", ["mesh", "--level", "coarse", "--out", f"{FILE}/mesh"], "out",
+     "mesh output below a regular file"),
+    ("plot-not-png", ["winkler-plot", "--out", f"{OUT}/x.jpg"], "out", "plot file that is not .png"),
+    ("sweep-out-is-a-file", ["sweep", "--study", "template", "--out", FILE], "--out", "sweep directory is a file"),
+    ("sweep-out-unwritable", ["sweep", "--study", "template", "--out", "/proc/fem-rodmatrix-test"], "--out",
+     "sweep directory that cannot be created"),
+    # study files and overrides
+    ("study-unknown", ["sweep", "--study", "nonexistent", "--out", OUT], "--study", "no such study"),
+    ("study-malformed", ["sweep", "--study", "malformed.toml", "--out", OUT], "--study", "malformed TOML"),
+    ("study-unknown-key", ["sweep", "--study", "unknown_case_key.toml", "--out", OUT], "case.0.mesh_level",
+     "unknown key in a [[case]]"),
+    ("study-unknown-section", ["sweep", "--study", "unknown_section.toml", "--out", OUT], "study file.solver",
+     "unknown section"),
+    ("study-without-case", ["sweep", "--study", "no_case.toml", "--out", OUT], "case", "no [[case]] table"),
+    ("study-string-number", ["sweep", "--study", "string_number.toml", "--out", OUT], "length_m",
+     "a number written as a string"),
+    ("eta-range-reversed", ["sweep", "--study", "paper_fe", "--set", "eta.start=3e5", "--out", OUT], "eta.stop",
+     "reversed eta range"),
+    ("eta-range-empty", ["sweep", "--study", "paper_fe", "--set", "eta.stop=0.54e5", "--out", OUT], "eta.stop",
+     "empty eta range (start = stop, 50 points)"),
+    ("eta-points-zero", ["sweep", "--study", "paper_fe", "--set", "eta.points=0", "--out", OUT], "eta.points",
+     "no eta points"),
+    ("eta-start-text", ["sweep", "--study", "paper_fe", "--set", "eta.start=abc", "--out", OUT], "eta.start",
+     "non-numeric value in an override"),
+    ("rod-radius-boolean", ["sweep", "--study", "paper_fe", "--set", "rod.radius_m=true", "--out", OUT],
+     "rod_radius_m", "a boolean where a length belongs"),
+    ("case-mesh-unknown", ["sweep", "--study", "paper_fe", "--set", "case.mesh=ultra", "--out", OUT], "case.mesh",
+     "unknown mesh level in a case"),
+    ("study-ends-unknown", ["sweep", "--study", "paper_fe", "--set", 'study.ends=["fixed"]', "--out", OUT],
+     "study.ends", "unknown end condition in a study"),
+    ("set-without-value", ["sweep", "--study", "paper_fe", "--set", "garbage", "--out", OUT], "--set",
+     "override without key=value"),
+    ("case-eta-values-empty", ["sweep", "--study", "paper_fe", "--set", "case.eta_values=[]", "--out", OUT],
+     "case.eta_values", "empty eta list"),
+    ("sweep-under-resolved", ["sweep", "--study", "paper_fe", "--set", "eta.stop=1e9", "--out", OUT],
+     "case.0.mesh", "eta range the case's mesh cannot resolve (refused before anything is written)"),
+    ("report-damaged", ["report", f"{OUT}-damaged"], "run directory", "damaged results.json"),
+]
+
+
+def _prepare(tmp_path: Path, argv):
+    """Concrete argv, cwd and the output path that must stay empty."""
+    (tmp_path / "a_file").write_text("not a directory\n")
+    for name, text in STUDY_FILES.items():
+        (tmp_path / name).write_text(text)
+    damaged = tmp_path / f"{OUT}-damaged"
+    damaged.mkdir(exist_ok=True)
+    (damaged / "results.json").write_text('{"rows": [')
+    out = tmp_path / OUT
+    concrete = []
+    for arg in argv:
+        arg = arg.replace(FILE, str(tmp_path / "a_file"))
+        if arg == OUT or arg.startswith(OUT + "/"):
+            arg = str(tmp_path / arg)
+        elif arg.startswith(OUT + "-"):
+            arg = str(tmp_path / arg)
+        concrete.append(arg)
+    if "winkler-plot" in argv:
+        out.mkdir()  # the plot needs an existing directory: it must stay empty
+    return concrete, out
+
+
+def run_cli(tmp_path: Path, argv):
+    concrete, out = _prepare(tmp_path, argv)
+    proc = subprocess.run([sys.executable, "-m", "fem_rodmatrix.cli", *concrete], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=300)
+    return proc, out
+
+
+def written_files(tmp_path: Path, out: Path) -> list[str]:
+    """Anything the command left behind: in its output directory, or new files in the case directory."""
+    left = [str(p) for p in out.rglob("*")] if out.exists() else []
+    damaged = tmp_path / f"{OUT}-damaged"
+    left += [str(p) for p in damaged.iterdir() if p.name != "results.json"]
+    expected = {"a_file", OUT, f"{OUT}-damaged", *STUDY_FILES}
+    left += [str(p) for p in tmp_path.iterdir() if p.name not in expected]
+    return left
+
+
+@pytest.fixture(scope="module")
+def cli_results(tmp_path_factory):
+    """Every CLI case run once, four at a time (each is a separate, mostly idle Python start-up)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(case):
+        tmp = tmp_path_factory.mktemp(case[0])
+        proc, out = run_cli(tmp, case[1])
+        return case[0], (tmp, proc, out)
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        return dict(pool.map(one, CLI_CASES))
+
+
+@pytest.mark.parametrize("case_id,argv,parameter,what", CLI_CASES, ids=[c[0] for c in CLI_CASES])
+def test_cli_refuses_bad_input(cli_results, case_id, argv, parameter, what):
+    tmp_path, proc, out = cli_results[case_id]
+    assert proc.returncode == 2, (proc.returncode, proc.stderr[-2000:])
+    assert proc.stdout == "", proc.stdout
+    assert "Traceback" not in proc.stderr, proc.stderr
+    errors = [line for line in proc.stderr.splitlines() if "error:" in line]
+    assert len(errors) == 1, proc.stderr
+    assert parameter in errors[0], (parameter, errors[0])
+    assert "warning" not in proc.stderr.lower(), proc.stderr
+    assert written_files(tmp_path, out) == []
+
+
+def test_catalogue_is_large_and_distinct():
+    assert len({c[0] for c in CLI_CASES}) == len(CLI_CASES) >= 25
+    assert len({tuple(c[1]) for c in CLI_CASES}) == len(CLI_CASES)
+
+
+# ------------------------------------------------------------------------------------------- API
+def _api_cases():
+    from fem_rodmatrix.analytic.reference import winkler_spectrum
+    from fem_rodmatrix.config import MatrixSpec, RodSpec
+    from fem_rodmatrix.mesh.meridian import MeridianMeshSpec
+    from fem_rodmatrix.solve.case import BucklingCase, SolverSpec
+    from fem_rodmatrix.solve.resolution import check_formulation, check_resolution
+    from fem_rodmatrix.study import CaseSpec, EtaGrid, apply_overrides, study_from_document
+
+    return [
+        ("RodSpec-modulus-negative", lambda: RodSpec(youngs_modulus_pa=-1.0), "rod_youngs_modulus_pa"),
+        ("RodSpec-radius-string", lambda: RodSpec(radius_m="1e-4"), "rod_radius_m"),
+        ("RodSpec-length-inf", lambda: RodSpec(length_m=float("inf")), "length_m"),
+        ("MatrixSpec-poisson-half", lambda: MatrixSpec(poisson=0.5), "matrix_poisson"),
+        ("MatrixSpec-poisson-bool", lambda: MatrixSpec(poisson=True), "matrix_poisson"),
+        ("BucklingCase-a-not-below-R", lambda: BucklingCase(eta=1.0, rod=RodSpec(radius_m=0.01)), "rod_radius_m"),
+        ("BucklingCase-eta-text", lambda: BucklingCase(eta="1e5"), "eta"),
+        ("BucklingCase-outer-unknown", lambda: BucklingCase(eta=1.0, outer="glued"), "outer"),
+        ("SolverSpec-method", lambda: SolverSpec(method="lanczos"), "solver"),
+        ("MeridianMeshSpec-n-r", lambda: MeridianMeshSpec(n_r=1), "n_r"),
+        ("MeridianMeshSpec-too-many-cells", lambda: MeridianMeshSpec(n_x=2048, n_r=1024).counts(0.097), "n_x"),
+        ("EtaGrid-reversed", lambda: EtaGrid(start=2e5, stop=1e5), "eta.stop"),
+        ("EtaGrid-spacing", lambda: EtaGrid(spacing="cubic"), "eta.spacing"),
+        ("CaseSpec-model", lambda: CaseSpec(model="abaqus"), "case.model"),
+        ("study-unknown-top-key", lambda: study_from_document({"solver": {}}, "x"), "study file.solver"),
+        ("study-override-index", lambda: apply_overrides({"case": [{}]}, ["case.3.mesh=coarse"]), "--set"),
+        ("winkler-ends", lambda: winkler_spectrum(1e5, "free", RodSpec(), MatrixSpec()), "ends"),
+        ("formulation-locking", lambda: check_formulation("displacement", 0.4999), "formulation"),
+        ("resolution-refused", lambda: check_resolution([1 / 48], [33]), "rod_element_size_m"),
+    ]
+
+
+@pytest.mark.parametrize("index", range(19))
+def test_api_refuses_bad_input(index):
+    from fem_rodmatrix.errors import ParameterError
+
+    name, call, parameter = _api_cases()[index]
+    with pytest.raises(ParameterError) as info:
+        call()
+    assert info.value.parameter == parameter, (name, str(info.value))
+    assert parameter in str(info.value)
+
+
+def test_api_case_count():
+    assert len(_api_cases()) == 19
+
+
+def test_axisym_model_refuses_displacement_form_near_incompressible():
+    from fem_rodmatrix.config import MatrixSpec
+    from fem_rodmatrix.errors import ParameterError
+    from fem_rodmatrix.fem.axisym import AxisymModel
+    from fem_rodmatrix.solve.case import BucklingCase
+
+    case = BucklingCase(eta=1e5, matrix=MatrixSpec(poisson=0.4999))
+    with pytest.raises(ParameterError) as info:
+        AxisymModel(case, formulation="displacement")
+    assert info.value.parameter == "formulation" and "mixed" in info.value.allowed
+
+
+# ------------------------------------------------------------------------------------ markdown
+def markdown(tmp_root: Path) -> str:
+    """The catalogue as a Markdown table, with the message each input gets today."""
+    rows = ["| # | input | what is wrong | parameter named | message (stderr) |", "|---|---|---|---|---|"]
+    for i, (case_id, argv, parameter, what) in enumerate(CLI_CASES, 1):
+        tmp = tmp_root / case_id
+        tmp.mkdir(parents=True)
+        proc, _ = run_cli(tmp, argv)
+        line = next((x for x in proc.stderr.splitlines() if "error:" in x), "(none)")
+        line = line.replace(str(tmp) + "/", "").replace(str(tmp), ".").replace("|", "\\|")
+        shown = " ".join(a if " " not in a else repr(a) for a in argv).replace("|", "\\|")
+        rows.append(f"| {i} | `fem-rodmatrix {shown}` | {what} | `{parameter}` | {line} (exit {proc.returncode}) |")
+    from fem_rodmatrix.errors import ParameterError
+
+    api = ["| # | call | parameter | message |", "|---|---|---|---|"]
+    for i, (name, call, parameter) in enumerate(_api_cases(), 1):
+        try:
+            call()
+            message = "(accepted!)"
+        except ParameterError as exc:
+            message = str(exc).replace("|", "\\|")
+        api.append(f"| {i} | `{name}` | `{parameter}` | {message} |")
+    return "\n".join(rows), "\n".join(api)
+
+
+if __name__ == "__main__":
+    import argparse
+    import tempfile
+
+    p = argparse.ArgumentParser(description="write the bad-input catalogue as Markdown")
+    p.add_argument("--markdown", required=True)
+    args = p.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        cli, api = markdown(Path(tmp))
+    head = Path(args.markdown).read_text().split("<!-- catalogue -->")[0] if Path(args.markdown).exists() else ""
+    Path(args.markdown).write_text(head + "<!-- catalogue -->\n\n## Command line\n\n" + cli
+                                   + "\n\n## API (`ParameterError.parameter`)\n\n" + api + "\n")
+    print(json.dumps({"cli": len(CLI_CASES), "api": len(_api_cases())}))
