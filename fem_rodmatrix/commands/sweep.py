@@ -20,11 +20,11 @@ def preflight(study) -> None:
 
     Per FE case: the mesh sizes are validated (meridian caps, 3D mesh budget) and the rod elements
     are checked against the critical half-wave count predicted for the case's largest eta
-    (:func:`fem_rodmatrix.solve.resolution.winkler_balance_n`; for clamped rods also its end boundary
-    layer). This is the a-priori part of the check every FE solve repeats with the computed modes, so
+    (:func:`fem_rodmatrix.solve.resolution.critical_n_estimate`; for clamped rods or non-sliding
+    matrix ends also the end boundary layer, :func:`~fem_rodmatrix.solve.resolution.winkler_balance_n`). This is the a-priori part of the check every FE solve repeats with the computed modes, so
     a sweep is not stopped half-way by a point its mesh cannot resolve.
     """
-    from ..solve.resolution import PRIOR_FACTOR, check_resolution, winkler_balance_n
+    from ..solve.resolution import check_resolution, critical_n_estimate, winkler_balance_n
 
     for index, case in enumerate(study.cases):
         if case.model == "winkler":
@@ -48,12 +48,13 @@ def preflight(study) -> None:
         eta = float(max(study.eta_values(case)))
         if eta <= 0:
             continue
-        n_b, found = winkler_balance_n(eta, rod, matrix)
+        n_cr = critical_n_estimate(eta, rod, matrix)
+        n_b = winkler_balance_n(eta, rod, matrix)
         for ends in study.ends:
-            boundary = (n_b, found) if (ends != "pinned" or case.matrix_ends != "sliding") else None
+            boundary = n_b if (ends != "pinned" or case.matrix_ends != "sliding") else None
             try:
-                check_resolution([1.0 / n_axial], [int(PRIOR_FACTOR * n_b)] if found else [1], boundary_n=boundary,
-                                 poisson=matrix.poisson, length_m=rod.length_m)
+                check_resolution([1.0 / n_axial], [n_cr], boundary_n=boundary, poisson=matrix.poisson,
+                                 length_m=rod.length_m)
             except ParameterError as exc:
                 raise ParameterError(f"case.{index}.mesh", case.mesh,
                                      f"a mesh that resolves eta = {eta:.4g} ({case.label}, {ends} rod): {exc.allowed}"

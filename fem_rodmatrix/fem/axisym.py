@@ -357,18 +357,18 @@ class AxisymModel:
         matrix the first local modes can have many more half-waves than the critical column mode)."""
         from dataclasses import replace as _replace
 
-        from ..solve.resolution import PRIOR_FACTOR, check_resolution, slenderness_warnings, winkler_balance_n
+        from ..solve.resolution import (check_resolution, critical_n_estimate, slenderness_warnings,
+                                        winkler_balance_n)
 
         local = [m for m in modes if m.kind == "local"][:2]
         global_critical = bool(modes) and modes[0].kind == "global"
         strict = list(modes[:2]) if global_critical or not local else local
         boundary, prior = None, None
         if eta > 0:
-            n_b, found = winkler_balance_n(eta, self.case.rod, self.case.matrix)
-            # a lower bound on the critical count, unless k_n outgrows n^4 (then the modes stay long)
-            prior = int(PRIOR_FACTOR * n_b) if found else None
+            prior = critical_n_estimate(eta, self.case.rod, self.case.matrix)
             if not (ends == "pinned" and self.case.matrix_ends == "sliding"):
-                boundary = (n_b, found)  # the modes are not pure sines: end boundary layers
+                # the modes are not pure sines: end boundary layers
+                boundary = winkler_balance_n(eta, self.case.rod, self.case.matrix)
         options = dict(formulation=self.formulation, poisson=self.case.matrix.poisson,
                        length_m=self.case.rod.length_m, parameter="rod_element_size_m")
         h = np.diff(self.beam.nodes)

@@ -57,9 +57,6 @@ MIXED_ERROR_MODEL = (0.18, 6.3)
 DISPLACEMENT_MAX_POISSON = 0.499
 #: largest half-wave count searched for the Winkler balance
 BALANCE_N_MAX = 400
-#: the critical half-wave count is at least this share of the Winkler balance count (measured ratio
-#: n_cr / n_b = 0.79-0.94 for a/L = 1e-4..1e-2, R/L = 0.02..10, eta = 1e5..1e8; 1 for constant k)
-PRIOR_FACTOR = 0.75
 
 
 def estimated_error(elements_per_half_wave, formulation: str = "mixed", poisson: float | None = None) -> float:
@@ -134,6 +131,21 @@ def slenderness_warnings(rod) -> tuple:
     return ()
 
 
+def critical_n_estimate(eta: float, rod, matrix, n_max: int = BALANCE_N_MAX) -> int:
+    """A-priori critical half-wave count: argmin of ``n^2 + k_n / n^2`` (pinned rod, sliding ends) with
+    ``k_n`` of the bonded section in an unbounded matrix. A finite matrix held at r = R is stiffer
+    (higher n), a free one softer only at low n, where its modes become global: so this is a lower
+    bound of the local critical count in practice (paper rod, eta = 1e8: 33, FE 33; a/L = 0.01,
+    R/L = 0.02, sleeve, eta = 1e7: 22, FE 28)."""
+    from ..analytic.foundation import k_from_eta
+
+    if eta <= 0:
+        return 1
+    n = np.arange(1, int(n_max) + 1)
+    k = np.asarray(k_from_eta(eta, n, rod, matrix, "exact-infinite"), dtype=float)
+    return int(n[np.argmin(n**2 + k / n**2)])
+
+
 @dataclass(frozen=True)
 class Resolution:
     """Outcome of :func:`check_resolution` (lengths in units of L unless ``_m``)."""
@@ -168,9 +180,9 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
         :func:`winkler_balance_n` where the modes are not pure sines (clamped ends or non-sliding
         matrix ends); it is checked like a half-wave count.
     prior_n : int, optional
-        An a-priori lower bound on the critical half-wave count (``0.75 *`` :func:`winkler_balance_n`,
-        see :data:`PRIOR_FACTOR`): the labels of badly under-resolved modes saturate near the number
-        of rod elements, so they alone would understate the scale to resolve.
+        An a-priori estimate of the critical half-wave count (:func:`critical_n_estimate`): the labels
+        of badly under-resolved modes saturate near the number of rod elements, so they alone would
+        understate the scale to resolve.
     other_n : sequence of int
         Half-wave counts of further reported modes: a warning only, never a refusal.
     refuse, warn : float
