@@ -59,6 +59,10 @@ closing note of issue 4):
   batch of 2 n_r right-hand sides, only for a free outer surface), so a sweep point needs no lift.
 * ``line`` drifts by about -10 % per halving of the axial element size (both rod ends, R = 1 cm
   and R = L): f_cr(h) ~ f_0 + c ln h, the signature of the line load's log singularity.
+* ``surface`` converges to the exact reference (R = 1 cm sleeve, pinned, sliding): f_cr error
+  -1.8e-3 / +3.5e-4 / +1.75e-4 on the coarse / default / fine levels; along the axis alone
+  (fixed cross-section, h = 8, 4, 2 mm) the observed order is 4.1-4.3; what remains is the
+  cross-section error (12 or 16 sectors at the hole), positive (too stiff).
 * cost: MUMPS with Debian's reference BLAS factorises the default structured mesh (88k dofs,
   R = 1 cm) in 60-160 s; the factorisation is > 80 % of the preparation. An optimised BLAS
   (libopenblas0) would cut it several-fold.
