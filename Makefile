@@ -4,11 +4,14 @@ VENV := .venv
 PY := $(VENV)/bin/python
 APT_PACKAGES := python3-dolfinx-real python3-petsc4py-real python3-slepc4py-real python3-gmsh \
                 python3-meshio python3-venv python3-scipy python3-matplotlib python3-pip \
-                python3-h5py mpi-default-bin
+                python3-h5py mpi-default-bin libopenblas0-pthread
 STAMP_APT := $(VENV)/.apt-done
 STAMP_PIP := $(VENV)/.pip-done
 export PIP_CONSTRAINT := $(CURDIR)/constraints.txt
+# OpenBLAS (libopenblas0-pthread) makes the MUMPS factorisations ~3.5x faster than Debian's reference
+# BLAS (3D coarse surface mesh: 17.6 s -> 5.0 s, same f_cr to 1e-13); one thread per MPI rank.
 export OMP_NUM_THREADS ?= 1
+export OPENBLAS_NUM_THREADS ?= 1
 
 .PHONY: setup run test test-all bench clean-meshes
 
@@ -16,7 +19,7 @@ setup: $(STAMP_PIP)
 
 $(STAMP_APT):
 	@if /usr/bin/python3 -c "import dolfinx, petsc4py, slepc4py, gmsh, meshio, scipy, matplotlib" 2>/dev/null \
-	    && command -v mpirun >/dev/null; then \
+	    && command -v mpirun >/dev/null && dpkg -s libopenblas0-pthread >/dev/null 2>&1; then \
 	  echo "Debian packages already present"; \
 	else \
 	  apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q $(APT_PACKAGES); \
