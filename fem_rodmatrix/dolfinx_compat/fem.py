@@ -68,10 +68,10 @@ def tagged_facets(tags, value: int) -> np.ndarray:
     return tags.indices[tags.values == int(value)]
 
 
-def harmonic_space(mesh, degree: int = 2, mixed: bool = False):
-    """Space of the harmonic amplitudes (U, V, W): vector Lagrange of ``degree`` with 3 components
-    on the 2D meridian mesh; with ``mixed`` also a scalar pressure amplitude of degree - 1
-    (Taylor--Hood)."""
+def vector_space(mesh, degree: int = 2, mixed: bool = False):
+    """Vector Lagrange space of ``degree`` with 3 components (the harmonic amplitudes (U, V, W) on
+    the 2D meridian mesh, or the displacement on the 3D mesh; Q``degree`` on quadrilaterals and
+    hexahedra); with ``mixed`` also a scalar pressure of degree - 1 (Taylor--Hood)."""
     cell = mesh.ufl_cell()
     ve = ufl.VectorElement("Lagrange", cell, degree, dim=3)
     if not mixed:

@@ -28,18 +28,9 @@ import dolfinx.fem.petsc
 import dolfinx.io
 import ufl
 
+from .fem import vector_space as solid_space  # noqa: F401  (one Taylor-Hood builder for both models)
+
 DOLFINX_VERSION = dolfinx.__version__
-
-
-def solid_space(mesh, degree: int = 2, mixed: bool = False):
-    """Displacement space (vector Lagrange of ``degree``, 3 components; Q``degree`` on hexahedra) and,
-    with ``mixed``, a scalar pressure of degree - 1 (Taylor--Hood)."""
-    cell = mesh.ufl_cell()
-    ve = ufl.VectorElement("Lagrange", cell, degree, dim=3)
-    if not mixed:
-        return dolfinx.fem.FunctionSpace(mesh, ve)
-    pe = ufl.FiniteElement("Lagrange", cell, degree - 1)
-    return dolfinx.fem.FunctionSpace(mesh, ufl.MixedElement([ve, pe]))
 
 
 def displacement_subspace(space, mixed: bool, component: int | None = None):

@@ -52,7 +52,7 @@ from ..mesh.groups import Group
 from ..mesh.meridian import MeridianMeshSpec, build_meridian_mesh
 from ..result import BucklingResult, FoundationStiffness, mode_records
 from ..rod.beam import HermiteBeam
-from ..solve.case import AXIAL, LATERAL, MATRIX_END_CONSTRAINTS, OUTER_CONSTRAINTS, BucklingCase, SolverSpec
+from ..solve.case import AXIAL, LATERAL, BucklingCase, SolverSpec, constrained_faces
 
 MODEL = "axisym"
 COUPLING = "surface"
@@ -161,7 +161,7 @@ class AxisymModel:
         self.timings["mesh"] = time.perf_counter() - t0
 
         t0 = time.perf_counter()
-        self.space = dfc.harmonic_space(self.mesh, degree, mixed)
+        self.space = dfc.vector_space(self.mesh, degree, mixed)
         form = harmonic_energy_form(self.space, case.matrix.poisson, mixed, 2 * degree + 2)
         k1 = dfc.assemble_csr(form)
         self.n_all = k1.shape[0]
@@ -201,12 +201,9 @@ class AxisymModel:
         self._t = sp.vstack(rows).tocsr()
         # Dirichlet dofs of the matrix ends and outer surface (the tie wins on r = a)
         fixed = []
-        for g, name in ((Group.END_X0, self.case.matrix_ends), (Group.END_XL, self.case.matrix_ends),
-                        (Group.OUTER, self.case.outer)):
-            table = OUTER_CONSTRAINTS if g == Group.OUTER else MATRIX_END_CONSTRAINTS
-            for kind in table[name]:
-                for c in _COMPONENTS[kind]:
-                    fixed.append(self._dofs_on[g, c][0])
+        for g, kind in constrained_faces(self.case.matrix_ends, self.case.outer):
+            for c in _COMPONENTS[kind]:
+                fixed.append(self._dofs_on[g, c][0])
         fixed = np.unique(np.concatenate(fixed)) if fixed else np.zeros(0, dtype=np.int64)
         self._dirichlet = np.setdiff1d(fixed, self._tied)
 
@@ -349,42 +346,10 @@ class AxisymModel:
 
     def check_resolution(self, eta: float, ends: str, modes):
         """Refuse (ParameterError) or warn when the rod elements do not resolve the modes that define
-        the critical load (:mod:`fem_rodmatrix.solve.resolution`).
+        the critical load (:func:`fem_rodmatrix.solve.resolution.check_modes`)."""
+        from ..solve.resolution import check_modes
 
-        Strict (refusal above 1 % estimated error) for the two lowest local modes (f_cr, Delta f/f_cr),
-        or, when a global column mode is critical, for the two lowest modes overall; in that case the
-        local pair, already reported as secondary, is checked with a warning only (on a thin free
-        matrix the first local modes can have many more half-waves than the critical column mode)."""
-        from dataclasses import replace as _replace
-
-        from ..solve.resolution import (check_resolution, critical_n_estimate, slenderness_warnings,
-                                        winkler_balance_n)
-
-        local = [m for m in modes if m.kind == "local"][:2]
-        global_critical = bool(modes) and modes[0].kind == "global"
-        strict = list(modes[:2]) if global_critical or not local else local
-        boundary, prior = None, None
-        if eta > 0:
-            prior = critical_n_estimate(eta, self.case.rod, self.case.matrix)
-            if not (ends == "pinned" and self.case.matrix_ends == "sliding"):
-                # the modes are not pure sines: end boundary layers
-                boundary = winkler_balance_n(eta, self.case.rod, self.case.matrix)
-        options = dict(formulation=self.formulation, poisson=self.case.matrix.poisson,
-                       length_m=self.case.rod.length_m, parameter="rod_element_size_m")
-        h = np.diff(self.beam.nodes)
-        if global_critical:
-            res = check_resolution(h, [m.n for m in strict], other_n=[m.n for m in modes], **options)
-        else:
-            res = check_resolution(h, [m.n for m in strict], boundary_n=boundary, prior_n=prior,
-                                   other_n=[m.n for m in modes], **options)
-        if global_critical and local:
-            extra = check_resolution(h, [m.n for m in local], boundary_n=boundary, prior_n=prior,
-                                     refuse=float("inf"), **options)
-            if extra.warnings:
-                res = _replace(res, warnings=res.warnings + tuple(f"local modes (a global mode is critical): {w}"
-                                                                  for w in extra.warnings))
-        thick = slenderness_warnings(self.case.rod)
-        return _replace(res, warnings=res.warnings + thick) if thick else res
+        return check_modes(self.beam.nodes, modes, self.case, eta, ends, self.formulation)
 
 
 def solve_buckling(case: BucklingCase, mesh: MeridianMeshSpec | None = None,

@@ -81,7 +81,7 @@ from ..mesh.groups import Group
 from ..mesh.spec import MeshSpec
 from ..result import BucklingResult, FoundationStiffness, mode_records
 from ..rod.beam import HermiteBeam, two_planes
-from ..solve.case import AXIAL, LATERAL, MATRIX_END_CONSTRAINTS, OUTER_CONSTRAINTS, BucklingCase, SolverSpec
+from ..solve.case import AXIAL, LATERAL, BucklingCase, SolverSpec, constrained_faces
 
 MODEL = "3d"
 FORMULATIONS = ("displacement", "mixed")
@@ -280,12 +280,9 @@ class Solid3DModel:
         t_local = sp.vstack(rows).tocsr() if rows else sp.csr_matrix((0, 2 * nb))
         order = np.argsort(tied)
         tied, t_local = tied[order], t_local[order]
-        for g, name in ((Group.END_X0, self.case.matrix_ends), (Group.END_XL, self.case.matrix_ends),
-                        (Group.OUTER, self.case.outer)):
-            table = OUTER_CONSTRAINTS if g == Group.OUTER else MATRIX_END_CONSTRAINTS
-            for kind in table[name]:
-                for c in _COMPONENTS[kind]:
-                    fixed.append(self._on[g, c][0])
+        for g, kind in constrained_faces(self.case.matrix_ends, self.case.outer):
+            for c in _COMPONENTS[kind]:
+                fixed.append(self._on[g, c][0])
         fixed = np.unique(np.concatenate(fixed)) if fixed else np.zeros(0, dtype=np.int64)
         dirichlet = np.setdiff1d(fixed, tied)  # the tie wins
         n_owned = dfc.owned_dof_count(self.space)

@@ -37,6 +37,17 @@ assert set(MATRIX_END_CONSTRAINTS) == set(MATRIX_ENDS)
 assert set(OUTER_CONSTRAINTS) == set(OUTER_SURFACE)
 
 
+def constrained_faces(matrix_ends: str, outer: str) -> list[tuple]:
+    """(Group, component kind) pairs fixed by the matrix-end and outer-surface conditions, e.g.
+    sliding ends + sleeve -> [(END_X0, lateral), (END_XL, lateral), (OUTER, lateral)]. Each model
+    maps a kind to its own component indices."""
+    from ..mesh.groups import Group
+
+    faces = [(Group.END_X0, MATRIX_END_CONSTRAINTS[matrix_ends]), (Group.END_XL, MATRIX_END_CONSTRAINTS[matrix_ends]),
+             (Group.OUTER, OUTER_CONSTRAINTS[outer])]
+    return [(group, kind) for group, kinds in faces for kind in kinds]
+
+
 @dataclass(frozen=True)
 class BucklingCase:
     """One linear buckling problem (defaults: the paper's FE case, pinned rod, sliding matrix ends,
