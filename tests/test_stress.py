@@ -275,16 +275,10 @@ def coarse_3d():
 
 
 def _check_3d(model, res):
-    """The resolution check the 3D model should make (issue 7 report): same call as the harmonic one."""
-    from fem_rodmatrix.solve.resolution import check_resolution, critical_n_estimate, winkler_balance_n
+    """The resolution check the 3D model should make (issue 7 report): the same call as the harmonic one."""
+    from fem_rodmatrix.solve.resolution import check_modes
 
-    rod, matrix = model.case.rod, model.case.matrix
-    local = [m.n for m in res.local_modes[:2]]
-    boundary = (winkler_balance_n(res.eta, rod, matrix)
-                if res.ends != "pinned" or model.case.matrix_ends != "sliding" else None)
-    return check_resolution(np.diff(model.beam.nodes), local, boundary_n=boundary,
-                            prior_n=critical_n_estimate(res.eta, rod, matrix), poisson=matrix.poisson,
-                            length_m=rod.length_m)
+    return check_modes(model.beam.nodes, res.modes, model.case, res.eta, res.ends, model.formulation)
 
 
 @pytest.mark.slow

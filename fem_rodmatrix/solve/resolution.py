@@ -39,6 +39,7 @@ give :data:`WARN_ERROR` (0.1 %); between the two a warning (same content) goes i
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -98,6 +99,17 @@ def check_formulation(formulation: str, poisson: float) -> None:
             "default mesh; the mixed form, the default, does not)")
 
 
+@functools.lru_cache(maxsize=64)
+def _k_per_eta_unbounded(rod, matrix, n_max: int) -> np.ndarray:
+    """dk_n / d eta, n = 1..n_max, of the bonded section in an unbounded matrix (k is linear in eta;
+    cached per geometry, so a sweep pays the Bessel functions once)."""
+    from ..analytic.foundation import k_per_eta
+
+    k = np.asarray(k_per_eta(np.arange(1, int(n_max) + 1), rod, matrix, "exact-infinite"), dtype=float)
+    k.setflags(write=False)
+    return k
+
+
 def winkler_balance_n(eta: float, rod, matrix, n_max: int = BALANCE_N_MAX) -> tuple[int, bool]:
     """Smallest n with ``n^4 >= k_n`` (rod bending overtakes the foundation), ``k_n`` from the exact
     bonded-section stiffness in an unbounded matrix (paper 001 units, per mode).
@@ -105,12 +117,10 @@ def winkler_balance_n(eta: float, rod, matrix, n_max: int = BALANCE_N_MAX) -> tu
     Returns ``(n, found)``; ``found`` is False when ``k_n > n^4`` up to ``n_max`` (the foundation
     stiffens as fast as the rod: no boundary-layer scale), and then ``n = n_max``.
     """
-    from ..analytic.foundation import k_from_eta
-
     if eta <= 0:
         return 1, True
     n = np.arange(1, int(n_max) + 1)
-    k = np.asarray(k_from_eta(eta, n, rod, matrix, "exact-infinite"), dtype=float)
+    k = eta * _k_per_eta_unbounded(rod, matrix, int(n_max))
     hit = np.flatnonzero(n.astype(float) ** 4 >= k)
     if hit.size == 0:
         return int(n_max), False
@@ -137,12 +147,10 @@ def critical_n_estimate(eta: float, rod, matrix, n_max: int = BALANCE_N_MAX) -> 
     (higher n), a free one softer only at low n, where its modes become global: so this is a lower
     bound of the local critical count in practice (paper rod, eta = 1e8: 33, FE 33; a/L = 0.01,
     R/L = 0.02, sleeve, eta = 1e7: 22, FE 28)."""
-    from ..analytic.foundation import k_from_eta
-
     if eta <= 0:
         return 1
     n = np.arange(1, int(n_max) + 1)
-    k = np.asarray(k_from_eta(eta, n, rod, matrix, "exact-infinite"), dtype=float)
+    k = eta * _k_per_eta_unbounded(rod, matrix, int(n_max))
     return int(n[np.argmin(n**2 + k / n**2)])
 
 
@@ -247,6 +255,55 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
         e_hi = estimated_error(1.0 / (n_hi * h), formulation, poisson)
         if e_hi > warn:
             warnings.append(f"higher reported modes are under-resolved: n = {n_hi} spans {1.0 / (n_hi * h):.2f} "
-                            f"rod elements per half-wave, estimated f error {_percent(e_hi)} (f_cr and Delta f/f_cr "
-                            "are not affected)")
+                            f"rod elements per half-wave, estimated f error {_percent(e_hi)} (these modes do not "
+                            "define the critical load checked above)")
     return Resolution(n_check, h, x, err, h_req, n_req, tuple(warnings))
+
+
+def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str = "mixed") -> Resolution:
+    """The check every FE model makes after its eigensolve (one call, shared by the models).
+
+    Strict (refusal above :data:`REFUSE_ERROR`) for the two lowest local modes (f_cr, Delta f/f_cr),
+    or, when a global column mode is critical, for the two lowest modes overall; in that case the
+    local pair, reported as secondary, is checked with a warning only (on a thin free matrix the first
+    local modes can have many more half-waves than the critical column mode). The a-priori critical
+    count :func:`critical_n_estimate` backs up the labels; where the modes are not pure sines (clamped
+    rod, or matrix ends other than ``sliding``) the end boundary layer :func:`winkler_balance_n` is
+    checked too. Adds :func:`slenderness_warnings`.
+
+    Parameters
+    ----------
+    rod_nodes : array_like
+        Beam nodes in units of L (``HermiteBeam.nodes``).
+    modes : sequence of ModeRecord
+        The distinct modes of the result, sorted by f (``kind``, ``n``).
+    case : BucklingCase
+    eta, ends, formulation
+        As solved.
+    """
+    from dataclasses import replace
+
+    local = [m for m in modes if m.kind == "local"][:2]
+    global_critical = bool(modes) and modes[0].kind == "global"
+    strict = list(modes[:2]) if global_critical or not local else local
+    boundary, prior = None, None
+    if eta > 0:
+        prior = critical_n_estimate(eta, case.rod, case.matrix)
+        if not (ends == "pinned" and case.matrix_ends == "sliding"):
+            boundary = winkler_balance_n(eta, case.rod, case.matrix)
+    options = dict(formulation=formulation, poisson=case.matrix.poisson, length_m=case.rod.length_m,
+                   parameter="rod_element_size_m")
+    h = np.diff(np.asarray(rod_nodes, dtype=float))
+    if global_critical:
+        res = check_resolution(h, [m.n for m in strict], other_n=[m.n for m in modes], **options)
+    else:
+        res = check_resolution(h, [m.n for m in strict], boundary_n=boundary, prior_n=prior,
+                               other_n=[m.n for m in modes], **options)
+    if global_critical and local:
+        extra = check_resolution(h, [m.n for m in local], boundary_n=boundary, prior_n=prior, refuse=math.inf,
+                                 **options)
+        if extra.warnings:
+            res = replace(res, warnings=res.warnings + tuple(f"local modes (a global mode is critical): {w}"
+                                                              for w in extra.warnings))
+    thick = slenderness_warnings(case.rod)
+    return replace(res, warnings=res.warnings + thick) if thick else res

@@ -1,0 +1,403 @@
+"""Run every benchmark (``make bench``), store their JSON in ``benchmarks/results/`` and write
+``docs/benchmarks.md`` (tables, targets met or not, the commands) and ``docs/error_vs_time.png``.
+
+Each benchmark runs as its own process (the 3D ones take minutes on this 2-core machine; other jobs
+share it, so the load average is recorded before and after each):
+
+* ``bench_axisym.py``  harmonic model, refinement series at eta = 1e5 (pinned, clamped; sleeve, unbounded)
+* ``bench_solid3d.py`` 3D model (surface and line coupling, mesh levels), the 3D engineer's script
+* ``bench_sweep_reuse.py`` naive (full SLEPc per eta) vs condensed reuse sweeps, axisym and 3D coarse
+* ``bench_mpi.py``     3D model on 1 and 2 ranks
+* ``bench_memory.py``  peak RSS per model and mesh level (child processes)
+* whole-process timings of ``fem-rodmatrix buckle`` (median of ``--process-runs`` runs), the
+  harmonic model at the mesh that reaches 0.1 % against the 3D model at the mesh that reaches 1 %
+
+Usage::
+
+    .venv/bin/python benchmarks/run_all.py             # default set (~15-25 min on this machine)
+    .venv/bin/python benchmarks/run_all.py --full      # + 3D unbounded case and fine meshes (much longer)
+    .venv/bin/python benchmarks/run_all.py --report-only   # rebuild docs/ from benchmarks/results/*.json
+    .venv/bin/python benchmarks/run_all.py --only axisym sweep_reuse
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import REPO, RESULTS, machine, write_json  # noqa: E402
+
+PY = sys.executable
+DOCS = REPO / "docs"
+BENCH = REPO / "benchmarks"
+CLI = [PY, "-m", "fem_rodmatrix.cli"]
+
+
+def benchmarks(full: bool) -> dict:
+    """name -> argv (relative to the repository), JSON file."""
+    solid_levels = ["coarse", "default"] + (["fine"] if full else [])
+    solid_cases = ["sleeve", "unbounded"] if full else ["sleeve"]
+    memory_levels = ["coarse", "default"] + (["fine"] if full else [])
+    return {
+        "axisym": ["benchmarks/bench_axisym.py"],
+        "solid3d_surface": ["benchmarks/bench_solid3d.py", "--couplings", "surface", "--cases", *solid_cases,
+                            "--levels", *solid_levels],
+        "solid3d_line": ["benchmarks/bench_solid3d.py", "--couplings", "line", "--cases", *solid_cases,
+                         "--levels", "coarse", "default", "fine"],
+        "sweep_reuse": ["benchmarks/bench_sweep_reuse.py"],
+        "mpi": ["benchmarks/bench_mpi.py"],
+        "memory": ["benchmarks/bench_memory.py", "--levels", *memory_levels],
+    }
+
+
+#: whole-process timings: (label, argv after ``fem-rodmatrix``)
+PROCESS_RUNS = {
+    "axisym 24x8 (0.1 %)": ["buckle", "--model", "axisym", "--eta", "1e5", "--n-x", "24", "--n-r", "8", "--json"],
+    "axisym default": ["buckle", "--model", "axisym", "--eta", "1e5", "--level", "default", "--json"],
+    "3d surface coarse (1 %)": ["buckle", "--model", "3d", "--eta", "1e5", "--level", "coarse", "--json"],
+}
+
+
+def run_benchmark(name, argv) -> dict:
+    out = RESULTS / f"{name}.json"
+    cmd = [PY, *argv, "--json", str(out)]
+    print(f"== {name}: {' '.join(argv)}", flush=True)
+    before = machine()
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=REPO, env=dict(os.environ, OMP_NUM_THREADS="1"), text=True,
+                          stdout=sys.stdout, stderr=subprocess.PIPE)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        print(proc.stderr[-4000:], file=sys.stderr)
+        raise SystemExit(f"{name} failed (exit {proc.returncode})")
+    meta = {"command": ".venv/bin/python " + " ".join(argv), "wall_s": wall, "machine_before": before,
+            "machine_after": machine()}
+    write_json(RESULTS / f"{name}.meta.json", meta)
+    return meta
+
+
+def process_timings(runs: int) -> dict:
+    """Median wall time of whole ``fem-rodmatrix buckle`` processes (imports, JIT cache, mesh cache)."""
+    rows = {}
+    for label, argv in PROCESS_RUNS.items():
+        walls, data = [], None
+        subprocess.run(CLI + argv, cwd=REPO, capture_output=True, text=True)  # warm-up (JIT, mesh cache)
+        for _ in range(runs):
+            t0 = time.perf_counter()
+            proc = subprocess.run(CLI + argv, cwd=REPO, capture_output=True, text=True,
+                                  env=dict(os.environ, OMP_NUM_THREADS="1"))
+            walls.append(time.perf_counter() - t0)
+            if proc.returncode != 0:
+                raise SystemExit(f"{label} failed: {proc.stderr[-2000:]}")
+            data = json.loads(proc.stdout)
+        walls.sort()
+        rows[label] = {"command": "fem-rodmatrix " + " ".join(argv), "walls_s": walls,
+                       "median_s": walls[len(walls) // 2], "f_cr": data["f_cr"], "dofs": data["dofs"],
+                       "loadavg": os.getloadavg()}
+        print(f"   {label}: median {rows[label]['median_s']:.2f} s of {walls}", flush=True)
+    return rows
+
+
+# ----------------------------------------------------------------------------------------- report
+def _load(name):
+    path = RESULTS / f"{name}.json"
+    meta = RESULTS / f"{name}.meta.json"
+    if not path.exists():
+        return None, None
+    return json.loads(path.read_text()), (json.loads(meta.read_text()) if meta.exists() else {})
+
+
+def _fmt(x, spec=".3g"):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "n/a"
+    return format(x, spec)
+
+
+def _table(header, rows) -> list[str]:
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return out
+
+
+def _load_note(meta) -> str:
+    if not meta:
+        return ""
+    b, a = meta.get("machine_before", {}), meta.get("machine_after", {})
+    return (f"Command: `{meta.get('command', '')}` ({meta.get('wall_s', 0):.0f} s). Load average (1/5/15 min) "
+            f"before {b.get('loadavg')}, after {a.get('loadavg')} on {b.get('cpus')} cores.")
+
+
+def solid_rows(data):
+    return [r for r in (data or []) if isinstance(r, dict) and "dofs" in r]
+
+
+def cheapest(rows, tol, key="total_s"):
+    ok = [r for r in rows if abs(r["f_cr_rel_error"]) <= tol]
+    return min(ok, key=lambda r: r[key]) if ok else None
+
+
+def make_plot(ax_rows, solid, path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    series = {}
+    for r in ax_rows:
+        series.setdefault((f"axisym {r['case']}", r["ends"]), []).append((r["total_s"], abs(r["f_cr_rel_error"])))
+    for r in solid:
+        t = r["prepare_s"] + r["solve_s"]
+        series.setdefault((f"3d {r['coupling']} {r['case']}", r["ends"]), []).append((t, abs(r["f_cr_rel_error"])))
+    styles = {"axisym": "-o", "3d surface": "-s", "3d line": "--^"}
+    for (name, ends), pts in sorted(series.items()):
+        pts.sort()
+        style = next(v for k, v in styles.items() if name.startswith(k))
+        ax.loglog([p[0] for p in pts], [max(p[1], 1e-9) for p in pts], style, ms=5,
+                  label=f"{name}, {ends}", alpha=0.9 if ends == "pinned" else 0.6)
+    for level, text in ((1e-3, "0.1 %"), (1e-2, "1 %")):
+        ax.axhline(level, color="grey", lw=0.8, ls=":")
+        ax.text(ax.get_xlim()[0] * 1.05, level * 1.1, text, color="grey", fontsize=8)
+    ax.set_xlabel("wall time: preparation (mesh, assembly, factorisation, condensation) + eigensolve [s]")
+    ax.set_ylabel("|f_cr - f_cr,exact| / f_cr,exact at eta = 1e5")
+    ax.set_title("Error vs wall time (this machine, shared; eta = 1e5, sliding matrix ends)")
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def write_report(process=None) -> Path:
+    DOCS.mkdir(exist_ok=True)
+    lines = ["# Benchmarks", "",
+             "Measured on this machine: 2 cores and 24 GB, **shared with other engineers' jobs** (the load "
+             "average is quoted with every table; with a load of ~3 on 2 cores every time below is inflated, "
+             "roughly by 1.5-2x, and single figures are noisy). Rebuild everything with `make bench` "
+             "(`.venv/bin/python benchmarks/run_all.py`), or this page alone from the stored JSON in "
+             "`benchmarks/results/` with `.venv/bin/python benchmarks/run_all.py --report-only`. All runs use "
+             "`OMP_NUM_THREADS=1`. Errors are against the exact sliding-end reference "
+             "`winkler_spectrum(eta, ends, rod, matrix, 'exact-finite', outer, 'per-mode')` "
+             "(exact for pinned rods, semi-analytic rod Galerkin + sine-diagonal foundation for clamped ones).", ""]
+    targets = []
+
+    ax, ax_meta = _load("axisym")
+    ax_rows = ax["rows"] if ax else []
+    if ax:
+        lines += ["## Harmonic (axisym) model: refinement series at eta = 1e5", "", _load_note(ax_meta), "",
+                  "Mixed P2/P1 on the graded meridian mesh, (n_x, n_r) = (24, 8) * 2^k. Stage times in seconds "
+                  "(medians of 3 preparations for k <= 2, one for k = 3); `eigen` = one `solve` (dense "
+                  "eigenproblem on the rod dofs + field lift + labels); `total` = preparation + eigen.", ""]
+        rows = []
+        for r in ax_rows:
+            s = r["stages_s"]
+            rows.append([r["case"], r["ends"], f"{r['n_x']} x {r['n_r']}", r["dofs"], _fmt(s["mesh"], ".2f"),
+                         _fmt(s["assembly"], ".2f"), _fmt(s["constraints"], ".2f"), _fmt(s["factorisation"], ".2f"),
+                         _fmt(s["condensation"], ".2f"), _fmt(r["eigen_s"], ".2f"), _fmt(r["total_s"], ".2f"),
+                         _fmt(r["f_cr"], ".6f"), r["critical_n"], _fmt(r["f_ref"], ".6f"),
+                         _fmt(r["f_cr_rel_error"], "+.2e")])
+        lines += _table(["case", "ends", "n_x x n_r", "dofs", "mesh", "assembly", "constraints", "factorisation",
+                         "condensation", "eigen", "total", "f_cr", "n_cr", "f_cr exact", "rel. error"], rows)
+        lines += ["", "Observed order of f_cr in h (slope of log|error| vs log h over the series): "
+                  + ", ".join(f"{k} {_fmt(v, '.2f')}" for k, v in ax["observed_order"].items()) + ".", ""]
+
+    solid = []
+    for name in ("solid3d_surface", "solid3d_line"):
+        data, meta = _load(name)
+        rows_3d = solid_rows(data)
+        solid += rows_3d
+        if not rows_3d:
+            continue
+        coupling = rows_3d[0]["coupling"]
+        lines += [f"## 3D model, `{coupling}` coupling, eta = 1e5", "", _load_note(meta), "",
+                  "From `benchmarks/bench_solid3d.py` (one preparation per mesh serves both rod ends); stage times "
+                  "in seconds (max over ranks), `eigen` = one condensed solve.", ""]
+        rows = []
+        for r in rows_3d:
+            t = r["timings_s"]
+            rows.append([r["case"], r["level"], r["ends"], r["dofs"], r["rod_elements"], _fmt(t.get("mesh"), ".2f"),
+                         _fmt(t.get("assembly"), ".2f"), _fmt(t.get("factorisation"), ".1f"),
+                         _fmt(t.get("condensation"), ".1f"), _fmt(r["solve_s"], ".2f"),
+                         _fmt(r["prepare_s"] + r["solve_s"], ".1f"), _fmt(r["f_cr"], ".4f"), r["critical_n"],
+                         _fmt(r["f_ref"][0], ".4f"), _fmt(r["f_cr_rel_error"], "+.2e")])
+        lines += _table(["case", "level", "ends", "dofs", "rod elements", "mesh", "assembly", "factorisation",
+                         "condensation", "eigen", "total", "f_cr", "n_cr", "f_cr exact", "rel. error"], rows)
+        if coupling == "surface":
+            for case in sorted({r["case"] for r in rows_3d}):
+                for ends in ("pinned", "clamped"):
+                    seq = [r for r in rows_3d if r["case"] == case and r["ends"] == ends]
+                    if len(seq) >= 2:
+                        from _common import observed_order
+
+                        o = observed_order([r["h_rod"] for r in seq], [r["f_cr_rel_error"] for r in seq])
+                        lines.append(f"\nObserved order, {case} {ends}: {o:.2f} (errors "
+                                     + ", ".join(_fmt(r["f_cr_rel_error"], "+.2e") for r in seq) + ").")
+        else:
+            for case in sorted({r["case"] for r in rows_3d}):
+                for ends in ("pinned", "clamped"):
+                    seq = [r for r in rows_3d if r["case"] == case and r["ends"] == ends]
+                    if len(seq) >= 2:
+                        drift = [(b["f_cr"] - a["f_cr"]) / a["f_cr"] for a, b in zip(seq, seq[1:])]
+                        lines.append(f"\nDrift of f_cr per halving of the element size at the line, {case} {ends}: "
+                                     + ", ".join(f"{d:+.1%}" for d in drift) + " (the line force is log-singular: "
+                                     "no convergence, by design of that coupling).")
+        lines.append("")
+
+    # time to accuracy
+    if ax_rows and solid:
+        lines += ["## Time to accuracy: harmonic model to 0.1 % vs 3D model to 1 %", ""]
+        rows = []
+        for ends in ("pinned", "clamped"):
+            h = cheapest([r for r in ax_rows if r["case"] == "sleeve" and r["ends"] == ends], 1e-3)
+            s3 = [dict(r, total_s=r["prepare_s"] + r["solve_s"]) for r in solid
+                  if r["coupling"] == "surface" and r["case"] == "sleeve" and r["ends"] == ends]
+            d = cheapest(s3, 1e-2)
+            if h and d:
+                ratio = h["total_s"] / d["total_s"]
+                met = ratio <= 0.05
+                targets.append((f"harmonic 0.1 % in <= 5 % of the 3D time to 1 % ({ends}, sleeve, in-process)",
+                                met, f"{ratio:.1%}"))
+                rows.append([ends, f"{h['n_x']} x {h['n_r']}", _fmt(h["f_cr_rel_error"], "+.1e"),
+                             _fmt(h["total_s"], ".2f"), d["level"], _fmt(d["f_cr_rel_error"], "+.1e"),
+                             _fmt(d["total_s"], ".1f"), f"{ratio:.2%}", "met" if met else "NOT met"])
+        lines += ["In-process wall times (preparation + one solve; mesh from the cache for 3D; form compilation "
+                  "cached): the cheapest mesh of each series that reaches the accuracy (R = 1 cm, sleeve, "
+                  "sliding ends, eta = 1e5).", ""]
+        lines += _table(["ends", "axisym mesh", "axisym error", "axisym s", "3D level", "3D error", "3D s",
+                         "ratio", "target <= 5 %"], rows)
+        lines.append("")
+    if process:
+        lines += ["Whole processes (`fem-rodmatrix buckle ... --json`, pinned, sleeve, eta = 1e5; median of "
+                  f"{len(next(iter(process.values()))['walls_s'])} runs after a warm-up; includes Python start, "
+                  "imports of dolfinx/PETSc/SLEPc, ~1.5-2 s):", ""]
+        rows = [[k, f"`{v['command']}`", v["dofs"], _fmt(v["f_cr"], ".5f"), _fmt(v["median_s"], ".2f"),
+                 " / ".join(_fmt(w, ".2f") for w in v["walls_s"]), [round(x, 2) for x in v["loadavg"]]]
+                for k, v in process.items()]
+        lines += _table(["run", "command", "dofs", "f_cr", "median s", "all runs s", "load avg"], rows)
+        a = process.get("axisym 24x8 (0.1 %)")
+        d = process.get("3d surface coarse (1 %)")
+        if a and d:
+            ratio = a["median_s"] / d["median_s"]
+            targets.append(("harmonic 0.1 % in <= 5 % of the 3D time to 1 % (whole processes)", ratio <= 0.05,
+                            f"{ratio:.1%}"))
+            lines += ["", f"Whole-process ratio: {ratio:.1%} (most of the harmonic process is the Python and "
+                      "dolfinx start-up)."]
+        lines.append("")
+
+    sw, sw_meta = _load("sweep_reuse")
+    if sw:
+        lines += ["## Sweep reuse: naive (full SLEPc per eta) vs condensed (one factorisation)", "",
+                  _load_note(sw_meta), "",
+                  "Pinned rod, R = 1 cm, sleeve, sliding ends, eta from 0.54e5 to 2.69e5. Naive: `method='full'`, "
+                  "5 points (a fresh MUMPS factorisation of the whole pencil per eta). Reuse: `method='condensed'`, "
+                  "50 points. `single solve` = condensed preparation + one eta (what `fem-rodmatrix buckle` "
+                  "does). `core` = the dense eigenproblem of S(eta) alone (`condensed_buckling_modes`), without "
+                  "what `AxisymModel.solve` / `Solid3DModel.solve` add per point (one MUMPS back-substitution per "
+                  "mode to lift the matrix field for the global/local participation, labels, K_eff).", ""]
+        rows = []
+        for r in sw["rows"]:
+            rows.append([r["model"], r["level"], r["dofs"], _fmt(r["naive_prepare_s"], ".2f"),
+                         _fmt(r["naive_per_point_s"], ".3f"), _fmt(r["reuse_prepare_s"], ".2f"),
+                         _fmt(r["reuse_per_point_s"], ".4f"), _fmt(r["reuse_total_s"], ".2f"),
+                         _fmt(r["single_solve_s"], ".2f"), f"{r['speedup_per_point']:.1f}",
+                         f"{r['sweep_over_single']:.2f}", _fmt(r["reuse_core_per_point_s"] * 1e3, ".1f"),
+                         f"{r['core_speedup_per_point']:.0f}", f"{r['core_sweep_over_single']:.2f}",
+                         _fmt(r["naive_vs_reuse_max_rel"], ".1e")])
+            targets.append((f"sweep reuse >= 20x less time per point ({r['model']} {r['level']})",
+                            r["speedup_per_point"] >= 20, f"x{r['speedup_per_point']:.1f} (core alone "
+                            f"x{r['core_speedup_per_point']:.0f})"))
+            targets.append((f"50-point sweep <= 1.5 x one single-eta solve ({r['model']} {r['level']})",
+                            r["sweep_over_single"] <= 1.5, f"{r['sweep_over_single']:.2f} (core alone "
+                            f"{r['core_sweep_over_single']:.2f})"))
+        lines += _table(["model", "mesh", "dofs", "naive prepare s", "naive s/point", "reuse prepare s",
+                         "reuse s/point", "50-pt sweep s", "single solve s", "per-point x", "sweep / single",
+                         "core ms/point", "core x", "core sweep / single", "f_n naive vs reuse"], rows)
+        lines.append("")
+
+    mp, mp_meta = _load("mpi")
+    if mp:
+        lines += ["## MPI: 3D model, 1 vs 2 ranks", "", _load_note(mp_meta), "",
+                  "Surface coupling, coarse mesh, R = 1 cm, sleeve, sliding ends, eta = 1e5, pinned and clamped "
+                  "(`mpirun -n N`, one process set per run; times are max over ranks).", ""]
+        rows = []
+        for r in mp["runs"]:
+            st = r["stages_s"]
+            rows.append([r["ranks"], r["dofs"], _fmt(st.get("mesh"), ".2f"), _fmt(st.get("assembly"), ".2f"),
+                         _fmt(st.get("factorisation"), ".1f"), _fmt(st.get("condensation"), ".1f"),
+                         _fmt(r["prepare_s"], ".1f"), _fmt(r["total_s"], ".1f"),
+                         _fmt(r["results"]["pinned"]["f_cr"], ".10f"), _fmt(r["results"]["clamped"]["f_cr"], ".10f")])
+        lines += _table(["ranks", "dofs", "mesh", "assembly", "factorisation", "condensation", "prepare s",
+                         "total s", "f_cr pinned", "f_cr clamped"], rows)
+        for n, d in mp["max_rel_difference"].items():
+            targets.append((f"f_n agree between 1 and {n} ranks to 1e-6", d <= mp["tolerance"], f"{d:.1e}"))
+            lines += ["", f"Largest relative difference of the reported f_n, {n} vs 1 rank: {d:.1e}."]
+        lines.append("")
+
+    mem, mem_meta = _load("memory")
+    if mem:
+        lines += ["## Peak memory per model and mesh level", "", _load_note(mem_meta), "",
+                  "Peak resident set size of a child process that prepares the model and solves eta = 1e5 once "
+                  "(`os.wait4` rusage, the figure `/usr/bin/time -v` reports); `baseline` only imports dolfinx, "
+                  "PETSc and SLEPc.", ""]
+        rows = []
+        for r in mem["rows"]:
+            rows.append([r["model"], r["level"] if r["model"] != "baseline" else "-", r.get("dofs", "-"),
+                         _fmt(r["peak_rss_gb"], ".2f"), _fmt(r["wall_s"], ".1f"),
+                         "ok" if r["exit"] == 0 else r.get("error", "failed")])
+            if r["model"] == "3d-surface" and r["level"] == "default":
+                targets.append(("default 3D mesh under 8 GB", r["peak_rss_gb"] < mem["target_gb"],
+                                f"{r['peak_rss_gb']:.2f} GB"))
+        lines += _table(["model", "level", "dofs", "peak RSS GB", "wall s", "status"], rows)
+        lines.append("")
+
+    if ax_rows or solid:
+        make_plot(ax_rows, solid, DOCS / "error_vs_time.png")
+        lines += ["## Error vs wall time", "", "![error vs wall time](error_vs_time.png)", "",
+                  "Each point is one mesh (preparation + one solve, in-process). The harmonic model converges "
+                  "with order ~4 and reaches 1e-5 in a few seconds; the 3D `surface` model converges slowly in "
+                  "time (its factorisation dominates); the 3D `line` coupling does not converge (log-singular "
+                  "line force).", ""]
+
+    lines += ["## Targets", ""]
+    lines += _table(["target", "met", "measured"], [[t, "yes" if m else "**no**", v] for t, m, v in targets])
+    lines += ["", "## Commands", "", "```bash", "make bench                                   # all of the above",
+              ".venv/bin/python benchmarks/run_all.py --report-only   # this page from benchmarks/results/"]
+    for name, argv in benchmarks(False).items():
+        lines.append(f".venv/bin/python {' '.join(argv)} --json benchmarks/results/{name}.json")
+    lines += [".venv/bin/python benchmarks/run_all.py --full      # + 3D unbounded case and fine meshes", "```", ""]
+    path = DOCS / "benchmarks.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--full", action="store_true", help="also the 3D unbounded case and the fine meshes")
+    p.add_argument("--only", nargs="+", help="run only these benchmarks (names as in the results files)")
+    p.add_argument("--report-only", action="store_true", help="rebuild docs/ from benchmarks/results/")
+    p.add_argument("--process-runs", type=int, default=3, help="runs per whole-process timing (0: skip)")
+    args = p.parse_args(argv)
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    process_path = RESULTS / "process.json"
+    if not args.report_only:
+        for name, bench_argv in benchmarks(args.full).items():
+            if args.only and name not in args.only:
+                continue
+            run_benchmark(name, bench_argv)
+        if args.process_runs and (not args.only or "process" in args.only):
+            print("== process: whole fem-rodmatrix buckle runs", flush=True)
+            write_json(process_path, process_timings(args.process_runs))
+    process = json.loads(process_path.read_text()) if process_path.exists() else None
+    print(f"wrote {write_report(process)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
