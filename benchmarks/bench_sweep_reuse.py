@@ -93,6 +93,7 @@ def run(name, level, points, naive_points):
         condensed_buckling_modes(model.s1, model.k_rod, model.k_g, eta, free, 8 if name == "3d" else 4)
         core_t.append(time.perf_counter() - t1)
     out["reuse_core_per_point_s"] = float(np.mean(core_t))
+    out["reuse_breakdown_ms"] = breakdown(model, etas[:20])
     out["core_speedup_per_point"] = out["naive_per_point_s"] / out["reuse_core_per_point_s"]
     out["core_sweep_over_single"] = (out["reuse_prepare_s"] + float(np.sum(core_t))) / (
         out["reuse_prepare_s"] + reuse_t[0])
@@ -113,6 +114,31 @@ def run(name, level, points, naive_points):
     return out
 
 
+#: functions whose cumulative time makes up a reuse point (cProfile over 20 points)
+BREAKDOWN = {"dense eigenproblem": "condensed_buckling_modes", "field lift (MUMPS solve per mode)": "lift",
+             "participation (global/local)": "participation", "labels (mode_records)": "mode_records",
+             "K_eff(n)": "k_eff", "resolution check": "check_modes", "whole solve": "solve"}
+
+
+def breakdown(model, etas) -> dict:
+    """Per-point milliseconds of the parts of ``model.solve`` (cumulative, cProfile; profiling adds a
+    little overhead of its own)."""
+    import cProfile
+    import pstats
+
+    prof = cProfile.Profile()
+    prof.enable()
+    for eta in etas:
+        model.solve(eta, "pinned", n_modes=4)
+    prof.disable()
+    stats = pstats.Stats(prof).stats
+    out = {}
+    for label, func in BREAKDOWN.items():
+        cum = [v[3] for (path, _, name), v in stats.items() if name == func and "fem_rodmatrix" in path]
+        out[label] = 1e3 * max(cum) / len(etas) if cum else 0.0
+    return out
+
+
 def report(r) -> str:
     return (f"{r['model']:6s} {r['level']:7s} dofs {r['dofs']:7d} | naive: prepare {r['naive_prepare_s']:6.2f} s, "
             f"{r['naive_per_point_s']:7.3f} s/point ({r['naive_points']} points) | reuse: prepare "
@@ -122,7 +148,8 @@ def report(r) -> str:
             f"(target <= 1.5: {'met' if r['target_sweep_met'] else 'NOT met'}), / naive single "
             f"{r['sweep_over_naive_single']:.2f}; f_n naive vs reuse {r['naive_vs_reuse_max_rel']:.1e} | core only: "
             f"{r['reuse_core_per_point_s'] * 1e3:.1f} ms/point, x{r['core_speedup_per_point']:.0f}, sweep / single "
-            f"{r['core_sweep_over_single']:.2f}")
+            f"{r['core_sweep_over_single']:.2f}\n    per point (ms): "
+            + ", ".join(f"{k} {v:.1f}" for k, v in r["reuse_breakdown_ms"].items()))
 
 
 def main(argv=None) -> int:

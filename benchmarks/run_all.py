@@ -237,8 +237,11 @@ def write_report(process=None) -> Path:
                         from _common import observed_order
 
                         o = observed_order([r["h_rod"] for r in seq], [r["f_cr_rel_error"] for r in seq])
+                        signs = {math.copysign(1, r["f_cr_rel_error"]) for r in seq}
+                        note = (" — the error changes sign, so this slope from |error| is not an asymptotic order"
+                                if len(signs) > 1 else "")
                         lines.append(f"\nObserved order, {case} {ends}: {o:.2f} (errors "
-                                     + ", ".join(_fmt(r["f_cr_rel_error"], "+.2e") for r in seq) + ").")
+                                     + ", ".join(_fmt(r["f_cr_rel_error"], "+.2e") for r in seq) + f"){note}.")
         else:
             for case in sorted({r["case"] for r in rows_3d}):
                 for ends in ("pinned", "clamped"):
@@ -319,6 +322,19 @@ def write_report(process=None) -> Path:
         lines += _table(["model", "mesh", "dofs", "naive prepare s", "naive s/point", "reuse prepare s",
                          "reuse s/point", "50-pt sweep s", "single solve s", "per-point x", "sweep / single",
                          "core ms/point", "core x", "core sweep / single", "f_n naive vs reuse"], rows)
+        parts = [r for r in sw["rows"] if r.get("reuse_breakdown_ms")]
+        if parts:
+            keys = list(parts[0]["reuse_breakdown_ms"])
+            lines += ["", "Where a reuse point goes (ms per point, cumulative, cProfile over 20 points; the parts "
+                      "overlap where one calls another):", ""]
+            lines += _table(["model"] + keys, [[r["model"]] + [_fmt(r["reuse_breakdown_ms"][k], ".1f") for k in keys]
+                                               for r in parts])
+            lines += ["", "The dense eigenproblem itself is ~1 ms; the harmonic model's `solve` spends most of a point "
+                      "on lifting every mode's matrix field (one MUMPS back-substitution each) to measure its "
+                      "outer-surface participation, and on re-assembling the beam mass matrix for K_eff. The outer-"
+                      "surface rows of K_ff^-1 K_fr are already computed during the condensation; keeping them "
+                      "(an n_outer x n_rod matrix) would make the participation a small product and the lift lazy "
+                      "(only for VTK), which would bring the per-point time near the core figure."]
         lines.append("")
 
     mp, mp_meta = _load("mpi")

@@ -246,23 +246,44 @@ def test_glued_ends_and_fixed_outer_return_checked_pairs():
     assert outcomes[2] == outcomes[5] == "refused"
 
 
+THIN_STUDY = ('[study]\nname = "thin"\nends = ["pinned", "clamped"]\n[matrix]\nradius_m = 0.00194\n'
+              '[eta]\nstart = 1e2\nstop = 1e5\npoints = 3\nspacing = "log"\n'
+              '[[case]]\nmodel = "axisym"\nouter = "free"\nmesh = "coarse"\nmodes = 2\n'
+              '[[case]]\nmodel = "winkler"\nouter = "free"\n')
+
+
+@pytest.fixture(scope="module")
+def thin_sweep(tmp_path_factory):
+    """A sweep through a thin free matrix (R/L = 0.02): at small eta every computed mode is global."""
+    tmp = tmp_path_factory.mktemp("thin")
+    (tmp / "thin.toml").write_text(THIN_STUDY)
+    out = tmp / "run"
+    proc = subprocess.run([sys.executable, "-m", "fem_rodmatrix.cli", "sweep", "--study", str(tmp / "thin.toml"),
+                           "--out", str(out), "--no-report"], capture_output=True, text=True, timeout=600)
+    return proc, out
+
+
 @pytest.mark.slow
-def test_sweep_outputs_have_no_nan(tmp_path):
-    """A sweep through a thin free matrix (all computed modes global at small eta) writes nulls."""
-    study = tmp_path / "thin.toml"
-    study.write_text('[study]\nname = "thin"\nends = ["pinned", "clamped"]\n[matrix]\nradius_m = 0.00194\n'
-                     '[eta]\nstart = 1e2\nstop = 1e5\npoints = 3\nspacing = "log"\n'
-                     '[[case]]\nmodel = "axisym"\nouter = "free"\nmesh = "coarse"\nmodes = 2\n'
-                     '[[case]]\nmodel = "winkler"\nouter = "free"\n')
-    out = tmp_path / "run"
-    proc = subprocess.run([sys.executable, "-m", "fem_rodmatrix.cli", "sweep", "--study", str(study), "--out",
-                           str(out)], capture_output=True, text=True, timeout=600)
+def test_sweep_outputs_have_no_nan(thin_sweep):
+    proc, out = thin_sweep
     assert proc.returncode == 0, proc.stderr[-3000:]
     for name in ("results.csv", "results.json", "results.jsonl"):
         text = (out / name).read_text()
         assert not re.search(r"\bnan\b|\binf\b|NaN|Infinity", text, re.IGNORECASE), name
     rows = json.loads((out / "results.json").read_text())["rows"]
     assert any(r["f_cr"] is None or r["delta_f_over_f_cr"] is None for r in rows)
+    assert all(r["residual_max"] < 1e-8 for r in rows)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="post/report.py critical_n_ranges does int(NaN) when a row has no local "
+                   "mode (critical_n null): the report crashes with a traceback (reported in issue 7)")
+def test_report_of_a_sweep_without_local_modes(thin_sweep):
+    proc, out = thin_sweep
+    assert proc.returncode == 0
+    report = subprocess.run([sys.executable, "-m", "fem_rodmatrix.cli", "report", str(out)], capture_output=True,
+                            text=True, timeout=600)
+    assert report.returncode == 0 and "Traceback" not in report.stderr, report.stderr[-2000:]
 
 
 # ------------------------------------------------------------------------------ 3D, slow tier

@@ -267,9 +267,11 @@ def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str 
     or, when a global column mode is critical, for the two lowest modes overall; in that case the
     local pair, reported as secondary, is checked with a warning only (on a thin free matrix the first
     local modes can have many more half-waves than the critical column mode). The a-priori critical
-    count :func:`critical_n_estimate` backs up the labels; where the modes are not pure sines (clamped
-    rod, or matrix ends other than ``sliding``) the end boundary layer :func:`winkler_balance_n` is
-    checked too. Adds :func:`slenderness_warnings`.
+    count :func:`critical_n_estimate` backs up the labels of local modes; where the modes are not pure
+    sines (clamped rod, or matrix ends other than ``sliding``) the end boundary layer
+    :func:`winkler_balance_n` is checked too, also for a critical column mode (measured: a/L = 0.01,
+    R/L = 0.02, free outer surface, clamped, eta = 1e7, 48 rod elements: the column mode is 0.23 %
+    off, estimate 0.66 %). Adds :func:`slenderness_warnings`.
 
     Parameters
     ----------
@@ -294,8 +296,9 @@ def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str 
     options = dict(formulation=formulation, poisson=case.matrix.poisson, length_m=case.rod.length_m,
                    parameter="rod_element_size_m")
     h = np.diff(np.asarray(rod_nodes, dtype=float))
-    if global_critical:
-        res = check_resolution(h, [m.n for m in strict], other_n=[m.n for m in modes], **options)
+    if global_critical:  # the local-mode estimate does not apply; end boundary layers still do
+        res = check_resolution(h, [m.n for m in strict], boundary_n=boundary, other_n=[m.n for m in modes],
+                               **options)
     else:
         res = check_resolution(h, [m.n for m in strict], boundary_n=boundary, prior_n=prior,
                                other_n=[m.n for m in modes], **options)
