@@ -276,8 +276,6 @@ def test_sweep_outputs_have_no_nan(thin_sweep):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="post/report.py critical_n_ranges does int(NaN) when a row has no local "
-                   "mode (critical_n null): the report crashes with a traceback (reported in issue 7)")
 def test_report_of_a_sweep_without_local_modes(thin_sweep):
     proc, out = thin_sweep
     assert proc.returncode == 0
@@ -315,23 +313,13 @@ def test_3d_coarse_agrees_where_resolved(coarse_3d, ends):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("eta", [1e6, 1e7])
-def test_3d_coarse_under_resolved_is_caught_by_the_shared_check(coarse_3d, eta):
-    """13 rod elements: at eta = 1e6 (n_cr = 10) the 3D model is 3.9 % low, at 1e7 (n_cr = 18) 20 %.
-    The shared check refuses both; see the strict xfail below for the 3D model itself."""
-    res = coarse_3d.solve(eta, "pinned", n_modes=3)
-    ref = exact_reference(coarse_3d.case, eta, "pinned")
-    assert abs(res.f_cr / ref[0] - 1) > 0.02  # the wrong answer that must not go out silently
+def test_3d_model_refuses_under_resolved_case_itself(coarse_3d, eta):
+    """13 rod elements: at eta = 1e6 (n_cr = 10) the unchecked 3D answer was 3.9 % low, at 1e7
+    (n_cr = 18) 20 % low (measured before the check was wired in): the model must refuse, naming the
+    rod element size."""
     with pytest.raises(ParameterError) as info:
-        _check_3d(coarse_3d, res)
+        coarse_3d.solve(eta, "pinned", n_modes=3)
     assert info.value.parameter == "rod_element_size_m"
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="Solid3DModel.solve does not call solve.resolution.check_resolution yet "
-                   "(solid3d.py belongs to the 3D engineer; see issue 7's report for the call)")
-def test_3d_model_refuses_under_resolved_case_itself(coarse_3d):
-    with pytest.raises(ParameterError):
-        coarse_3d.solve(1e7, "pinned", n_modes=3)
 
 
 def test_error_model_matches_measurements():

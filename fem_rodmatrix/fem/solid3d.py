@@ -71,7 +71,7 @@ closing note of issue 4):
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -551,6 +551,10 @@ class Solid3DModel:
         twin_tol, span_tol = self.twin_tolerances
         modes, split = mode_records(self.beam, ends, f, q, part, residuals, planes=2, threshold=global_threshold,
                                     twin_tol=twin_tol, span_tol=span_tol, return_split=True)
+        from ..solve.resolution import check_modes
+
+        # refuse (ParameterError) or warn when the rod elements do not resolve the critical modes
+        resolution = check_modes(self.beam.nodes, modes, self.case, eta, ends, self.formulation)
         modes = modes[:n_modes]
         self.last_fields, self.last_rod, self.last_f = fields, q, f
         setup = sum(v for k, v in self.timings.items())
@@ -560,13 +564,16 @@ class Solid3DModel:
                 "degree": self.degree, "formulation": self.formulation, "basis": self.basis_kind,
                 "ranks": self.comm.size, "matrix_dofs_total": self.n_all, "twin_split_max": split,
                 **{k: v for k, v in self.mesh_spec.as_dict().items()}}
-        return BucklingResult(
+        result = BucklingResult(
             model=MODEL, coupling=self.coupling, eta=eta, ends=ends, outer=self.case.outer,
             matrix_ends=self.case.matrix_ends, modes=modes, dofs=self.dofs,
             wall_time_s=setup + time.perf_counter() - t_start,
             residual_max=float(np.max(residuals)), k_eff=self.k_eff(eta), solver=method,
             rod=self.case.rod, matrix=self.case.matrix, mesh=tuple(sorted(info.items())),
             timings_s=tuple(timings.items()))
+        if resolution.warnings:  # keep the global-mode warnings BucklingResult derives
+            result = replace(result, warnings=tuple(result.warnings) + resolution.warnings)
+        return result
 
     # -- output ----------------------------------------------------------------------------------
     def write_vtk(self, directory, n_modes: int = 4) -> list:

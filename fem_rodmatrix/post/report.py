@@ -53,12 +53,14 @@ def local_minima(eta, values) -> list[float]:
     return out
 
 
-def critical_n_ranges(eta, n) -> list[tuple[int, float, float]]:
-    """(n, eta_first, eta_last) for each run of equal critical half-wave count along eta."""
+def critical_n_ranges(eta, n) -> list[tuple]:
+    """(n, eta_first, eta_last) for each run of equal critical half-wave count along eta; n is
+    ``"-"`` where a point has no local mode (critical_n null: every computed mode was global)."""
+    labels = ["-" if x is None or not np.isfinite(x) else int(x) for x in np.asarray(n, dtype=float)]
     out = []
-    for value, group in groupby(range(len(n)), key=lambda j: n[j]):
+    for value, group in groupby(range(len(labels)), key=lambda j: labels[j]):
         g = list(group)
-        out.append((int(value), float(eta[g[0]]), float(eta[g[-1]])))
+        out.append((value, float(eta[g[0]]), float(eta[g[-1]])))
     return out
 
 
@@ -210,15 +212,19 @@ def build_report(run_dir) -> Path:
         lines.append(f"**Warning**: at {len(warned)} points a global mode (the matrix column bending with the "
                      "rod) is below the lowest local mode; f_cr and Delta f/f_cr above are over local modes.")
         for r in warned[:20]:
+            local = "none found" if r["f_cr"] is None else f"{r['f_cr']:.5g}"
             lines.append(f"- {r['label']} {r['ends']} eta = {r['eta']:.4g}: global f = "
-                         f"{r['global_modes'][0]['f']:.5g} < local f_cr = {r['f_cr']:.5g}")
+                         f"{r['global_modes'][0]['f']:.5g} < local f_cr = {local}")
     else:
         lines.append("No global mode is critical at any point.")
     lines += ["", "## Where FE and Winkler agree and differ", "",
               "| case | ends | max abs(f_cr/f_cr,eq7 - 1) | max abs(f_cr/f_cr,exact - 1) |", "|---|---|---|---|"]
     for label in labels:
         for ends in ends_list:
-            sel = [r for r in rows if r["label"] == label and r["ends"] == ends]
+            sel = [r for r in rows if r["label"] == label and r["ends"] == ends and r["f_cr"] is not None]
+            if not sel:
+                lines.append(f"| {label} | {ends} | no local mode found | n/a |")
+                continue
             dw = max(abs(r["f_cr"] / r["winkler_eq7_f_cr"] - 1) for r in sel)
             de = [abs(r["f_cr"] / r["exact_sliding_f_cr"] - 1) for r in sel if "exact_sliding_f_cr" in r]
             lines.append(f"| {label} | {ends} | {dw:.3%} | {max(de):.3%} |" if de else f"| {label} | {ends} | {dw:.3%} | n/a |")
