@@ -26,13 +26,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="fem-rodmatrix", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(f"fem_rodmatrix.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"fem_rodmatrix.commands.{name}":
-                continue  # command not built yet
-            raise
-        module.register(sub)
+        importlib.import_module(f"fem_rodmatrix.commands.{name}").register(sub)
     return parser
 
 
