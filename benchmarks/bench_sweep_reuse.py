@@ -93,7 +93,8 @@ def run(name, level, points, naive_points):
         condensed_buckling_modes(model.s1, model.k_rod, model.k_g, eta, free, 8 if name == "3d" else 4)
         core_t.append(time.perf_counter() - t1)
     out["reuse_core_per_point_s"] = float(np.mean(core_t))
-    out["reuse_breakdown_ms"] = breakdown(model, etas[:20])
+    if name == "axisym":  # where the harmonic model's per-point time goes (the 3D one meets the targets)
+        out["reuse_breakdown_ms"] = breakdown(model, etas[:20])
     out["core_speedup_per_point"] = out["naive_per_point_s"] / out["reuse_core_per_point_s"]
     out["core_sweep_over_single"] = (out["reuse_prepare_s"] + float(np.sum(core_t))) / (
         out["reuse_prepare_s"] + reuse_t[0])
@@ -148,8 +149,8 @@ def report(r) -> str:
             f"(target <= 1.5: {'met' if r['target_sweep_met'] else 'NOT met'}), / naive single "
             f"{r['sweep_over_naive_single']:.2f}; f_n naive vs reuse {r['naive_vs_reuse_max_rel']:.1e} | core only: "
             f"{r['reuse_core_per_point_s'] * 1e3:.1f} ms/point, x{r['core_speedup_per_point']:.0f}, sweep / single "
-            f"{r['core_sweep_over_single']:.2f}\n    per point (ms): "
-            + ", ".join(f"{k} {v:.1f}" for k, v in r["reuse_breakdown_ms"].items()))
+            f"{r['core_sweep_over_single']:.2f}" + ("\n    per point (ms): " + ", ".join(
+                f"{k} {v:.1f}" for k, v in r["reuse_breakdown_ms"].items()) if "reuse_breakdown_ms" in r else ""))
 
 
 def main(argv=None) -> int:

@@ -14,8 +14,8 @@ share it, so the load average is recorded before and after each):
 
 Usage::
 
-    .venv/bin/python benchmarks/run_all.py             # default set (~15-25 min on this machine)
-    .venv/bin/python benchmarks/run_all.py --full      # + 3D unbounded case and fine meshes (much longer)
+    .venv/bin/python benchmarks/run_all.py             # default set (~20 min on this machine when idle)
+    .venv/bin/python benchmarks/run_all.py --full      # + the 3D unbounded case (R = L; much longer)
     .venv/bin/python benchmarks/run_all.py --report-only   # rebuild docs/ from benchmarks/results/*.json
     .venv/bin/python benchmarks/run_all.py --only axisym sweep_reuse
 """
@@ -42,9 +42,9 @@ CLI = [PY, "-m", "fem_rodmatrix.cli"]
 
 def benchmarks(full: bool) -> dict:
     """name -> argv (relative to the repository), JSON file."""
-    solid_levels = ["coarse", "default"] + (["fine"] if full else [])
+    solid_levels = ["coarse", "default", "fine"]
     solid_cases = ["sleeve", "unbounded"] if full else ["sleeve"]
-    memory_levels = ["coarse", "default"] + (["fine"] if full else [])
+    memory_levels = ["coarse", "default", "fine"]
     return {
         "axisym": ["benchmarks/bench_axisym.py"],
         "solid3d_surface": ["benchmarks/bench_solid3d.py", "--couplings", "surface", "--cases", *solid_cases,
@@ -178,9 +178,12 @@ def make_plot(ax_rows, solid, path) -> None:
 def write_report(process=None) -> Path:
     DOCS.mkdir(exist_ok=True)
     lines = ["# Benchmarks", "",
-             "Measured on this machine: 2 cores and 24 GB, **shared with other engineers' jobs** (the load "
-             "average is quoted with every table; with a load of ~3 on 2 cores every time below is inflated, "
-             "roughly by 1.5-2x, and single figures are noisy). Rebuild everything with `make bench` "
+             "Measured on this machine: 2 cores and 24 GB, **shared with other engineers' jobs**: the load "
+             "average is quoted with every table. Times depend strongly on it: a first full run at load "
+             "averages of 3-5 (other jobs' factorisations on both cores) took 2-8x longer than the tables below "
+             "(3D coarse factorisation 25-43 s instead of 4-5 s, the harmonic 192 x 64 mesh 62 s instead of "
+             "9 s), and the ratios moved with them (the 3D factorisation suffers most: harmonic/3D time to "
+             "accuracy 0.3 % loaded, 1 % quiet). Rebuild everything with `make bench` "
              "(`.venv/bin/python benchmarks/run_all.py`), or this page alone from the stored JSON in "
              "`benchmarks/results/` with `.venv/bin/python benchmarks/run_all.py --report-only`. All runs use "
              "`OMP_NUM_THREADS=1`. Errors are against the exact sliding-end reference "
@@ -238,8 +241,13 @@ def write_report(process=None) -> Path:
 
                         o = observed_order([r["h_rod"] for r in seq], [r["f_cr_rel_error"] for r in seq])
                         signs = {math.copysign(1, r["f_cr_rel_error"]) for r in seq}
-                        note = (" — the error changes sign, so this slope from |error| is not an asymptotic order"
-                                if len(signs) > 1 else "")
+                        note = ""
+                        if len(signs) > 1:
+                            tail = seq[-2:]
+                            o2 = observed_order([r["h_rod"] for r in tail], [r["f_cr_rel_error"] for r in tail])
+                            note = (" — the error changes sign, so this slope from |error| is not an asymptotic "
+                                    f"order; over the last two levels (same sign) {o2:.2f} (the levels also change "
+                                    "the cross-section mesh, not only the axial size)")
                         lines.append(f"\nObserved order, {case} {ends}: {o:.2f} (errors "
                                      + ", ".join(_fmt(r["f_cr_rel_error"], "+.2e") for r in seq) + f"){note}.")
         else:
@@ -387,7 +395,7 @@ def write_report(process=None) -> Path:
               ".venv/bin/python benchmarks/run_all.py --report-only   # this page from benchmarks/results/"]
     for name, argv in benchmarks(False).items():
         lines.append(f".venv/bin/python {' '.join(argv)} --json benchmarks/results/{name}.json")
-    lines += [".venv/bin/python benchmarks/run_all.py --full      # + 3D unbounded case and fine meshes", "```", ""]
+    lines += [".venv/bin/python benchmarks/run_all.py --full      # + the 3D unbounded case (R = L)", "```", ""]
     path = DOCS / "benchmarks.md"
     path.write_text("\n".join(lines))
     return path
@@ -395,7 +403,7 @@ def write_report(process=None) -> Path:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--full", action="store_true", help="also the 3D unbounded case and the fine meshes")
+    p.add_argument("--full", action="store_true", help="also the 3D unbounded case (R = L)")
     p.add_argument("--only", nargs="+", help="run only these benchmarks (names as in the results files)")
     p.add_argument("--report-only", action="store_true", help="rebuild docs/ from benchmarks/results/")
     p.add_argument("--process-runs", type=int, default=3, help="runs per whole-process timing (0: skip)")

@@ -29,8 +29,9 @@ def rod_matrix_from_args(args) -> tuple[RodSpec, MatrixSpec]:
     return rod, matrix
 
 
-#: largest 3D mesh accepted, in P2 displacement dofs (the default surface mesh has ~9e4, the fine one
-#: ~3e5 and needs several GB for MUMPS; ~1e6 would not fit this tool's 24 GB machines)
+#: largest 3D mesh accepted, in P2 displacement dofs. Measured peak memory (docs/benchmarks.md): the
+#: default surface mesh (8.8e4 dofs) 1.9 GB, the fine one (2.9e5) 7.1 GB, growing slightly faster than
+#: the dofs: ~1e6 would need ~25-30 GB, more than this tool's 24 GB machines have
 MAX_3D_DOFS = 1_000_000
 #: largest mesh the ``mesh`` command builds (no solve; the tet fine level has ~2.6e6)
 MAX_MESH_DOFS = 15_000_000
