@@ -148,6 +148,11 @@ def test_condensed_equals_full_slepc(ends):
     assert full.residual_max < 1e-10 and cond.residual_max < 1e-10
     assert [m.kind for m in full.modes] == [m.kind for m in cond.modes]
     assert [m.n for m in full.modes] == [m.n for m in cond.modes]
+    # participation: precomputed rod-dof form (condensed, no lift) vs the SLEPc eigenvector's own
+    # matrix field (full) -- two routes to the same number
+    np.testing.assert_allclose([m.participation for m in cond.modes], [m.participation for m in full.modes],
+                               rtol=1e-6, atol=1e-9)
+    assert max(m.participation for m in cond.modes) > 0.5  # the column mode is among them: not all ~0
 
 
 def test_k_eff_matches_exact_foundation_and_eq7():

@@ -248,27 +248,69 @@ class AxisymModel:
         circle-averaged lateral displacement ``u_y = (V - W) / 2``: ~1 for whole-column bending,
         ~exp(-q (R - a)) for a local mode. A projection rather than an RMS ratio, so a clamped local
         mode whose small n = 1 sine content reaches the outer surface is not mistaken for a
-        column mode."""
-        dv, xv = self._dofs_on[Group.OUTER, V_]
-        dw, xw = self._dofs_on[Group.OUTER, W_]
-        ov, ow = np.argsort(xv[:, 0]), np.argsort(xw[:, 0])
-        lateral = 0.5 * (u_all[dv[ov]] - u_all[dw[ow]])
-        w = self.beam.evaluate(q, xv[ov, 0])
-        return float(abs(lateral @ w) / max(w @ w, np.finfo(float).tiny))
+        column mode. ``u_all``: the whole harmonic dof vector (:meth:`full_field`)."""
+        g, d = self._outer_lateral_operators()
+        num = float((g.T @ u_all) @ q)
+        return abs(num) / max(float(q @ d @ q), np.finfo(float).tiny)
+
+    def _outer_lateral_operators(self):
+        """``(G, D)`` with ``sum_i u_y(R, x_i) w(x_i) = (G^T u) . q`` (G: all harmonic dofs x rod
+        dofs, from ``u_y = (V - W) / 2`` at the outer-surface dofs) and ``sum_i w(x_i)^2 = q^T D q``."""
+        if getattr(self, "_outer_ops", None) is None:
+            dv, xv = self._dofs_on[Group.OUTER, V_]
+            dw, xw = self._dofs_on[Group.OUTER, W_]
+            pv = self.beam.interpolation_matrix(xv[:, 0])
+            pw = self.beam.interpolation_matrix(xw[:, 0])
+            pick = lambda dofs: sp.csr_matrix((np.ones(dofs.size), (dofs, np.arange(dofs.size))),
+                                              shape=(self.n_all, dofs.size))
+            g = (0.5 * (pick(dv) @ pv - pick(dw) @ pw)).tocsr()
+            self._outer_ops = (g, (pv.T @ pv).toarray())
+        return self._outer_ops
+
+    def participation_condensed(self, q) -> np.ndarray:
+        r"""Participations of rod eigenvectors (columns of q) without lifting them:
+        ``|q^T C q| / q^T D q`` with ``C`` the rod-dof form of ``G^T u_f(q)``
+        (:meth:`fem_rodmatrix.solve.condensation.Condensation.response_form`, built once per model,
+        one multi-RHS solve of n_r columns)."""
+        if getattr(self, "_pforms", None) is None:
+            t0 = time.perf_counter()
+            g, d = self._outer_lateral_operators()
+            g_free = g[self.blocks.free]
+            c = self.condensation.response_form(g_free) if g_free.nnz else np.zeros_like(d)
+            self._pforms = (c, d)
+            self.timings["participation_setup"] = time.perf_counter() - t0
+        c, d = self._pforms
+        num = np.einsum("ij,ij->j", q, c @ q)
+        den = np.einsum("ij,ij->j", q, d @ q)
+        return np.abs(num) / np.maximum(den, np.finfo(float).tiny)
 
     def k_eff(self, eta: float, n_max: int = 12) -> tuple:
         """K_eff(n) for n = 1..n_max from the condensed S_1 (see result.FoundationStiffness)."""
         from ..solve.condensation import sine_foundation_k_over_eta
 
-        n = np.arange(1, n_max + 1)
-        per_eta = sine_foundation_k_over_eta(self.s1, self.beam, n)
+        if getattr(self, "_k_over_eta", None) is None or self._k_over_eta.size != n_max:
+            self._k_over_eta = sine_foundation_k_over_eta(self.s1, self.beam, np.arange(1, n_max + 1))
         nu = self.case.matrix.poisson
         return tuple(FoundationStiffness(int(m), float(eta * k), float(k), float(k * 2 * np.pi**4 * (1 + nu)))
-                     for m, k in zip(n, per_eta))
+                     for m, k in enumerate(self._k_over_eta, start=1))
+
+    def mode_fields(self, n_modes: int | None = None) -> list:
+        """Whole harmonic dof vectors of the lowest ``n_modes`` eigenvectors of the last :meth:`solve`
+        (the condensed path lifts them here, on demand: ``u_f = -K_ff^{-1} K_fr q``)."""
+        from ..solve.linalg import vec_to_numpy_all
+
+        if getattr(self, "last_rod", None) is None:
+            raise ParameterError("vtk", "no solve yet", "a model that has been solved first")
+        q = self.last_rod
+        m = q.shape[1] if n_modes is None else min(n_modes, q.shape[1])
+        for j in range(len(self._fields), m):
+            self._fields.append(self.full_field(q[:, j], vec_to_numpy_all(self.condensation.lift(q[:, j]))))
+        return self._fields[:m]
 
     # -- solve -------------------------------------------------------------------------------------
     def _eigenpairs(self, eta, ends, n_modes, method):
-        """(EigenPairs, rod dofs (n_r, m), list of full harmonic dof vectors) by either path."""
+        """(EigenPairs, rod dofs (n_r, m), participations (m,), full harmonic dof vectors) by either
+        path; the condensed path lifts no field (``[]``: :meth:`mode_fields` does it on demand)."""
         from ..solve.linalg import vec_to_numpy_all
 
         if method == "condensed":
@@ -278,10 +320,7 @@ class AxisymModel:
                 raise ParameterError("solver", method, "full (this model was prepared without condensation)")
             pairs = condensed_buckling_modes(self.s1, self.k_rod, self.k_g, eta,
                                              self.beam.free_dofs(ends), n_modes)
-            q = pairs.vectors
-            fields = [self.full_field(q[:, j], vec_to_numpy_all(self.condensation.lift(q[:, j])))
-                      for j in range(q.shape[1])]
-            return pairs, q, fields
+            return pairs, pairs.vectors, self.participation_condensed(pairs.vectors), []
         from ..solve.condensation import full_system
         from ..solve.eigen import slepc_buckling_modes
 
@@ -294,7 +333,8 @@ class AxisymModel:
         vecs = [vec_to_numpy_all(v) for v in pairs.vectors]
         q = np.column_stack([v[:n_r] for v in vecs])
         fields = [self.full_field(v[:n_r], v[n_r:]) for v in vecs]
-        return pairs, q, fields
+        part = np.array([self.participation(q[:, j], fields[j]) for j in range(q.shape[1])])
+        return pairs, q, part, fields
 
     def solve(self, eta: float | None = None, ends: str | None = None, n_modes: int = 6,
               global_threshold: float = 0.5, method: str | None = None) -> BucklingResult:
@@ -312,10 +352,9 @@ class AxisymModel:
         # are among them (the condensed path makes this cheap).
         n_want = n_modes
         while True:
-            pairs, q, fields = self._eigenpairs(eta, ends, n_want, method)
-            # at eta = 0 the matrix carries no load: "moving with the rod" means nothing (local)
-            part = [self.participation(q[:, j], fields[j]) if eta > 0 else float("nan")
-                    for j in range(q.shape[1])]
+            pairs, q, part, fields = self._eigenpairs(eta, ends, n_want, method)
+            if eta == 0:  # the matrix carries no load: "moving with the rod" means nothing (local)
+                part = np.full(q.shape[1], np.nan)
             modes = mode_records(self.beam, ends, pairs.f, q, part, pairs.residuals, planes=1,
                                  threshold=global_threshold)
             n_local = sum(m.kind == "local" for m in modes)
@@ -326,8 +365,7 @@ class AxisymModel:
         if pairs.values.size < 2:
             raise RuntimeError(f"only {pairs.values.size} eigenpair(s) converged")
         resolution = self.check_resolution(eta, ends, modes)
-        self.last_fields = fields
-        self.last_rod = q
+        self._fields, self.last_rod = fields, q
         k_eff = self.k_eff(eta) if self.condensation is not None else ()
         setup = sum(v for k, v in self.timings.items())
         info = dict(self.mesh_info, degree=self.degree, formulation=self.formulation,

@@ -405,8 +405,6 @@ class Solid3DModel:
         sweep gets the participations without a single lift. Outer ``sleeve``/``fixed``: zero."""
         if getattr(self, "_pforms", None) is not None:
             return self._pforms
-        from petsc4py import PETSc
-
         nb = self.beam.ndofs
         rows_w, free_pos = [], []
         pos = np.full(self._n_owned, -1, dtype=np.int64)
@@ -424,20 +422,7 @@ class Solid3DModel:
         keep = fp >= 0  # outer dofs that are free (end-face corners may be held)
         n_loc = self.part.free.size
         g = sp.csr_matrix((np.ones(int(keep.sum())), (fp[keep], np.flatnonzero(keep))), shape=(n_loc, w.shape[0])) @ w
-        g = np.asfortranarray(g.toarray())
-        n_f = self.part.n_free_global
-        fmat = self.condensation.ksp.getPC().getFactorMatrix()
-        b = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, self.n_r)), array=g, comm=self.comm)
-        x = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, self.n_r)), comm=self.comm)
-        x.setUp()
-        b.assemble()
-        x.assemble()
-        fmat.matSolve(b, x)
-        c = -(x.getDenseArray().T @ self._kfr_local)
-        b.destroy()
-        x.destroy()
-        c = self.comm.allreduce(np.asarray(c))
-        self._pforms = (0.5 * (c + c.T), d)
+        self._pforms = (self.condensation.response_form(g, self._kfr_local), d)
         return self._pforms
 
     def participation_condensed(self, q) -> np.ndarray:

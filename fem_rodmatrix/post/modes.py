@@ -44,31 +44,43 @@ class ModeLabel:
     symmetry: str
 
 
+def _sine_slope_projection(beam: HermiteBeam, n_max: int) -> np.ndarray:
+    """``P[n-1] . q = int phi_n' w'`` for ``phi_n = sin(n pi x)``, n = 1..n_max (8-point Gauss per
+    element)."""
+    x, wq = beam.quadrature(8)
+    n = np.arange(1, n_max + 1)
+    dphi = (n[None, :] * np.pi) * np.cos(np.pi * np.outer(x, n))  # (nq, n_max)
+    return np.asarray((beam.interpolation_matrix(x, 1).T @ (wq[:, None] * dphi)).T)
+
+
 def sine_energy_fractions(beam: HermiteBeam, q, n_max: int | None = None) -> np.ndarray:
     r"""Share of ``int w'^2`` carried by each ``sin(n pi x)``, n = 1..n_max (columns of q: modes).
 
-    ``c_n = int w' phi_n' / int phi_n'^2`` and the share is ``c_n^2 int phi_n'^2 / int w'^2``.
+    ``c_n = int w' phi_n' / int phi_n'^2`` and the share is ``c_n^2 int phi_n'^2 / int w'^2``, with
+    ``int w'^2 = q^T K_G q``. The projection operator is built once per beam and n_max.
     Returns an array of shape (n_max, m).
     """
     q = np.asarray(q, dtype=float).reshape(beam.ndofs, -1)
     if n_max is None:
         n_max = max(8, min(4 * beam.n_elements, 400))
-    x, wq = beam.quadrature(8)
-    dw = beam.evaluate(q, x, 1)  # (nq, m)
+    proj = beam.cached(("sine_slope_projection", n_max), lambda: _sine_slope_projection(beam, n_max)) @ q
+    kg = beam.cached("K_G_dense", lambda: beam.geometric_stiffness().toarray())
     n = np.arange(1, n_max + 1)
-    dphi = (n[None, :] * np.pi) * np.cos(np.pi * np.outer(x, n))  # (nq, n_max)
-    proj = dphi.T @ (wq[:, None] * dw)  # int phi_n' w'
     norm_phi = (n * np.pi) ** 2 / 2.0
-    total = np.maximum(wq @ dw**2, np.finfo(float).tiny)
+    total = np.maximum(np.einsum("ij,ij->j", q, kg @ q), np.finfo(float).tiny)
     return proj**2 / norm_phi[:, None] / total[None, :]
 
 
 def symmetry_of(beam: HermiteBeam, q) -> list[str]:
     """``symmetric`` / ``antisymmetric`` about x = 1/2 (or ``mixed``), from the shape itself."""
     q = np.asarray(q, dtype=float).reshape(beam.ndofs, -1)
-    x = np.linspace(0.0, 1.0, 201)
-    w = beam.evaluate(q, x)
-    wr = beam.evaluate(q, 1.0 - x)
+
+    def mirror_pair():
+        x = np.linspace(0.0, 1.0, 201)
+        return beam.interpolation_matrix(x), beam.interpolation_matrix(1.0 - x)
+
+    p, p_mirror = beam.cached("mirror_evaluation", mirror_pair)
+    w, wr = p @ q, p_mirror @ q
     out = []
     for j in range(q.shape[1]):
         nrm = max(np.linalg.norm(w[:, j]), np.finfo(float).tiny)

@@ -84,7 +84,7 @@ def write_axisym_modes(directory, model, result, n_modes: int = 4, n_theta: int 
 
     from ..fem.solid3d import _write_polyline  # the rod polyline writer of the 3D model (one copy)
 
-    if not hasattr(model, "last_fields"):
+    if getattr(model, "last_rod", None) is None:
         raise ParameterError("vtk", str(directory), "a model that has been solved first")
     if MPI.COMM_WORLD.rank != 0:  # every rank holds the same serial solution
         return []
@@ -92,11 +92,12 @@ def write_axisym_modes(directory, model, result, n_modes: int = 4, n_theta: int 
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     x = np.linspace(0.0, 1.0, 20 * model.beam.n_elements + 1)
-    f_sorted = sorted(m.f for m in result.modes)  # = the order of model.last_fields (ascending)
-    for j in range(min(n_modes, len(model.last_fields))):
+    f_sorted = sorted(m.f for m in result.modes)  # = the order of the model's eigenvectors (ascending)
+    fields = model.mode_fields(n_modes)
+    for j in range(len(fields)):
         q = model.last_rod[:, j]
         scale = 1.0 / max(np.max(np.abs(model.beam.evaluate(q, x))), np.finfo(float).tiny)
-        pts, u, uvw = revolved_grid(model, model.last_fields[j] * scale, n_theta)
+        pts, u, uvw = revolved_grid(model, fields[j] * scale, n_theta)
         f = f_sorted[j] if j < len(f_sorted) else float("nan")
         p = out / f"mode_{j:02d}.vtk"
         write_structured_vtk(p, pts, {"u": u, "UVW": uvw},

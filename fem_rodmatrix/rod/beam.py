@@ -129,17 +129,25 @@ class HermiteBeam:
                           shape=(self.ndofs, self.ndofs))
         return m.tocsr()
 
+    def cached(self, key, build):
+        """Memoised ``build()`` under ``key``: derived operators of this beam are built once (the
+        nodes are read-only, so they never go stale); a sweep re-uses them at every eta."""
+        cache = self.__dict__.setdefault("_cache", {})
+        if key not in cache:
+            cache[key] = build()
+        return cache[key]
+
     def stiffness(self) -> sp.csr_matrix:
         """Bending stiffness ``K_rod[i, j] = int N_i'' N_j'' dx`` (E_r I_r = 1, L = 1)."""
-        return self._assemble(2)
+        return self.cached("K_rod", lambda: self._assemble(2)).copy()
 
     def geometric_stiffness(self) -> sp.csr_matrix:
         """Geometric stiffness of a unit compressive force, ``K_G[i, j] = int N_i' N_j' dx``."""
-        return self._assemble(1)
+        return self.cached("K_G", lambda: self._assemble(1)).copy()
 
     def mass(self) -> sp.csr_matrix:
         """``M[i, j] = int N_i N_j dx`` (consistent foundation matrix of unit modulus)."""
-        return self._assemble(0)
+        return self.cached("M", lambda: self._assemble(0)).copy()
 
     def foundation(self, k) -> sp.csr_matrix:
         r"""Winkler foundation ``pi^4 k int w v`` (paper 001, eq S6: ``y'''' + pi^2 f y'' + pi^4 k y = 0``).

@@ -100,30 +100,54 @@ class Condensation:
         t0 = time.perf_counter()
         self.ksp = factorize(self.k_ff, factor)
         t1 = time.perf_counter()
-        n_loc = self._kfr_local.shape[0]
-        n_f = self.k_ff.getSize()[0]
         m = self._kfr_local.shape[1]
         schur = np.zeros((m, m))
-        fmat = self.ksp.getPC().getFactorMatrix()
         for j0 in range(0, m, chunk):
             j1 = min(m, j0 + chunk)
-            block = np.asfortranarray(self._kfr_local[:, j0:j1].toarray())
-            b = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, j1 - j0)), array=block, comm=comm)
-            x = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, j1 - j0)), comm=comm)
-            x.setUp()
-            b.assemble()
-            x.assemble()
-            fmat.matSolve(b, x)
-            x_local = x.getDenseArray()
-            schur[:, j0:j1] = self._kfr_local.T @ x_local
-            b.destroy()
-            x.destroy()
+            schur[:, j0:j1] = self._kfr_local.T @ self.solve_columns(self._kfr_local[:, j0:j1].toarray())
         if mpi.size > 1:
             schur = mpi.allreduce(schur)
         s1 = k_rr - schur
         self.S1 = 0.5 * (s1 + s1.T)
         t2 = time.perf_counter()
         self.timings = {"factorisation": t1 - t0, "condensation": t2 - t1}
+
+    def solve_columns(self, rhs_local) -> np.ndarray:
+        """``K_ff^{-1} B`` for a block of right-hand sides (one MUMPS multi-RHS solve with the
+        existing factorisation). ``rhs_local``: this rank's rows of B (the layout of K_ff), shape
+        (n_local, m); returns this rank's rows of the solution."""
+        from petsc4py import PETSc
+
+        comm = self.k_ff.getComm()
+        block = np.asfortranarray(rhs_local, dtype=float)
+        n_loc, m = block.shape
+        n_f = self.k_ff.getSize()[0]
+        b = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, m)), array=block, comm=comm)
+        x = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, m)), comm=comm)
+        x.setUp()
+        b.assemble()
+        x.assemble()
+        self.ksp.getPC().getFactorMatrix().matSolve(b, x)
+        out = x.getDenseArray().copy()
+        b.destroy()
+        x.destroy()
+        return out
+
+    def response_form(self, g_local, k_fr_local=None) -> np.ndarray:
+        r"""Rod-dof matrix ``C`` of a linear functional of the lifted matrix response:
+        ``q^T C q = g(q)^T u_f(q)`` with ``u_f = -K_ff^{-1} K_fr q`` and ``g(q) = G q``, i.e.
+        ``C = -sym((K_ff^{-1} G)^T K_fr)`` (one multi-RHS solve, ``G.shape[1]`` columns). Lets a sweep
+        evaluate outer-surface measures of every eigenvector without lifting any of them.
+        ``g_local``: this rank's rows of G (the layout of K_ff), shape (n_local, n_r); ``k_fr_local``
+        this rank's rows of K_fr on the rod dofs (default: the condensation's own, which are basis
+        coefficients when a Ritz basis is used)."""
+        g_local = g_local.toarray() if sp.issparse(g_local) else np.asarray(g_local, dtype=float)
+        k_fr_local = self._kfr_local if k_fr_local is None else k_fr_local
+        c = -(self.solve_columns(g_local).T @ k_fr_local)
+        mpi = self.k_ff.getComm().tompi4py()
+        if mpi.size > 1:
+            c = mpi.allreduce(np.asarray(c))
+        return 0.5 * (c + c.T)
 
     @property
     def n_rhs(self) -> int:
