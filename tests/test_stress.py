@@ -7,10 +7,9 @@ formulations; E_r/E_m up to 1e9 (``E_r/E_m = (4/pi) (L/a)^4 / eta``); a/L from 1
 
 Reference: pinned rod, sliding matrix ends, outer ``free`` or ``sleeve``: ``f_n = n^2 + k_n / n^2``
 with k_n from the exact finite-R foundation, exact for the 3D problem; clamped rod: the rod Galerkin
-problem on the sine-diagonal exact foundation (semi-analytic). The clamped reference is built here
-with a Galerkin basis that grows with the critical half-wave count: the fixed 40-function basis of
-``analytic.reference.winkler_spectrum`` is under-resolved above n_cr ~ 25 (at eta = 1e8 it is 2.1 %
-too high: 2532.8 instead of 2481.0; reported in issue 7, the analytic module is not touched here).
+problem on the sine-diagonal exact foundation (semi-analytic; its Galerkin basis grows with the
+half-wave count, :func:`fem_rodmatrix.analytic.winkler.galerkin_basis_size` -- a fixed 40-function
+basis was 2.1 % too high at eta = 1e8: 2532.8 instead of 2481.0).
 
 Contract checked by :func:`assess` (mirrors :mod:`fem_rodmatrix.solve.resolution`):
 
@@ -66,9 +65,7 @@ def exact_reference(case, eta, ends, n=2):
     pinned = nn**2 + k / nn**2
     if ends == "pinned":
         return np.sort(pinned)[:n]
-    n_cr = int(nn[np.argmin(pinned)])
-    return winkler.clamped_galerkin_spectrum(k_sine=k[:400], basis_size=max(40, 3 * n_cr + 20),
-                                             n_modes=n).forces
+    return winkler.clamped_galerkin_spectrum(k_sine=k[:400], n_modes=n).forces
 
 
 def build(case, level="default", formulation="mixed", **mesh):

@@ -43,12 +43,14 @@ def test_clamped_bare_rod_euler_loads():
     np.testing.assert_allclose(winkler.clamped_determinant_forces(0.0, "antisymmetric", 1), [second], atol=1e-10)
 
 
-@pytest.mark.parametrize("k", [0.0, 37.0, 576.0, 2450.0, 1.0e4])
+@pytest.mark.parametrize("k", [0.0, 37.0, 576.0, 2450.0, 1.0e4, 30.0**4, 40.0**4])
 @pytest.mark.parametrize("family", winkler.FAMILIES)
 def test_clamped_determinant_matches_galerkin(k, family):
-    # two independent methods (supplement S13-S27 determinant vs Ritz-Galerkin) agree to 1e-8
+    # two independent methods (supplement S13-S27 determinant vs Ritz-Galerkin with its default,
+    # mode-dependent basis size) agree to 1e-8, also at n_cr = 30 and 40 half-waves, where a fixed
+    # 40-function basis was 4-5 % (n_cr = 30) and 17-19 % (n_cr = 40) too high
     det = winkler.clamped_determinant_forces(k, family, n_roots=3)
-    gal = winkler.clamped_galerkin_spectrum(k, family=family, n_modes=3, basis_size=50).forces
+    gal = winkler.clamped_galerkin_spectrum(k, family=family, n_modes=3).forces
     np.testing.assert_allclose(gal, det, rtol=1e-8)
 
 

@@ -153,8 +153,25 @@ def _sine_projections(basis: _ClampedBasis, n_sine: int) -> np.ndarray:
     return (sines * basis.w) @ basis.values.T
 
 
+def galerkin_basis_size(k=0.0, k_sine=None, n_modes: int = 8) -> int:
+    """Basis size that resolves the lowest ``n_modes`` clamped modes to ~1e-12.
+
+    A mode of n half-waves needs about 3 n + 24 functions (1 + 2 n/3 of them per half-wave
+    beyond a fixed 24), measured against a 260-function solution at constant k = n_cr^4: with 40
+    functions the error is 1e-12 at n_cr = 10, 5e-4 at n_cr = 20, 8e-2 at 30; with 3 n + 24 it is
+    < 1e-11 up to n_cr = 40. n is taken from the pinned spectrum of the same foundation (the
+    clamped modes sit within a half-wave of the pinned ones)."""
+    if k_sine is None:
+        k = float(_check_k(k))
+        pinned = pinned_spectrum(k, max(60, 2 * n_modes, int(2 * k**0.25) + n_modes))
+    else:
+        pinned = pinned_spectrum(np.asarray(k_sine, dtype=float), np.asarray(k_sine).size)
+    n_top = int(np.max(pinned.n[:max(n_modes, 1)])) + 1
+    return max(40, 3 * n_top + 24)
+
+
 def clamped_galerkin_spectrum(
-    k=0.0, k_sine=None, basis_size: int = 40, n_modes: int = 8, family: str | None = None
+    k=0.0, k_sine=None, basis_size: int | None = None, n_modes: int = 8, family: str | None = None
 ) -> Spectrum:
     """Clamped spectrum by Ritz-Galerkin: ``int y''^2 + pi^4 (foundation) = pi^2 f int y'^2``.
 
@@ -163,8 +180,10 @@ def clamped_galerkin_spectrum(
     coefficients of y (truncated at N terms; b_n decays like n^-3 for clamped shapes).
     ``family`` restricts to one symmetry family. Half-wave counts: the dominant sine in int y'^2.
     In x = 2 s - 1: int y_ss^2 ds = 8 int y_xx^2 dx, int y_s^2 ds = 2 int y_x^2 dx,
-    int y^2 ds = int y^2 dx / 2.
+    int y^2 ds = int y^2 dx / 2. ``basis_size`` None: :func:`galerkin_basis_size`.
     """
+    if basis_size is None:
+        basis_size = galerkin_basis_size(k, k_sine, n_modes)
     basis_size = require_integer_at_least("basis_size", basis_size, 4)
     basis = _basis(basis_size, basis_size + 12)
     stiffness = 8.0 * basis.gram(basis.d2, basis.d2)
@@ -206,7 +225,7 @@ def _dominant_sine(size: int, idx, coef) -> int:
     return int(np.argmax((n * b) ** 2) + 1)
 
 
-def clamped_spectrum(k=0.0, k_sine=None, n_modes: int = 8, basis_size: int = 40) -> Spectrum:
+def clamped_spectrum(k=0.0, k_sine=None, n_modes: int = 8, basis_size: int | None = None) -> Spectrum:
     """Clamped spectrum (Galerkin), the default entry point for constant or sine-diagonal k."""
     require_nonnegative("n_modes", n_modes)
     return clamped_galerkin_spectrum(k=k, k_sine=k_sine, basis_size=basis_size, n_modes=n_modes)
