@@ -17,9 +17,8 @@ COMMAND_MODULES = ("winkler", "winkler_plot", "mesh", "buckle", "sweep", "report
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # argparse's own errors: status 2, no traceback (as argparse does)
-        self.print_usage(sys.stderr)
-        self.exit(2, f"{self.prog}: error: {message}\n")
+    def error(self, message):  # argparse's own errors: one line, status 2, no traceback
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -187,6 +187,7 @@ def cli_results(tmp_path_factory):
         proc, out = run_cli(tmp, case[1])
         return case[0], (tmp, proc, out)
 
+    tmp_path_factory.getbasetemp()  # create the base directory once, before the threads race to do it
     with ThreadPoolExecutor(max_workers=4) as pool:
         return dict(pool.map(one, CLI_CASES))
 
@@ -199,6 +200,7 @@ def test_cli_refuses_bad_input(cli_results, case_id, argv, parameter, what):
     assert "Traceback" not in proc.stderr, proc.stderr
     errors = [line for line in proc.stderr.splitlines() if "error:" in line]
     assert len(errors) == 1, proc.stderr
+    assert proc.stderr.strip() == errors[0], proc.stderr  # the message is all of stderr (no usage block)
     assert parameter in errors[0], (parameter, errors[0])
     assert "warning" not in proc.stderr.lower(), proc.stderr
     assert written_files(tmp_path, out) == []
