@@ -246,7 +246,10 @@ def _global_warnings(modes) -> list[str]:
 
 
 def software_versions() -> dict:
-    """Versions of the numerical stack (recorded beside every result)."""
+    """Versions of the numerical stack (recorded beside every result). gmsh only when this process
+    has used it (importing it costs 0.4 s, a quarter of a harmonic solve's whole process)."""
+    import sys
+
     out = {}
     try:
         from . import __version__
@@ -259,7 +262,7 @@ def software_versions() -> dict:
         ("dolfinx", lambda: __import__("dolfinx").__version__),
         ("petsc", lambda: ".".join(map(str, __import__("petsc4py.PETSc").PETSc.Sys.getVersion()))),
         ("slepc", lambda: ".".join(map(str, __import__("slepc4py.SLEPc").SLEPc.Sys.getVersion()))),
-        ("gmsh", lambda: __import__("gmsh").__version__),
+        ("gmsh", lambda: sys.modules["gmsh"].__version__ if "gmsh" in sys.modules else "not used"),
     ):
         try:
             out[name] = getter()
