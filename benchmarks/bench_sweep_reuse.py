@@ -83,7 +83,7 @@ def run(name, level, points, naive_points):
         reuse_t.append(time.perf_counter() - t1)
         reuse_f[float(eta)] = res.f[:4]
     # the reuse core alone: the dense eigenproblem of S(eta) on the free rod dofs (what every point of a
-    # sweep needs at least; model.solve adds the field lift, participation, labels and K_eff)
+    # sweep needs at least; model.solve adds the participation, labels, K_eff and the resolution check)
     from fem_rodmatrix.solve.condensation import condensed_buckling_modes
 
     free = model.beam.free_dofs("pinned") if name == "axisym" else model._free_rod_dofs("pinned")
@@ -117,7 +117,7 @@ def run(name, level, points, naive_points):
 
 #: functions whose cumulative time makes up a reuse point (cProfile over 20 points)
 BREAKDOWN = {"dense eigenproblem": "condensed_buckling_modes", "field lift (MUMPS solve per mode)": "lift",
-             "participation (global/local)": "participation", "labels (mode_records)": "mode_records",
+             "participation (global/local)": "participation_condensed", "labels (mode_records)": "mode_records",
              "K_eff(n)": "k_eff", "resolution check": "check_modes", "whole solve": "solve"}
 
 

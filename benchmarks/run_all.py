@@ -287,7 +287,7 @@ def write_report(process=None) -> Path:
     if process:
         lines += ["Whole processes (`fem-rodmatrix buckle ... --json`, pinned, sleeve, eta = 1e5; median of "
                   f"{len(next(iter(process.values()))['walls_s'])} runs after a warm-up; includes Python start, "
-                  "imports of dolfinx/PETSc/SLEPc, ~1.5-2 s):", ""]
+                  "imports of dolfinx/PETSc/SLEPc, about 1 s of each run):", ""]
         rows = [[k, f"`{v['command']}`", v["dofs"], _fmt(v["f_cr"], ".5f"), _fmt(v["median_s"], ".2f"),
                  " / ".join(_fmt(w, ".2f") for w in v["walls_s"]), [round(x, 2) for x in v["loadavg"]]]
                 for k, v in process.items()]
@@ -310,8 +310,9 @@ def write_report(process=None) -> Path:
                   "5 points (a fresh MUMPS factorisation of the whole pencil per eta). Reuse: `method='condensed'`, "
                   "50 points. `single solve` = condensed preparation + one eta (what `fem-rodmatrix buckle` "
                   "does). `core` = the dense eigenproblem of S(eta) alone (`condensed_buckling_modes`), without "
-                  "what `AxisymModel.solve` / `Solid3DModel.solve` add per point (one MUMPS back-substitution per "
-                  "mode to lift the matrix field for the global/local participation, labels, K_eff).", ""]
+                  "what `AxisymModel.solve` / `Solid3DModel.solve` add per point (global/local participation "
+                  "from a precomputed rod-dof form, labels, K_eff, resolution check; no matrix field is lifted "
+                  "unless VTK is asked for).", ""]
         rows = []
         for r in sw["rows"]:
             rows.append([r["model"], r["level"], r["dofs"], _fmt(r["naive_prepare_s"], ".2f"),
@@ -337,12 +338,12 @@ def write_report(process=None) -> Path:
                       "overlap where one calls another):", ""]
             lines += _table(["model"] + keys, [[r["model"]] + [_fmt(r["reuse_breakdown_ms"][k], ".1f") for k in keys]
                                                for r in parts])
-            lines += ["", "The dense eigenproblem itself is ~1 ms; the harmonic model's `solve` spends most of a point "
-                      "on lifting every mode's matrix field (one MUMPS back-substitution each) to measure its "
-                      "outer-surface participation, and on re-assembling the beam mass matrix for K_eff. The outer-"
-                      "surface rows of K_ff^-1 K_fr are already computed during the condensation; keeping them "
-                      "(an n_outer x n_rod matrix) would make the participation a small product and the lift lazy "
-                      "(only for VTK), which would bring the per-point time near the core figure."]
+            lines += ["", "The dense eigenproblem is most of a point. Until 2026-12-14 the harmonic `solve` lifted "
+                      "every mode's matrix field (one MUMPS back-substitution each, ~28 ms of 42 ms per point) to "
+                      "measure its outer-surface participation and re-assembled the beam mass matrix for K_eff; "
+                      "that gave x13.8 and 4.79 (both targets missed). The participation is now a rod-dof "
+                      "quadratic form built once (`Condensation.response_form`, one multi-RHS solve of n_rod "
+                      "columns, like the 3D model) and fields are lifted only for VTK."]
         lines.append("")
 
     mp, mp_meta = _load("mpi")
