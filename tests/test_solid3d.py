@@ -139,6 +139,21 @@ def test_ritz_basis_gives_upper_bounds(line_model):
             assert np.all(f <= ref * 1.05), (f, ref)
 
 
+@pytest.mark.parametrize("basis", ["rod-dofs", "ritz"])
+def test_participation_form_equals_lifted_field(basis):
+    """Global/local participation two ways: the rod-dof form from the outer-surface rows kept by the
+    condensation (what every sweep point uses) and the lifted matrix field of the same deflection
+    (one MUMPS solve each). Free outer surface, R = 1 cm: the column mode is there (participation
+    ~1) next to local modes (~0)."""
+    model = Solid3DModel(_case(outer="free"), mesh_spec_3d("coarse", "line", SLEEVE))
+    model.condense(basis=basis, ends="pinned")
+    _, q, _, _ = model.eigenpairs(ETA, "pinned", 24, "condensed")
+    fields = model.lift_fields(q)
+    lifted = np.array([model.participation(q[:, j], fields[j]) for j in range(q.shape[1])])
+    np.testing.assert_allclose(model.participation_condensed(q), lifted, rtol=1e-8, atol=1e-10)
+    assert lifted.max() > 0.9 and lifted.min() < 0.2, lifted
+
+
 # -- ladder step 5: line drift -----------------------------------------------------------------------
 def _line_f_cr(level, matrix=SLEEVE, outer="sleeve", ends="pinned"):
     model = Solid3DModel(_case(matrix, outer), mesh_spec_3d(level, "line", matrix))

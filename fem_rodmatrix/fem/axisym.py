@@ -179,7 +179,8 @@ class AxisymModel:
         if method == "condensed":
             from ..solve.condensation import Condensation
 
-            self.condensation = Condensation(self.blocks.k_ff, self.blocks.k_fr, self.blocks.k_rr)
+            self.condensation = Condensation(self.blocks.k_ff, self.blocks.k_fr, self.blocks.k_rr,
+                                             keep_rows=self._outer_free_rows())
             self.timings.update(self.condensation.timings)
 
     # -- constraints -----------------------------------------------------------------------------
@@ -267,18 +268,22 @@ class AxisymModel:
             self._outer_ops = (g, (pv.T @ pv).toarray())
         return self._outer_ops
 
+    def _outer_free_rows(self) -> np.ndarray:
+        """Positions in the free-dof list (the rows of K_ff) of the outer-surface V and W dofs that are
+        free (none when the outer surface is held laterally)."""
+        outer = np.concatenate([self._dofs_on[Group.OUTER, c][0] for c in (V_, W_)])
+        return np.flatnonzero(np.isin(self.blocks.free, outer))
+
     def participation_condensed(self, q) -> np.ndarray:
         r"""Participations of rod eigenvectors (columns of q) without lifting them:
-        ``|q^T C q| / q^T D q`` with ``C`` the rod-dof form of ``G^T u_f(q)``
-        (:meth:`fem_rodmatrix.solve.condensation.Condensation.response_form`, built once per model,
-        one multi-RHS solve of n_r columns)."""
+        ``|q^T C q| / q^T D q`` with ``C`` the rod-dof form of ``G^T u_f(q)``, from the outer-surface
+        rows of ``K_ff^{-1} K_fr`` kept by the condensation
+        (:meth:`fem_rodmatrix.solve.condensation.Condensation.response_form`; built once per model)."""
         if getattr(self, "_pforms", None) is None:
-            t0 = time.perf_counter()
             g, d = self._outer_lateral_operators()
-            g_free = g[self.blocks.free]
-            c = self.condensation.response_form(g_free) if g_free.nnz else np.zeros_like(d)
+            rows = self.condensation.keep_rows
+            c = self.condensation.response_form(g[self.blocks.free[rows]]) if rows.size else np.zeros_like(d)
             self._pforms = (c, d)
-            self.timings["participation_setup"] = time.perf_counter() - t0
         c, d = self._pforms
         num = np.einsum("ij,ij->j", q, c @ q)
         den = np.einsum("ij,ij->j", q, d @ q)

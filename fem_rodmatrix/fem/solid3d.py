@@ -341,7 +341,9 @@ class Solid3DModel:
             b = ritz_basis(self.beam, ends, self.ritz_modes)
             self._ritz_ends = ends
         factor = "cholesky"
-        self.condensation = Condensation(self.k_ff, self.k_fr, self.k_rr, basis=b, factor=factor)
+        self.condensation = Condensation(self.k_ff, self.k_fr, self.k_rr, basis=b, factor=factor,
+                                         keep_rows=self._outer_lateral_rows()[1])
+        self._pforms = None  # participation forms belong to a condensation
         self.basis_kind = basis
         self.timings.update(self.condensation.timings)
         return self.condensation
@@ -396,42 +398,44 @@ class Solid3DModel:
             u_f.destroy()
         return fields
 
+    def _outer_lateral_rows(self):
+        """``(W, rows)``: W (sparse, n_outer_free x n_r) evaluates the rod deflection at this rank's
+        free outer-surface lateral dofs (u_y from the y plane, u_z from the z plane), ``rows`` are
+        those dofs' positions among the free dofs (rows of K_ff; end-face corners may be held)."""
+        if getattr(self, "_outer_rows", None) is None:
+            nb = self.beam.ndofs
+            pos = np.full(self._n_owned, -1, dtype=np.int64)
+            pos[self.part.free] = np.arange(self.part.free.size)
+            rows_w, free_pos = [], []
+            for c, cols in ((Y_, slice(0, nb)), (Z_, slice(nb, 2 * nb))):
+                dofs, xyz = self._on[Group.OUTER, c]
+                p0 = self.beam.interpolation_matrix(np.clip(xyz[:, 0], 0, 1), 0) if dofs.size else sp.csr_matrix((0, nb))
+                w = sp.lil_matrix((dofs.size, self.n_r))
+                w[:, cols] = p0
+                rows_w.append(w.tocsr())
+                free_pos.append(pos[dofs])
+            w, fp = sp.vstack(rows_w).tocsr(), np.concatenate(free_pos)
+            self._outer_rows = (w[fp >= 0], fp[fp >= 0])
+        return self._outer_rows
+
     def _participation_forms(self):
         r"""Rod-dof matrices ``(C, D)`` with ``participation(q) = |q^T C q| / q^T D q`` (condensed path).
 
-        ``D = W^T W`` and ``C = -sym(Y^T K_fr)``, ``Y = K_ff^{-1} E^T W``: W evaluates the rod
-        deflection at the outer-surface lateral dofs, E picks those dofs out of the free ones. Costs
-        one batch of 2 n_r right-hand sides with the existing factorisation, once; then every eta of a
-        sweep gets the participations without a single lift. Outer ``sleeve``/``fixed``: zero."""
-        if getattr(self, "_pforms", None) is not None:
-            return self._pforms
-        nb = self.beam.ndofs
-        rows_w, free_pos = [], []
-        pos = np.full(self._n_owned, -1, dtype=np.int64)
-        pos[self.part.free] = np.arange(self.part.free.size)
-        for c, cols in ((Y_, slice(0, nb)), (Z_, slice(nb, 2 * nb))):
-            dofs, xyz = self._on[Group.OUTER, c]
-            p0 = self.beam.interpolation_matrix(np.clip(xyz[:, 0], 0, 1), 0) if dofs.size else sp.csr_matrix((0, nb))
-            w = sp.lil_matrix((dofs.size, self.n_r))
-            w[:, cols] = p0
-            rows_w.append(w.tocsr())
-            free_pos.append(pos[dofs])
-        w = sp.vstack(rows_w).tocsr()
-        fp = np.concatenate(free_pos)
-        d = self.comm.allreduce(np.asarray((w.T @ w).todense()))
-        keep = fp >= 0  # outer dofs that are free (end-face corners may be held)
-        n_loc = self.part.free.size
-        g = sp.csr_matrix((np.ones(int(keep.sum())), (fp[keep], np.flatnonzero(keep))), shape=(n_loc, w.shape[0])) @ w
-        self._pforms = (self.condensation.response_form(g, self._kfr_local), d)
+        ``D = W^T W`` over the outer-surface lateral dofs and ``C`` the rod-dof form of
+        ``(W q)^T u_f(q)`` from the outer-surface rows of ``K_ff^{-1} K_fr`` that the condensation
+        kept (no extra solve); every eta of a sweep then gets the participations without a lift.
+        Outer ``sleeve``/``fixed``: zero."""
+        if getattr(self, "_pforms", None) is None:
+            w, _ = self._outer_lateral_rows()
+            d = self.comm.allreduce(np.asarray((w.T @ w).todense()))
+            self._pforms = (self.condensation.response_form(w), d)
         return self._pforms
 
     def participation_condensed(self, q) -> np.ndarray:
         """Participations of rod eigenvectors (columns of q) without lifting them."""
         if self.case.outer != "free":
             return np.zeros(q.shape[1])  # outer surface held laterally: no column motion at all
-        t0 = time.perf_counter()
         c, d = self._participation_forms()
-        self.timings.setdefault("participation_setup", time.perf_counter() - t0)
         num = np.einsum("ij,ij->j", q, c @ q)
         den = np.einsum("ij,ij->j", q, d @ q)
         return np.abs(num) / np.maximum(den, np.finfo(float).tiny)

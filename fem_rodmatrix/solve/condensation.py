@@ -71,6 +71,10 @@ class Condensation:
         basis coefficients.
     chunk : int
         Right-hand sides per MUMPS multi-RHS solve.
+    keep_rows : array_like of int, optional
+        This rank's rows (local indices in the layout of K_ff) of ``K_ff^{-1} K_fr`` to keep, e.g.
+        the outer-surface dofs: :meth:`response_form` then measures the lifted response there
+        without another solve.
 
     Attributes
     ----------
@@ -80,7 +84,8 @@ class Condensation:
         Wall time in seconds of ``factorisation`` and ``condensation``.
     """
 
-    def __init__(self, k_ff, k_fr, k_rr, *, basis=None, chunk: int = 96, factor: str = "cholesky"):
+    def __init__(self, k_ff, k_fr, k_rr, *, basis=None, chunk: int = 96, factor: str = "cholesky",
+                 keep_rows=None):
         comm = k_ff.getComm() if isinstance(k_ff, PETSc.Mat) else None
         self.k_ff = _as_petsc(k_ff, comm)
         comm = self.k_ff.getComm()
@@ -102,9 +107,13 @@ class Condensation:
         t1 = time.perf_counter()
         m = self._kfr_local.shape[1]
         schur = np.zeros((m, m))
+        self.keep_rows = np.zeros(0, dtype=np.int64) if keep_rows is None else np.asarray(keep_rows, dtype=np.int64)
+        self._kept = np.zeros((self.keep_rows.size, m))  # rows of K_ff^{-1} K_fr
         for j0 in range(0, m, chunk):
             j1 = min(m, j0 + chunk)
-            schur[:, j0:j1] = self._kfr_local.T @ self.solve_columns(self._kfr_local[:, j0:j1].toarray())
+            x = self.solve_columns(self._kfr_local[:, j0:j1].toarray())
+            schur[:, j0:j1] = self._kfr_local.T @ x
+            self._kept[:, j0:j1] = x[self.keep_rows]
         if mpi.size > 1:
             schur = mpi.allreduce(schur)
         s1 = k_rr - schur
@@ -133,20 +142,23 @@ class Condensation:
         x.destroy()
         return out
 
-    def response_form(self, g_local, k_fr_local=None) -> np.ndarray:
-        r"""Rod-dof matrix ``C`` of a linear functional of the lifted matrix response:
-        ``q^T C q = g(q)^T u_f(q)`` with ``u_f = -K_ff^{-1} K_fr q`` and ``g(q) = G q``, i.e.
-        ``C = -sym((K_ff^{-1} G)^T K_fr)`` (one multi-RHS solve, ``G.shape[1]`` columns). Lets a sweep
-        evaluate outer-surface measures of every eigenvector without lifting any of them.
-        ``g_local``: this rank's rows of G (the layout of K_ff), shape (n_local, n_r); ``k_fr_local``
-        this rank's rows of K_fr on the rod dofs (default: the condensation's own, which are basis
-        coefficients when a Ritz basis is used)."""
-        g_local = g_local.toarray() if sp.issparse(g_local) else np.asarray(g_local, dtype=float)
-        k_fr_local = self._kfr_local if k_fr_local is None else k_fr_local
-        c = -(self.solve_columns(g_local).T @ k_fr_local)
+    def response_form(self, g_rows) -> np.ndarray:
+        r"""Rod-dof matrix ``C`` of a linear functional of the lifted matrix response on the kept rows:
+        ``q^T C q = (G q)^T u_f(q)[keep_rows]`` with ``u_f = -K_ff^{-1} K_fr q``, i.e.
+        ``C = -sym(G^T (K_ff^{-1} K_fr)[keep_rows])``, from the rows kept during the condensation (no
+        solve). Lets a sweep evaluate outer-surface measures of every eigenvector without lifting
+        any. ``g_rows``: shape (len(keep_rows), n_r), this rank's part. With a Ritz basis B the
+        kept rows are per basis coefficient and ``C`` is mapped back to rod dofs by ``B^+`` (exact
+        for the deflections in span(B), which are the only ones this condensation produces)."""
+        g_rows = g_rows.toarray() if sp.issparse(g_rows) else np.asarray(g_rows, dtype=float)
+        if g_rows.shape[0] != self.keep_rows.size:
+            raise ValueError(f"g has {g_rows.shape[0]} rows, the condensation kept {self.keep_rows.size}")
+        c = -(g_rows.T @ self._kept)  # (n_r, m)
         mpi = self.k_ff.getComm().tompi4py()
         if mpi.size > 1:
             c = mpi.allreduce(np.asarray(c))
+        if self.basis is not None:
+            c = c @ np.linalg.pinv(self.basis)
         return 0.5 * (c + c.T)
 
     @property
