@@ -121,7 +121,8 @@ def test_no_mode_supported_on_constrained_dofs(line_model, ends):
 
 def test_ritz_basis_gives_upper_bounds(line_model):
     """A Ritz basis of bare-beam modes: complete basis = rod-dof condensation; truncated basis =
-    upper bounds (Rayleigh--Ritz on the same condensed operator)."""
+    upper bounds (Rayleigh--Ritz on the same condensed operator). The bases re-use the model's
+    factorisation of K_ff."""
     from fem_rodmatrix.fem.solid3d import ritz_basis
     from fem_rodmatrix.solve.condensation import Condensation, condensed_buckling_modes
 
@@ -130,7 +131,8 @@ def test_ritz_basis_gives_upper_bounds(line_model):
     full_b = ritz_basis(m.beam, "clamped", m.beam.ndofs)  # all free dofs of one plane
     small_b = ritz_basis(m.beam, "clamped", 12)
     for b, tol in ((full_b, 1e-8), (small_b, None)):
-        c = Condensation(m.k_ff, m.k_fr, m.k_rr, basis=b)
+        c = Condensation(m.k_ff, m.k_fr, m.k_rr, basis=b, factorisation=m.condensation.ksp)
+        assert "factorisation" not in c.timings
         f = condensed_buckling_modes(c.S1, m.k_rod, m.k_g, ETA, None, 8, basis=b).f
         if tol:
             np.testing.assert_allclose(f, ref, rtol=tol)

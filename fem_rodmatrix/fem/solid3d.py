@@ -330,7 +330,8 @@ class Solid3DModel:
 
     # -- condensation ----------------------------------------------------------------------------
     def condense(self, basis: str | None = None, ends: str | None = None):
-        """Factorise K_ff and build the condensed S_1 (rod dofs or a Ritz basis of ``ends``)."""
+        """Factorise K_ff (once per model) and build the condensed S_1 (rod dofs or a Ritz basis of
+        ``ends``)."""
         from ..solve.condensation import Condensation
 
         basis = basis or self.basis_kind
@@ -340,9 +341,9 @@ class Solid3DModel:
             ends = ends or self.case.ends
             b = ritz_basis(self.beam, ends, self.ritz_modes)
             self._ritz_ends = ends
-        factor = "cholesky"
-        self.condensation = Condensation(self.k_ff, self.k_fr, self.k_rr, basis=b, factor=factor,
-                                         keep_rows=self._outer_lateral_rows()[1])
+        previous = self.condensation.ksp if self.condensation is not None else None
+        self.condensation = Condensation(self.k_ff, self.k_fr, self.k_rr, basis=b, factor="cholesky",
+                                         keep_rows=self._outer_lateral_rows()[1], factorisation=previous)
         self._pforms = None  # participation forms belong to a condensation
         self.basis_kind = basis
         self.timings.update(self.condensation.timings)

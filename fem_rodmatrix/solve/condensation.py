@@ -75,17 +75,20 @@ class Condensation:
         This rank's rows (local indices in the layout of K_ff) of ``K_ff^{-1} K_fr`` to keep, e.g.
         the outer-surface dofs: :meth:`response_form` then measures the lifted response there
         without another solve.
+    factorisation : PETSc.KSP, optional
+        An existing factorisation of the same ``k_ff`` (another condensation's ``ksp``): re-used, so
+        a second basis costs only its right-hand sides (``factorisation`` time 0).
 
     Attributes
     ----------
     S1 : ndarray
         Symmetric condensed matrix stiffness (replicated on all ranks).
     timings : dict
-        Wall time in seconds of ``factorisation`` and ``condensation``.
+        Wall time in seconds of ``factorisation`` (absent when re-used) and ``condensation``.
     """
 
     def __init__(self, k_ff, k_fr, k_rr, *, basis=None, chunk: int = 96, factor: str = "cholesky",
-                 keep_rows=None):
+                 keep_rows=None, factorisation=None):
         comm = k_ff.getComm() if isinstance(k_ff, PETSc.Mat) else None
         self.k_ff = _as_petsc(k_ff, comm)
         comm = self.k_ff.getComm()
@@ -103,7 +106,7 @@ class Condensation:
         self.basis = basis
         self._kfr_local = sp.csr_matrix(kfr_local)
         t0 = time.perf_counter()
-        self.ksp = factorize(self.k_ff, factor)
+        self.ksp = factorize(self.k_ff, factor) if factorisation is None else factorisation
         t1 = time.perf_counter()
         m = self._kfr_local.shape[1]
         schur = np.zeros((m, m))
@@ -120,6 +123,8 @@ class Condensation:
         self.S1 = 0.5 * (s1 + s1.T)
         t2 = time.perf_counter()
         self.timings = {"factorisation": t1 - t0, "condensation": t2 - t1}
+        if factorisation is not None:  # re-used: its cost was counted where it was made
+            del self.timings["factorisation"]
 
     def solve_columns(self, rhs_local) -> np.ndarray:
         """``K_ff^{-1} B`` for a block of right-hand sides (one MUMPS multi-RHS solve with the
