@@ -197,7 +197,7 @@ def write_report(process=None) -> Path:
         lines += ["## Harmonic (axisym) model: refinement series at eta = 1e5", "", _load_note(ax_meta), "",
                   "Mixed P2/P1 on the graded meridian mesh, (n_x, n_r) = (24, 8) * 2^k. Stage times in seconds "
                   "(medians of 3 preparations for k <= 2, one for k = 3); `eigen` = one `solve` (dense "
-                  "eigenproblem on the rod dofs + field lift + labels); `total` = preparation + eigen.", ""]
+                  "eigenproblem on the rod dofs + participation + labels); `total` = preparation + eigen.", ""]
         rows = []
         for r in ax_rows:
             s = r["stages_s"]
@@ -342,8 +342,9 @@ def write_report(process=None) -> Path:
                       "every mode's matrix field (one MUMPS back-substitution each, ~28 ms of 42 ms per point) to "
                       "measure its outer-surface participation and re-assembled the beam mass matrix for K_eff; "
                       "that gave x13.8 and 4.79 (both targets missed). The participation is now a rod-dof "
-                      "quadratic form built once (`Condensation.response_form`, one multi-RHS solve of n_rod "
-                      "columns, like the 3D model) and fields are lifted only for VTK."]
+                      "quadratic form (`Condensation.response_form`) built from the outer-surface rows of "
+                      "K_ff^-1 K_fr that the condensation keeps (no extra solve; the same in the 3D model), "
+                      "and fields are lifted only for VTK."]
         lines.append("")
 
     mp, mp_meta = _load("mpi")
