@@ -50,7 +50,9 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--vtk", metavar="DIR", help="write the lowest modes for ParaView into DIR")
     add_rod_matrix_options(p)
-    mesh = p.add_argument_group("mesh options")
+    mesh = p.add_argument_group("discretisation (both models)")
+    mesh.add_argument("--formulation", default="mixed", help="mixed (P2/P1 or Q2/Q1 displacement-pressure, "
+                      "default) or displacement (P2/Q2 only; locks as nu -> 0.5)")
     mesh.add_argument("--level", default="default", help="refinement level: coarse, default or fine")
     mesh.add_argument("--rod-element-size-m", type=float, help="element length along the rod (overrides "
                       "the level's axial count)")
@@ -60,8 +62,6 @@ def register(subparsers) -> None:
     ax.add_argument("--n-x", type=int, help="axial elements (overrides the level)")
     ax.add_argument("--n-r", type=int, help="radial elements, geometric in r (overrides the level)")
     ax.add_argument("--cell", default="triangle", help="triangle or quadrilateral")
-    ax.add_argument("--formulation", default="mixed", help="mixed (P2/P1 displacement-pressure, default) "
-                    "or displacement (P2 only; locks as nu -> 0.5)")
     p.set_defaults(func=run)
 
 
