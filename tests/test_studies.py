@@ -15,6 +15,7 @@ SHRINK = {
     "outer_bc": ["eta.points=2", "case.mesh=coarse"],
     "coupling": ["eta.points=1", "case.mesh=coarse"],
     "matrix_radius": ["eta.points=2", "case.mesh=coarse"],
+    "paper_shift": ["eta.points=1", "case.mesh=coarse"],
     "template": ["eta.points=2"],
 }
 
