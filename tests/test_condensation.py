@@ -268,3 +268,19 @@ def test_mode_records_reports_twin_split():
     recs, split = mode_records(beam, "pinned", f, np.vstack([qy, qz]), np.zeros(2), np.zeros(2), planes=2,
                                twin_tol=2e-2, span_tol=0.1, return_split=True)
     assert len(recs) == 1 and recs[0].plane == "yz" and abs(split - 0.005) < 1e-12
+
+
+def test_failed_factorisation_is_an_error_not_a_silent_inf():
+    """A matrix block with a dof held by nothing (zero row and column) is singular: MUMPS reports
+    INFOG(1) = -10, which PETSc passes on only as an infinite solution. The condensation must refuse
+    it rather than build a Schur complement from it."""
+    from fem_rodmatrix.solve.condensation import Condensation
+
+    n = 40
+    diag = np.full(n, 2.0)
+    diag[10] = 0.0
+    k_ff = sp.diags([np.full(n - 1, -1.0), diag, np.full(n - 1, -1.0)], [-1, 0, 1]).tolil()
+    k_ff[10, 9] = k_ff[9, 10] = k_ff[10, 11] = k_ff[11, 10] = 0.0
+    k_fr = sp.csr_matrix(np.eye(n, 3))
+    with pytest.raises(RuntimeError, match=r"INFOG\(1\) = -10.*singular"):
+        Condensation(k_ff.tocsr(), k_fr, np.eye(3))
