@@ -23,8 +23,6 @@ class WinklerPrepared:
     plane_labels = False
 
     def __init__(self, study: StudySpec, case: CaseSpec):
-        if case.foundation == "exact-finite" and case.outer not in ("free", "sleeve"):
-            raise ParameterError("case.outer", case.outer, "free or sleeve for the exact-finite foundation")
         self.study, self.case = study, case
         self.prepare_time_s = 0.0
 

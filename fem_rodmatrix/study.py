@@ -51,13 +51,15 @@ class CaseSpec:
         require_choice("case.matrix_ends", self.matrix_ends, MATRIX_ENDS)
         require_choice("case.mesh", self.mesh, MESH_LEVELS)
         require_choice("case.foundation", self.foundation, WINKLER_FOUNDATIONS)
-        require_integer_at_least("case.modes", self.modes, 2)
+        object.__setattr__(self, "modes", require_integer_at_least("case.modes", self.modes, 2))
         for name in ("rod_element_size_m", "matrix_radius_m"):
             if getattr(self, name) is not None:
                 require_positive(f"case.{name}", getattr(self, name))
         if self.model == "axisym" and self.coupling != "surface":
             raise ParameterError("case.coupling", self.coupling, "surface for model axisym (the harmonic "
                                  "model resolves the rod radius)")
+        if self.model == "winkler" and self.foundation == "exact-finite" and self.outer == "fixed":
+            raise ParameterError("case.outer", self.outer, "free or sleeve for the exact-finite foundation")
         if self.eta_values is not None:
             object.__setattr__(self, "eta_values", _eta_list("case.eta_values", self.eta_values))
         if not self.label:
@@ -90,7 +92,7 @@ class EtaGrid:
     def __post_init__(self):
         require_positive("eta.start", self.start)
         require_positive("eta.stop", self.stop)
-        require_integer_at_least("eta.points", self.points, 1)
+        object.__setattr__(self, "points", require_integer_at_least("eta.points", self.points, 1))
         require_choice("eta.spacing", self.spacing, ("linear", "log"))
         if self.stop < self.start or (self.stop == self.start and self.points > 1):
             raise ParameterError("eta.stop", self.stop, f"> eta.start = {self.start} (a non-empty, "
@@ -155,6 +157,22 @@ def _only_known(table: dict, allowed, where: str) -> None:
         raise ParameterError(f"{where}.{unknown[0]}", table[unknown[0]], "a known key: " + ", ".join(sorted(allowed)))
 
 
+def _table(document: dict, section: str) -> dict:
+    """The ``[section]`` table of a study document ({} if absent)."""
+    table = document.get(section, {})
+    if not isinstance(table, dict):
+        raise ParameterError(section, table, f"a table ([{section}])")
+    return table
+
+
+def _cases(document: dict) -> list:
+    """The ``[[case]]`` tables of a study document ([] if absent)."""
+    cases = document.get("case", [])
+    if not isinstance(cases, list) or not all(isinstance(c, dict) for c in cases):
+        raise ParameterError("case", cases, "an array of tables ([[case]])")
+    return cases
+
+
 def _parse_value(text: str):
     """A --set value: TOML scalar/array syntax (numbers, true/false, [..]) else a bare string."""
     try:
@@ -173,7 +191,7 @@ def apply_overrides(document: dict, overrides) -> dict:
         parts = key.split(".")
         value = _parse_value(text)
         if parts[0] == "case":
-            cases = doc.setdefault("case", [])
+            cases = _cases(doc)
             if len(parts) == 3 and parts[1].isdigit():
                 index = int(parts[1])
                 if index >= len(cases):
@@ -187,7 +205,7 @@ def apply_overrides(document: dict, overrides) -> dict:
             continue
         if parts[0] not in _TOP_KEYS or len(parts) != 2:
             raise ParameterError("--set", item, "SECTION.KEY=value with SECTION in study, rod, matrix, eta, case")
-        doc.setdefault(parts[0], {})[parts[1]] = value
+        doc[parts[0]] = {**_table(doc, parts[0]), parts[1]: value}
     return doc
 
 
@@ -201,22 +219,19 @@ def _build(cls, table: dict, where: str):
 
 def study_from_document(document: dict, name: str) -> StudySpec:
     _only_known(document, _TOP_KEYS, "study file")
-    head = document.get("study", {})
+    head = _table(document, "study")
     _only_known(head, _STUDY_KEYS, "study")
-    cases = document.get("case", [])
-    if not isinstance(cases, list):
-        raise ParameterError("case", cases, "an array of tables ([[case]])")
     ends = head.get("ends", list(ROD_ENDS))
     if isinstance(ends, str) or not isinstance(ends, list) or not ends:
         raise ParameterError("study.ends", ends, "a non-empty list of pinned, clamped")
     return StudySpec(
         name=str(head.get("name", name)),
         description=str(head.get("description", "")),
-        rod=_build(RodSpec, document.get("rod", {}), "rod"),
-        matrix=_build(MatrixSpec, document.get("matrix", {}), "matrix"),
+        rod=_build(RodSpec, _table(document, "rod"), "rod"),
+        matrix=_build(MatrixSpec, _table(document, "matrix"), "matrix"),
         ends=tuple(ends),
-        eta=_build(EtaGrid, document.get("eta", {}), "eta"),
-        cases=tuple(_build(CaseSpec, c, f"case.{i}") for i, c in enumerate(cases)),
+        eta=_build(EtaGrid, _table(document, "eta"), "eta"),
+        cases=tuple(_build(CaseSpec, c, f"case.{i}") for i, c in enumerate(_cases(document))),
     )
 
 
@@ -238,4 +253,6 @@ def load_study(study=DEFAULT_STUDY, overrides=()) -> StudySpec:
         document = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError("--study", str(path), f"valid TOML ({exc})") from None
+    except UnicodeDecodeError:
+        raise ParameterError("--study", str(path), "a UTF-8 encoded TOML file") from None
     return study_from_document(apply_overrides(document, overrides), path.stem)

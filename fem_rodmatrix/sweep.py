@@ -5,7 +5,7 @@ Output directory:
 
 * ``study.json``: the resolved study (what was asked);
 * ``results.jsonl``: one JSON row per finished point, appended and flushed as it goes (a killed
-  sweep loses at most the point that was running; a truncated last line is ignored on resume);
+  sweep loses at most the point that was running; a truncated last line is cut off on resume);
 * ``results.csv`` / ``results.json``: all rows, rewritten atomically after every point;
 * ``versions.json``: package versions.
 
@@ -70,6 +70,17 @@ def read_rows(out_dir: Path) -> list[dict]:
         except json.JSONDecodeError:
             continue
     return rows
+
+
+def _drop_partial_line(path: Path) -> None:
+    """Cut off a last line without its newline (a run killed while writing it), so rows appended
+    after it are lines of their own."""
+    if not path.exists():
+        return
+    with open(path, "r+b") as fh:
+        data = fh.read()
+        if data and not data.endswith(b"\n"):
+            fh.truncate(data.rfind(b"\n") + 1)
 
 
 def _finite_or_none(value):
@@ -163,6 +174,7 @@ def run_sweep(study: StudySpec, out_dir, log=print, vtk: bool = True) -> list[di
         raise ParameterError("--out", str(out_dir), f"a writable directory ({exc.strerror})") from None
     _write_atomic(out_dir / "study.json", json.dumps(study.resolved(), indent=1))
     _write_atomic(out_dir / "versions.json", json.dumps(package_versions(), indent=1))
+    _drop_partial_line(out_dir / "results.jsonl")
     rows = read_rows(out_dir)
     done = {r["point_id"] for r in rows}
     todo = [(case, ends, float(eta)) for case in study.cases for ends in study.ends

@@ -30,6 +30,21 @@ STUDY_FILES = {
     "no_case.toml": STUDY_HEAD,
     "string_number.toml": STUDY_HEAD.replace("points = 2", 'points = 2\n[rod]\nlength_m = "0.097"')
     + '[[case]]\nmodel = "winkler"\n',
+    "rod_not_a_table.toml": 'rod = 5\n' + STUDY_HEAD + '[[case]]\nmodel = "winkler"\n',
+    "study_not_a_table.toml": 'study = 5\n[[case]]\nmodel = "winkler"\n',
+    "eta_not_a_table.toml": 'eta = ["a"]\n[[case]]\nmodel = "winkler"\n',
+    "case_not_tables.toml": 'case = [1]\n' + STUDY_HEAD,
+    "single_case_table.toml": STUDY_HEAD + '[case]\nmodel = "winkler"\n',
+    "not_utf8.toml": b"\xff\xfe[\x00s\x00t\x00u\x00d\x00y\x00]\x00",
+}
+STUDY_JSON = json.dumps({"name": "bad", "description": "", "matrix": {"radius_m": 0.01, "poisson": 0.495},
+                         "rod": {"youngs_modulus_pa": 59e9, "radius_m": 101.5e-6, "length_m": 0.097}})
+#: sweep directories the report cases read (``OUT-...`` in argv): file name -> content
+RUN_DIRS = {
+    f"{OUT}-damaged": {"results.json": '{"rows": ['},
+    f"{OUT}-no-study": {"results.json": '{"rows": [{}]}'},
+    f"{OUT}-incomplete-rows": {"results.json": '{"rows": [{"label": "a", "ends": "pinned", "eta": 1e5}]}',
+                               "study.json": STUDY_JSON},
 }
 
 #: (id, argv after ``fem-rodmatrix``, the parameter the message must name, what it is)
@@ -114,12 +129,27 @@ CLI_CASES = [
     ("study-without-case", ["sweep", "--study", "no_case.toml", "--out", OUT], "case", "no [[case]] table"),
     ("study-string-number", ["sweep", "--study", "string_number.toml", "--out", OUT], "length_m",
      "a number written as a string"),
+    ("study-rod-not-a-table", ["sweep", "--study", "rod_not_a_table.toml", "--out", OUT], "rod",
+     "a section that is a number (rod = 5)"),
+    ("study-head-not-a-table", ["sweep", "--study", "study_not_a_table.toml", "--out", OUT], "study",
+     "the [study] section is a number (study = 5)"),
+    ("study-eta-not-a-table", ["sweep", "--study", "eta_not_a_table.toml", "--out", OUT], "eta",
+     "a section that is an array (eta = [\"a\"])"),
+    ("study-case-not-tables", ["sweep", "--study", "case_not_tables.toml", "--out", OUT], "case",
+     "case entries that are not tables (case = [1])"),
+    ("set-into-single-case-table", ["sweep", "--study", "single_case_table.toml", "--set", "case.modes=3", "--out",
+                                    OUT], "case", "a case override on a single [case] table"),
+    ("set-into-non-table", ["sweep", "--study", "rod_not_a_table.toml", "--set", "rod.length_m=0.1", "--out", OUT],
+     "rod", "an override into a section that is a number"),
+    ("study-not-utf8", ["sweep", "--study", "not_utf8.toml", "--out", OUT], "--study", "a UTF-16 study file"),
     ("eta-range-reversed", ["sweep", "--study", "paper_fe", "--set", "eta.start=3e5", "--out", OUT], "eta.stop",
      "reversed eta range"),
     ("eta-range-empty", ["sweep", "--study", "paper_fe", "--set", "eta.stop=0.54e5", "--out", OUT], "eta.stop",
      "empty eta range (start = stop, 50 points)"),
     ("eta-points-zero", ["sweep", "--study", "paper_fe", "--set", "eta.points=0", "--out", OUT], "eta.points",
      "no eta points"),
+    ("case-modes-fraction", ["sweep", "--study", "template", "--set", "case.modes=2.5", "--out", OUT], "case.modes",
+     "a fractional mode count"),
     ("eta-start-text", ["sweep", "--study", "paper_fe", "--set", "eta.start=abc", "--out", OUT], "eta.start",
      "non-numeric value in an override"),
     ("rod-radius-boolean", ["sweep", "--study", "paper_fe", "--set", "rod.radius_m=true", "--out", OUT],
@@ -134,7 +164,12 @@ CLI_CASES = [
      "case.eta_values", "empty eta list"),
     ("sweep-under-resolved", ["sweep", "--study", "paper_fe", "--set", "eta.stop=1e9", "--out", OUT],
      "case.0.mesh", "eta range the case's mesh cannot resolve (refused before anything is written)"),
+    ("sweep-winkler-outer-fixed", ["sweep", "--study", "template", "--set", "case.1.outer=fixed", "--out", OUT],
+     "case.outer", "exact-finite Winkler case with a fixed outer surface (refused before anything is written)"),
     ("report-damaged", ["report", f"{OUT}-damaged"], "run directory", "damaged results.json"),
+    ("report-without-study", ["report", f"{OUT}-no-study"], "run directory", "no study.json beside the results"),
+    ("report-incomplete-rows", ["report", f"{OUT}-incomplete-rows"], "run directory",
+     "result rows without modes, f_cr, ... (refused before any plot)"),
 ]
 
 
@@ -142,10 +177,11 @@ def _prepare(tmp_path: Path, argv):
     """Concrete argv, cwd and the output path that must stay empty."""
     (tmp_path / "a_file").write_text("not a directory\n")
     for name, text in STUDY_FILES.items():
-        (tmp_path / name).write_text(text)
-    damaged = tmp_path / f"{OUT}-damaged"
-    damaged.mkdir(exist_ok=True)
-    (damaged / "results.json").write_text('{"rows": [')
+        (tmp_path / name).write_bytes(text if isinstance(text, bytes) else text.encode())
+    for name, files in RUN_DIRS.items():
+        (tmp_path / name).mkdir(exist_ok=True)
+        for file, text in files.items():
+            (tmp_path / name / file).write_text(text)
     out = tmp_path / OUT
     concrete = []
     for arg in argv:
@@ -170,9 +206,9 @@ def run_cli(tmp_path: Path, argv):
 def written_files(tmp_path: Path, out: Path) -> list[str]:
     """Anything the command left behind: in its output directory, or new files in the case directory."""
     left = [str(p) for p in out.rglob("*")] if out.exists() else []
-    damaged = tmp_path / f"{OUT}-damaged"
-    left += [str(p) for p in damaged.iterdir() if p.name != "results.json"]
-    expected = {"a_file", OUT, f"{OUT}-damaged", *STUDY_FILES}
+    for name, files in RUN_DIRS.items():
+        left += [str(p) for p in (tmp_path / name).iterdir() if p.name not in files]
+    expected = {"a_file", OUT, *RUN_DIRS, *STUDY_FILES}
     left += [str(p) for p in tmp_path.iterdir() if p.name not in expected]
     return left
 

@@ -11,7 +11,8 @@ from fem_rodmatrix import backends
 from fem_rodmatrix.cli import main
 from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.post.report import build_report
-from fem_rodmatrix.study import load_study
+from fem_rodmatrix.solve.case import SolverSpec
+from fem_rodmatrix.study import CaseSpec, EtaGrid, load_study, point_id
 from fem_rodmatrix.sweep import read_rows, run_sweep
 
 SMALL = ["eta.points=4"]
@@ -55,7 +56,8 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         run_sweep(study, tmp_path, log=quiet)
     assert len(read_rows(tmp_path)) == 4  # lost only the running point
-    # a half-written journal line (killed while writing) is ignored on resume
+    # a half-written journal line (killed while writing) is cut off on resume, so the rows appended
+    # after it are lines of their own
     with open(tmp_path / "results.jsonl", "a") as fh:
         fh.write('{"point_id": "trunc')
     calls.clear()
@@ -64,6 +66,41 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     total = len(study.cases) * len(study.ends) * 4
     assert len(calls) == total - 4 and len(rows) == total
     assert len({r["point_id"] for r in rows}) == total
+    journal = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
+    assert journal == rows == json.loads((tmp_path / "results.json").read_text())["rows"]
+    calls.clear()
+    assert run_sweep(study, tmp_path, log=quiet) == rows and calls == []  # a second resume recomputes nothing
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        (lambda d: (d / "study.json").unlink(), "containing study.json"),
+        (lambda d: (d / "study.json").write_text('{"name": "x"'), "study.json is complete JSON"),
+        (lambda d: (d / "study.json").write_text('{"name": "x", "rod": {}, "matrix": {}}'), "resolved study"),
+        (lambda d: (d / "results.json").write_text('{"rows": [{}]}'), "row 0 lacks label, ends, eta, f_cr, modes"),
+        (lambda d: (d / "results.json").write_text('{"rows": 5}'), "holds a list of rows"),
+        (lambda d: (d / "results.json").write_text('{"rows": []}'), "at least one result row"),
+    ],
+)
+def test_report_refuses_an_incomplete_run_directory_before_any_output(tmp_path, damage, message):
+    run_sweep(load_study("template", ["eta.points=2"]), tmp_path, log=quiet)
+    damage(tmp_path)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    with pytest.raises(ParameterError, match=message) as info:
+        build_report(tmp_path)
+    assert info.value.parameter == "run directory" and str(tmp_path) in str(info.value)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # no plot, no report.md
+
+
+def test_report_refuses_a_row_without_modes(tmp_path):
+    run_sweep(load_study("template", ["eta.points=2"]), tmp_path, log=quiet)
+    data = json.loads((tmp_path / "results.json").read_text())
+    del data["rows"][-1]["modes"]
+    (tmp_path / "results.json").write_text(json.dumps(data))
+    with pytest.raises(ParameterError, match=f"row {len(data['rows']) - 1} lacks modes"):
+        build_report(tmp_path)
+    assert not list(tmp_path.glob("*.png")) and not (tmp_path / "report.md").exists()
 
 
 def test_report_rebuilds_from_stored_results(tmp_path, monkeypatch):
@@ -81,6 +118,8 @@ def test_report_rebuilds_from_stored_results(tmp_path, monkeypatch):
     [
         (["eta.start=3e5"], "eta.stop"),  # reversed range
         (["eta.points=0"], "eta.points"),
+        (["eta.points=2.5"], "eta.points"),
+        (["case.modes=2.5"], "case.modes"),
         (["eta.stop=abc"], "eta.stop"),  # non-numeric
         (["eta.colour=3"], "eta.colour"),  # unknown key
         (["rod.radius_m=-1"], "rod_radius_m"),
@@ -88,6 +127,7 @@ def test_report_rebuilds_from_stored_results(tmp_path, monkeypatch):
         (["case.model=abaqus"], "case.model"),
         (["case.outer=glass"], "case.outer"),
         (["case.mesh=huge"], "case.mesh"),
+        (["case.outer=fixed"], "case.outer"),  # case 1 is winkler exact-finite: free or sleeve only
         (["study.ends=[\"welded\"]"], "study.ends"),
         (["nonsense"], "--set"),
     ],
@@ -98,11 +138,61 @@ def test_bad_study_values_are_refused(overrides, parameter):
     assert info.value.parameter == parameter
 
 
+def test_integral_counts_are_stored_as_ints_and_fractions_refused(tmp_path):
+    study = load_study("template", ["eta.points=2.0", "case.modes=3.0"])
+    assert type(study.eta.points) is int and study.eta.points == 2
+    assert all(type(c.modes) is int and c.modes == 3 for c in study.cases)
+    assert type(SolverSpec(n_modes=4.0).n_modes) is int and SolverSpec(n_modes=4.0).n_modes == 4
+    ints = load_study("template", ["eta.points=2", "case.modes=3"])
+    assert point_id(study, study.cases[0], "pinned", 1e5) == point_id(ints, ints.cases[0], "pinned", 1e5)
+    assert len(run_sweep(study, tmp_path, log=quiet)) == len(study.cases) * len(study.ends) * 2
+    for make, parameter in ((lambda: EtaGrid(points=2.5), "eta.points"), (lambda: CaseSpec(modes=2.5), "case.modes"),
+                            (lambda: SolverSpec(n_modes=2.5), "modes")):
+        with pytest.raises(ParameterError) as info:
+            make()
+        assert info.value.parameter == parameter
+
+
+def test_winkler_outer_fixed_is_refused_only_for_the_exact_finite_foundation():
+    assert load_study("template", ["case.0.outer=fixed"]).cases[0].outer == "fixed"  # eq7 ignores the outer surface
+    with pytest.raises(ParameterError, match="free or sleeve for the exact-finite foundation"):
+        load_study("template", ["case.1.outer=fixed"])
+    assert CaseSpec(model="axisym", outer="fixed").outer == "fixed"  # the FE models have a fixed outer surface
+
+
+CASE = '[[case]]\nmodel = "winkler"\n'
+
+
+@pytest.mark.parametrize(
+    "text, overrides, parameter, allowed",
+    [
+        ("rod = 5\n" + CASE, [], "rod", "a table ([rod])"),
+        ('rod = "x"\n' + CASE, [], "rod", "a table ([rod])"),
+        ("study = 5\n" + CASE, [], "study", "a table ([study])"),
+        ('eta = ["a"]\n' + CASE, [], "eta", "a table ([eta])"),
+        ("case = [1]\n", [], "case", "an array of tables ([[case]])"),
+        ("case = [1]\n", ["case.0.mesh=coarse"], "case", "an array of tables ([[case]])"),
+        ('[case]\nmodel = "winkler"\n', ["case.modes=3"], "case", "an array of tables ([[case]])"),
+        ("rod = 5\n" + CASE, ["rod.length_m=0.1"], "rod", "a table ([rod])"),
+    ],
+)
+def test_study_sections_that_are_not_tables_are_refused(tmp_path, text, overrides, parameter, allowed):
+    path = tmp_path / "study.toml"
+    path.write_text(text)
+    with pytest.raises(ParameterError) as info:
+        load_study(str(path), overrides)
+    assert (info.value.parameter, info.value.allowed) == (parameter, allowed)
+
+
 def test_malformed_and_missing_study_files(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[study\nname = 1")
     with pytest.raises(ParameterError, match="valid TOML"):
         load_study(str(bad))
+    bad.write_bytes("[study]\n".encode("utf-16"))  # starts with the byte-order mark \xff\xfe
+    with pytest.raises(ParameterError, match="UTF-8") as info:
+        load_study(str(bad))
+    assert info.value.parameter == "--study"
     with pytest.raises(ParameterError) as info:
         load_study("no_such_study")
     assert "paper_fe" in info.value.allowed or "template" in info.value.allowed

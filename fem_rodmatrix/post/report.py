@@ -8,22 +8,64 @@ eq 7 and the exact finite-R stiffness) and ``report.md``.
 from __future__ import annotations
 
 import json
+from dataclasses import fields
 from itertools import groupby
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..config import MatrixSpec, RodSpec
+from ..errors import ParameterError, require_writable_directory
 
 SPARSE_POINTS = 8  # fewer points per case are drawn as markers only
 REFERENCES = (("winkler_eq7", "Winkler eq 7 (per mode)", "k--"), ("exact_sliding", "exact, sliding ends", "k:"))
+ROW_KEYS = ("label", "ends", "eta", "f_cr", "modes", "winkler_eq7_f_cr")  # read from every row
+_RERUN = "rerun the sweep: finished points in results.jsonl are kept"
 
 
-def load_rows(run_dir) -> list[dict]:
-    path = Path(run_dir) / "results.json"
+def _read_json(path: Path, refuse):
     if not path.is_file():
-        raise ParameterError("run directory", str(run_dir), "a sweep directory containing results.json")
-    return json.loads(path.read_text())["rows"]
+        raise refuse(f"containing {path.name}")
+    try:
+        return json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise refuse(f"whose {path.name} is complete JSON (this one is damaged; {_RERUN})") from None
+
+
+def _spec(cls, table):
+    """``cls`` from a stored table that names every field, else None."""
+    if not isinstance(table, dict) or set(table) != {f.name for f in fields(cls)}:
+        return None
+    try:
+        return cls(**table)
+    except ParameterError:
+        return None
+
+
+def load_run(run_dir) -> tuple[list[dict], dict]:
+    """The rows and the resolved study (``rod``, ``matrix`` as specs) of a sweep directory, refused
+    unless they hold everything the report reads."""
+    run_dir = Path(run_dir)
+
+    def refuse(allowed):
+        return ParameterError("run directory", str(run_dir), f"a sweep directory {allowed}")
+
+    data = _read_json(run_dir / "results.json", refuse)
+    rows = data.get("rows") if isinstance(data, dict) else None
+    if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+        raise refuse(f"whose results.json holds a list of rows ({_RERUN})")
+    if not rows:
+        raise refuse("with at least one result row")
+    study = _read_json(run_dir / "study.json", refuse)
+    specs = [_spec(cls, study.get(key)) if isinstance(study, dict) else None
+             for key, cls in (("rod", RodSpec), ("matrix", MatrixSpec))]
+    if None in specs or not isinstance(study.get("name"), str) or not isinstance(study.get("description", ""), str):
+        raise refuse("whose study.json is a resolved study (name, description, every rod and matrix value)")
+    for i, row in enumerate(rows):
+        missing = [k for k in ROW_KEYS if k not in row]
+        if missing:
+            raise refuse(f"whose result rows have {', '.join(ROW_KEYS)} (row {i} lacks {', '.join(missing)})")
+    return rows, {**study, "rod": specs[0], "matrix": specs[1]}
 
 
 def _series(rows, label, ends, key):
@@ -129,7 +171,7 @@ def _plot_forces(rows, labels, ends_list, path):
     _finish(fig, axes, path)
 
 
-def _plot_k_eff(rows, study, path) -> bool:
+def _plot_k_eff(rows, rod, matrix, path) -> bool:
     """K_eff(n)/G from FE rows that carry ``k_eff_over_shear`` against eq 7 and exact finite-R."""
     import matplotlib
 
@@ -137,9 +179,7 @@ def _plot_k_eff(rows, study, path) -> bool:
     import matplotlib.pyplot as plt
 
     from ..analytic.foundation import stiffness_over_shear
-    from ..config import MatrixSpec, RodSpec
 
-    rod, matrix = RodSpec(**study["rod"]), MatrixSpec(**study["matrix"])
     n = np.arange(1, 13)
     fig, ax = plt.subplots(figsize=(7, 4.2))
     ax.plot(n, stiffness_over_shear(n, rod, matrix, "eq7"), "k--", label="eq 7")
@@ -163,22 +203,21 @@ def _plot_k_eff(rows, study, path) -> bool:
 
 
 def build_report(run_dir) -> Path:
-    """Rebuild plots and ``report.md`` of ``run_dir`` from its stored rows."""
+    """Rebuild plots and ``report.md`` of ``run_dir`` from its stored rows; an incomplete or unwritable
+    directory is refused before any output."""
     run_dir = Path(run_dir)
-    rows = load_rows(run_dir)
-    if not rows:
-        raise ParameterError("run directory", str(run_dir), "a sweep directory with at least one result row")
-    study = json.loads((run_dir / "study.json").read_text())
+    rows, study = load_run(run_dir)
+    require_writable_directory("run directory", run_dir)
+    rod, matrix = study["rod"], study["matrix"]
     labels = list(dict.fromkeys(r["label"] for r in rows))
     ends_list = [e for e in ("pinned", "clamped") if any(r["ends"] == e for r in rows)]
     _plot_delta(rows, labels, ends_list, run_dir / "delta_f_vs_eta.png")
     _plot_forces(rows, labels, ends_list, run_dir / "f_vs_eta.png")
-    has_fe_k = _plot_k_eff(rows, study, run_dir / "k_eff.png")
+    has_fe_k = _plot_k_eff(rows, rod, matrix, run_dir / "k_eff.png")
 
     lines = [f"# Sweep report: {study['name']}", "", study.get("description", "").strip(), "",
-             f"{len(rows)} points; rod E_r = {study['rod']['youngs_modulus_pa']:g} Pa, a = "
-             f"{study['rod']['radius_m']:g} m, L = {study['rod']['length_m']:g} m; matrix R = "
-             f"{study['matrix']['radius_m']:g} m, nu = {study['matrix']['poisson']:g}.", "",
+             f"{len(rows)} points; rod E_r = {rod.youngs_modulus_pa:g} Pa, a = {rod.radius_m:g} m, L = "
+             f"{rod.length_m:g} m; matrix R = {matrix.radius_m:g} m, nu = {matrix.poisson:g}.", "",
              "![Delta f / f_cr vs eta](delta_f_vs_eta.png)", "", "![f_n vs eta](f_vs_eta.png)", "",
              "![K_eff](k_eff.png)" + ("" if has_fe_k else " (no FE K_eff stored: analytic curves only)"), "",
              "## Minima of Delta f / f_cr (eta where two modes nearly coincide: coiling expected)", "",

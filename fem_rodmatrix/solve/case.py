@@ -98,4 +98,4 @@ class SolverSpec:
 
     def __post_init__(self):
         require_choice("solver", self.method, SOLVER_METHODS)
-        require_integer_at_least("modes", self.n_modes, 2)
+        object.__setattr__(self, "n_modes", require_integer_at_least("modes", self.n_modes, 2))
