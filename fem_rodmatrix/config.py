@@ -15,6 +15,13 @@ from .errors import ParameterError, require_nonnegative, require_open_interval, 
 ROD_ENDS = ("pinned", "clamped")
 OUTER_SURFACE = ("free", "sleeve", "fixed")
 MATRIX_ENDS = ("sliding", "glued", "free")
+#: how the rod is tied to the matrix: over its real radius (converges) or along its axis line (Abaqus)
+COUPLINGS = ("surface", "line")
+
+
+#: largest rod slenderness L / a accepted (the paper's rod: 956; verified against the exact reference
+#: down to a/L = 1e-6 with the harmonic model; far beyond, the exact foundation overflows)
+MAX_SLENDERNESS = 1e6
 
 
 @dataclass(frozen=True)
@@ -31,6 +38,10 @@ class RodSpec:
         require_positive("length_m", self.length_m)
         if self.radius_m >= self.length_m:
             raise ParameterError("rod_radius_m", self.radius_m, f"< length_m = {self.length_m}")
+        if self.length_m > MAX_SLENDERNESS * self.radius_m * (1 + 1e-12):  # L/a = 1e6 itself is accepted
+            raise ParameterError("rod_radius_m", self.radius_m, f">= length_m / {MAX_SLENDERNESS:g} = "
+                                 f"{self.length_m / MAX_SLENDERNESS:.3g} m (slenderness L/a <= {MAX_SLENDERNESS:g}; "
+                                 "the harmonic model is verified down to a/L = 1e-6)")
 
     @property
     def second_moment_m4(self) -> float:

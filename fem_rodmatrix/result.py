@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .config import MatrixSpec, RodSpec
+from .config import MatrixSpec, RodSpec, matrix_youngs_modulus_pa
 from .post.modes import (GLOBAL, LOCAL, PLANE_BOTH, classify_kind, label_modes, merge_plane_twins,
                          plane_of, spectrum_summary)
 
@@ -28,8 +28,8 @@ from .post.modes import (GLOBAL, LOCAL, PLANE_BOTH, classify_kind, label_modes, 
 class ModeRecord:
     """One distinct mode shape.
 
-    ``participation``: outer-surface lateral displacement / rod deflection (RMS along x), the
-    global/local criterion; ``purity``: share of ``int w'^2`` in the sine of the label n;
+    ``participation``: least-squares co-motion of the outer surface with the rod deflection
+    (``sum u_lat w / sum w^2`` over the outer-surface dofs), the global/local criterion; ``purity``: share of ``int w'^2`` in the sine of the label n;
     ``residual``: backward error of the eigenpair.
     """
 
@@ -128,12 +128,6 @@ class BucklingResult:
         """True when a global (whole-column) mode lies below the lowest local mode."""
         return bool(self.modes) and self.modes[0].kind == GLOBAL
 
-    def k_eff_of(self, n: int) -> FoundationStiffness:
-        for k in self.k_eff:
-            if k.n == n:
-                return k
-        raise KeyError(n)
-
     # -- output --------------------------------------------------------------------------------
     def to_json(self) -> dict:
         return {
@@ -155,7 +149,8 @@ class BucklingResult:
             "k_eff": [k.to_json(self.rod, self.eta) for k in self.k_eff],
             "rod": asdict(self.rod),
             "matrix": asdict(self.matrix),
-            "matrix_youngs_modulus_pa": self.eta * self.rod.bending_stiffness_nm2 / self.rod.length_m**4,
+            "matrix_youngs_modulus_pa": matrix_youngs_modulus_pa(self.eta, self.rod),
+            "f_cr_force_n": _num(self.f_cr * self.rod.euler_load_n),
             "mesh": dict(self.mesh),
             "timings_s": dict(self.timings_s),
             "warnings": list(self.warnings),

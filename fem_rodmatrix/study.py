@@ -17,11 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
+from .config import COUPLINGS, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
 from .errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative, require_positive
 
 MODELS = ("winkler", "axisym", "3d")
-COUPLINGS = ("line", "surface")
 MESH_LEVELS = ("coarse", "default", "fine")
 WINKLER_FOUNDATIONS = ("eq7", "eq8", "exact-infinite", "exact-finite")
 STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"

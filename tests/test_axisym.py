@@ -248,6 +248,20 @@ def test_cli_json_fields():
     assert [m["f"] for m in data["modes"]] == sorted(m["f"] for m in data["modes"])
 
 
+def test_cli_matrix_modulus_instead_of_eta_and_force_in_newtons():
+    """--matrix-youngs-modulus-pa E_m is eta = E_m L^4 / (E_r I_r) (paper 001, eq 1); the critical force
+    in newtons is f_cr pi^2 E_r I_r / L^2 (paper units), both from the paper rod's own numbers."""
+    e_r, a, length = 59e9, 101.5e-6, 0.097
+    ei = e_r * np.pi * a**4 / 4
+    e_m = 5000.0
+    by_modulus = json.loads(_cli("--matrix-youngs-modulus-pa", str(e_m), "--level", "coarse", "--json").stdout)
+    by_eta = json.loads(_cli("--eta", repr(e_m * length**4 / ei), "--level", "coarse", "--json").stdout)
+    assert by_modulus["eta"] == pytest.approx(e_m * length**4 / ei, rel=1e-12)
+    assert by_modulus["matrix_youngs_modulus_pa"] == pytest.approx(e_m, rel=1e-12)
+    assert by_modulus["f_cr"] == pytest.approx(by_eta["f_cr"], rel=1e-12)
+    assert by_modulus["f_cr_force_n"] == pytest.approx(by_modulus["f_cr"] * np.pi**2 * ei / length**2, rel=1e-12)
+
+
 def test_cli_bad_input_exits_2():
     out = _cli("--eta", "1e5", "--outer", "bogus")
     assert out.returncode == 2 and "outer" in out.stderr and "Traceback" not in out.stderr

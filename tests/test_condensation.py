@@ -284,3 +284,14 @@ def test_failed_factorisation_is_an_error_not_a_silent_inf():
     k_fr = sp.csr_matrix(np.eye(n, 3))
     with pytest.raises(RuntimeError, match=r"INFOG\(1\) = -10.*singular"):
         Condensation(k_ff.tocsr(), k_fr, np.eye(3))
+
+
+def test_wrong_eigenpairs_are_refused():
+    """check_residuals (called by both models before reporting) passes round-off and refuses a pair
+    whose backward error is above 1e-8 or not finite."""
+    from fem_rodmatrix.solve.eigen import check_residuals
+
+    check_residuals([1e-16, 3e-12])
+    for bad in ([1e-16, 1e-6], [np.nan], [np.inf, 1e-16]):
+        with pytest.raises(RuntimeError, match="backward error"):
+            check_residuals(bad)

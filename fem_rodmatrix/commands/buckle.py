@@ -11,8 +11,10 @@ from __future__ import annotations
 import importlib
 import sys
 
-from ..config import MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS
-from ..errors import ParameterError, require_choice, require_integer_at_least, require_open_interval
+from ..config import (COUPLINGS, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, eta_from_matrix_modulus,
+                      matrix_youngs_modulus_pa)
+from ..errors import (ParameterError, require_choice, require_integer_at_least, require_nonnegative,
+                      require_open_interval)
 from .common import add_rod_matrix_options, print_json, rod_matrix_from_args
 
 #: model name -> "module:function" (the 3D model plugs in here)
@@ -20,7 +22,6 @@ MODEL_RUNNERS = {
     "axisym": "fem_rodmatrix.fem.axisym:buckle_from_args",
     "3d": "fem_rodmatrix.fem.solid3d:run_buckle_3d",
 }
-COUPLINGS = ("surface", "line")
 
 
 def register(subparsers) -> None:
@@ -34,7 +35,10 @@ def register(subparsers) -> None:
     )
     p.add_argument("--model", default="axisym", help="axisym (harmonic meridian model, fast, exact 3D "
                    "physics for this axisymmetric geometry) or 3d")
-    p.add_argument("--eta", type=float, required=True, help="dimensionless matrix stiffness E_m L^4/(E_r I_r)")
+    stiffness = p.add_mutually_exclusive_group(required=True)
+    stiffness.add_argument("--eta", type=float, help="dimensionless matrix stiffness E_m L^4/(E_r I_r)")
+    stiffness.add_argument("--matrix-youngs-modulus-pa", type=float, help="the matrix modulus E_m instead "
+                           "of eta (eta follows from the rod options)")
     p.add_argument("--ends", default="pinned", help="rod ends: " + ", ".join(ROD_ENDS))
     p.add_argument("--outer", default="sleeve", help="outer surface r = R: free, sleeve (lateral "
                    "displacement held, axially free) or fixed")
@@ -76,7 +80,11 @@ def case_from_args(args):
     require_integer_at_least("modes", args.modes, 2)
     require_open_interval("global_threshold", args.global_threshold, 0.0, float("inf"))
     rod, matrix = rod_matrix_from_args(args)
-    case = BucklingCase(eta=args.eta, ends=args.ends, outer=args.outer, matrix_ends=args.matrix_ends,
+    eta = args.eta
+    if eta is None:
+        eta = eta_from_matrix_modulus(require_nonnegative("matrix_youngs_modulus_pa", args.matrix_youngs_modulus_pa),
+                                      rod)
+    case = BucklingCase(eta=eta, ends=args.ends, outer=args.outer, matrix_ends=args.matrix_ends,
                         rod=rod, matrix=matrix)
     solver = SolverSpec(method=args.solver, n_modes=args.modes, global_threshold=args.global_threshold)
     return case, solver
@@ -85,17 +93,7 @@ def case_from_args(args):
 def load_runner(model: str):
     require_choice("model", model, tuple(MODEL_RUNNERS))
     module_name, func = MODEL_RUNNERS[model].split(":")
-    try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as exc:
-        if exc.name == module_name:
-            raise ParameterError("model", model, "a model that is installed (the " + model
-                                 + " model is not built yet)") from None
-        raise
-    runner = getattr(module, func, None)
-    if runner is None:
-        raise ParameterError("model", model, f"a model whose back end {MODEL_RUNNERS[model]} exists")
-    return runner
+    return getattr(importlib.import_module(module_name), func)
 
 
 def run(args) -> int:
@@ -143,8 +141,10 @@ def format_result(result) -> str:
         f"model {result.model} ({result.coupling}), eta = {result.eta:g}, ends {result.ends}, outer "
         f"{result.outer}, matrix ends {result.matrix_ends}, solver {result.solver}",
         f"dofs {result.dofs}, wall time {result.wall_time_s:.2f} s, max residual {result.residual_max:.1e}",
-        f"f_cr = {_fmt(result.f_cr)}   Delta f/f_cr = {_fmt(result.delta_f_over_f_cr)}   "
-        f"critical n = {result.critical_n}",
+        f"E_m = {matrix_youngs_modulus_pa(result.eta, result.rod):.6g} Pa; f in units of pi^2 E_r I_r / L^2 = "
+        f"{result.rod.euler_load_n:.6g} N",
+        f"f_cr = {_fmt(result.f_cr)} ({_fmt(result.f_cr * result.rod.euler_load_n)} N)   "
+        f"Delta f/f_cr = {_fmt(result.delta_f_over_f_cr)}   critical n = {result.critical_n}",
         "",
         f"{'f':>12} {'n':>3} {'plane':>5} {'kind':>6} {'symmetry':>13} {'participation':>13}",
     ]

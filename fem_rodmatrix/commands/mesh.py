@@ -70,7 +70,12 @@ def run(args) -> int:
     if args.out and len(specs) > 1:
         raise ParameterError("out", args.out, "a single --level (not all)")
     if args.out:
-        require_writable_directory("out", Path(args.out).parent)
+        out = Path(args.out)
+        if out.name in ("", "..") or out.is_dir():
+            raise ParameterError("out", args.out, "a file name stem such as out/mesh or out/mesh.msh (not a directory)")
+        if args.no_cache:
+            raise ParameterError("out", args.out, "used with the cache (drop --no-cache)")
+        require_writable_directory("out", out.parent)
     if args.cache_dir:
         require_writable_directory("cache_dir", args.cache_dir)
     for _, spec in specs:
@@ -104,8 +109,6 @@ def _write_outputs(data, out: Path) -> list[str]:
 
     if out.suffix in (".msh", ".vtu", ".xdmf"):
         out = out.with_suffix("")
-    if data.path is None:
-        raise ParameterError("out", str(out), "used with the cache (drop --no-cache)")
     out.parent.mkdir(parents=True, exist_ok=True)
     written = []
     if data.mesh.comm.rank == 0:

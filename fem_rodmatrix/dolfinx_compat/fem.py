@@ -32,9 +32,6 @@ import ufl
 
 DOLFINX_VERSION = dolfinx.__version__
 
-_CELLS = {"triangle": dolfinx.mesh.CellType.triangle, "quadrilateral": dolfinx.mesh.CellType.quadrilateral}
-
-
 def create_mesh_from_arrays(comm, cells: np.ndarray, points: np.ndarray, cell: str):
     """2D mesh of straight-sided (degree-1) ``cell`` ("triangle" or "quadrilateral") from arrays.
 
@@ -108,12 +105,6 @@ def all_component_dofs(space, mixed: bool, component: int):
     return np.asarray(parent, dtype=np.int64), coords
 
 
-def num_dofs(space) -> int:
-    """Global number of scalar dofs of ``space``."""
-    im = space.dofmap.index_map
-    return im.size_global * space.dofmap.index_map_bs
-
-
 def trial_test(space):
     return ufl.TrialFunction(space), ufl.TestFunction(space)
 
@@ -143,13 +134,6 @@ def assemble_csr(bilinear_form):
     out = sp.csr_matrix((data, indices, indptr), shape=a.getSize())
     a.destroy()
     return out
-
-
-def function_from_values(space, values: np.ndarray, name: str = "u"):
-    """A dolfinx Function on ``space`` whose dof vector is ``values``."""
-    f = dolfinx.fem.Function(space, name=name)
-    f.x.array[:] = values
-    return f
 
 
 def interpolate_displacement(space, mixed: bool, fn) -> np.ndarray:

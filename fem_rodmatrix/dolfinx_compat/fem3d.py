@@ -56,12 +56,6 @@ def global_dof_count(space) -> int:
     return im.size_global * space.dofmap.index_map_bs
 
 
-def local_dof_count(space) -> int:
-    """Owned + ghost scalar dofs on this rank (length of ``Function.x.array``)."""
-    im = space.dofmap.index_map
-    return (im.size_local + im.num_ghosts) * space.dofmap.index_map_bs
-
-
 def component_dofs(space, mixed: bool, component: int, dim: int | None = None, entities=None):
     """Owned dofs of one displacement component, with their coordinates.
 

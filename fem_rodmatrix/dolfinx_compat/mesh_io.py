@@ -112,10 +112,6 @@ def cell_type_name(mesh) -> str:
     return dolfinx.mesh.to_string(mesh.topology.cell_type)
 
 
-def geometry_degree(mesh) -> int:
-    return int(mesh.geometry.cmap.degree)
-
-
 def write_xdmf(path, mesh, cell_tags=None, facet_tags=None) -> None:
     """Mesh (with its curved geometry) and tags to XDMF/HDF5 for ParaView (collective)."""
     mesh.topology.create_connectivity(mesh.topology.dim - 1, mesh.topology.dim)
@@ -124,15 +120,6 @@ def write_xdmf(path, mesh, cell_tags=None, facet_tags=None) -> None:
         for tags in (cell_tags, facet_tags):
             if tags is not None:
                 xdmf.write_meshtags(tags)
-
-
-def entity_geometry_nodes(mesh, dim: int, entities) -> np.ndarray:
-    """Geometry node indices (into ``geometry.x``) of each entity, shape (len(entities), nodes per
-    entity): with a quadratic geometry these include the edge (and face) midpoints of the entity."""
-    entities = np.asarray(entities, dtype=np.int32)
-    mesh.topology.create_connectivity(dim, mesh.topology.dim)
-    nodes = dolfinx.cpp.mesh.entities_to_geometry(_cpp_mesh(mesh), dim, entities, False)
-    return np.asarray(nodes).reshape(len(entities), -1)
 
 
 def integrate_one(mesh, facet_tags=None, value=None) -> float:

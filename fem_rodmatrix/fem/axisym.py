@@ -369,6 +369,9 @@ class AxisymModel:
         timings["eigen"] = time.perf_counter() - t0
         if pairs.values.size < 2:
             raise RuntimeError(f"only {pairs.values.size} eigenpair(s) converged")
+        from ..solve.eigen import check_residuals
+
+        check_residuals(pairs.residuals)
         resolution = self.check_resolution(eta, ends, modes)
         self._fields, self.last_rod = fields, q
         k_eff = self.k_eff(eta) if self.condensation is not None else ()
@@ -389,10 +392,15 @@ class AxisymModel:
 
     def check_resolution(self, eta: float, ends: str, modes):
         """Refuse (ParameterError) or warn when the rod elements do not resolve the modes that define
-        the critical load (:func:`fem_rodmatrix.solve.resolution.check_modes`)."""
-        from ..solve.resolution import check_modes
+        the critical load (:func:`fem_rodmatrix.solve.resolution.check_modes`), or the radial mesh the
+        field around the rod (:func:`~fem_rodmatrix.solve.resolution.check_radial_resolution`)."""
+        from ..solve.resolution import check_modes, check_radial_resolution
 
-        return check_modes(self.beam.nodes, modes, self.case, eta, ends, self.formulation)
+        radial_error, radial_warnings = check_radial_resolution(
+            self.mesh_info["n_r"], self.case.r_over_l / self.case.a_over_l)
+        res = check_modes(self.beam.nodes, modes, self.case, eta, ends, self.formulation)
+        self.mesh_info["radial_error_estimate"] = float(f"{radial_error:.3g}")
+        return replace(res, warnings=res.warnings + radial_warnings) if radial_warnings else res
 
 
 def solve_buckling(case: BucklingCase, mesh: MeridianMeshSpec | None = None,
@@ -418,9 +426,7 @@ def buckle_from_args(args, case: BucklingCase, solver: SolverSpec) -> BucklingRe
     model = AxisymModel(case, mesh, formulation=formulation, method=solver.method)
     result = model.solve(case.eta, case.ends, solver.n_modes, solver.global_threshold)
     if getattr(args, "vtk", None):
-        try:
-            from ..post.vtk_axisym import write_axisym_modes
-        except ModuleNotFoundError:
-            raise ParameterError("vtk", args.vtk, "not available yet for --model axisym") from None
+        from ..post.vtk_axisym import write_axisym_modes
+
         write_axisym_modes(args.vtk, model, result)
     return result

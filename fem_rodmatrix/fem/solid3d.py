@@ -183,6 +183,9 @@ class Solid3DModel:
         require_choice("solver", method, ("condensed", "full"))
         require_choice("formulation", formulation, FORMULATIONS)
         require_choice("basis", basis, BASES)
+        from ..solve.resolution import check_formulation
+
+        check_formulation(formulation, case.matrix.poisson)
         if degree not in (1, 2, 3) or isinstance(degree, bool):
             raise ParameterError("degree", degree, "1, 2 or 3")
         if formulation == "mixed" and degree < 2:
@@ -362,12 +365,6 @@ class Solid3DModel:
             raise ParameterError("solver", self.method, "condensed (S_1 is built by the condensed path)")
         return self.condensation.S1
 
-    def s1_rod_dofs(self) -> np.ndarray:
-        """S_1 on all rod dofs (only with ``basis='rod-dofs'``)."""
-        if self.basis_kind != "rod-dofs":
-            raise ParameterError("basis", self.basis_kind, "rod-dofs for S_1 on all rod dofs")
-        return self.s1
-
     @property
     def twin_tolerances(self) -> tuple[float, float]:
         """(eigenvalue, span) tolerances of the y/z twin merge: tight on the structured O-grid, whose
@@ -533,6 +530,9 @@ class Solid3DModel:
         timings["eigen"] = self._max_time(t0)
         if values.size < 2:
             raise RuntimeError(f"only {values.size} eigenpair(s) converged")
+        from ..solve.eigen import check_residuals
+
+        check_residuals(residuals)
         if fields is None:
             part = self.participation_condensed(q)
         else:

@@ -12,10 +12,9 @@ import math
 import warnings
 from dataclasses import asdict, dataclass, replace
 
-from ..config import MatrixSpec, RodSpec
+from ..config import COUPLINGS, MatrixSpec, RodSpec
 from ..errors import ParameterError, require_choice, require_integer_at_least, require_positive
 
-COUPLINGS = ("line", "surface")
 SURFACE_MESHES = ("structured", "tet")
 STRUCTURED_CELLS = ("hexahedron", "tetrahedron")
 GEOMETRY_ORDERS = (1, 2)

@@ -8,14 +8,15 @@ from the eigenvalues of the local modes alone (:func:`spectrum_summary`), never 
   w(0) = w(1) = 0); n is the sine carrying the largest share of ``int w'^2`` and ``purity`` that
   share. For pinned rods with sliding matrix ends the FE modes are exact sines (purity 1). For
   clamped rods the same projection gives the bare clamped modes (f = 4, 8.18, 16, 24.2) the labels
-  1, 2, 3, 4; it agrees with a count of humps once the foundation dominates (k >~ 100), but at small
-  k the hump count of the analytic module labels ``1 - cos(4 pi x)`` (f = 16) as 2, this one as 3.
+  1, 2, 3, 4 (the analytic module uses the same rule); it agrees with a count of humps once the
+  foundation dominates (k >~ 100), but at small k a hump count would label ``1 - cos(4 pi x)``
+  (f = 16) as 2, this rule as 3.
 * Symmetry about mid-span from the shape itself (``w(1 - x) = +-w(x)``), not from n.
 * Plane (3D): twins, i.e. the same shape in the two lateral planes, are merged
   (:func:`merge_plane_twins`); a merged pair is reported with plane ``"yz"``. The harmonic model
   solves one plane of an exactly degenerate pair, so its modes are all ``"yz"``.
 * Kind: ``global`` when the matrix column moves with the rod: the model supplies a participation
-  ratio (outer-surface lateral displacement relative to the rod's, RMS along x);
+  (the least-squares co-motion of the outer surface with the rod deflection, ``sum u_lat w / sum w^2``);
   ``participation >= threshold`` (default 0.5) is global. Local rod-in-matrix modes decay away from
   the rod (participation ~ exp(-q (R - a))), the whole-column bending mode has participation ~ 1.
 """

@@ -30,7 +30,6 @@ MATRIX_END_CONSTRAINTS = {"sliding": (LATERAL,), "glued": (LATERAL, AXIAL), "fre
 #: Components fixed on the outer surface by each ``outer`` name.
 OUTER_CONSTRAINTS = {"free": (), "sleeve": (LATERAL,), "fixed": (LATERAL, AXIAL)}
 
-COUPLINGS = ("surface", "line")
 SOLVER_METHODS = ("condensed", "full")
 
 assert set(MATRIX_END_CONSTRAINTS) == set(MATRIX_ENDS)
@@ -79,11 +78,6 @@ class BucklingCase:
     def r_over_l(self) -> float:
         """Dimensionless matrix radius R / L."""
         return self.matrix.radius_m / self.rod.length_m
-
-    def geometry_key(self) -> tuple:
-        """Everything except eta and the rod ends: one condensation (S_1) serves all cases that
-        share this key (an eta sweep, and both rod end conditions)."""
-        return (self.outer, self.matrix_ends, self.rod, self.matrix)
 
 
 @dataclass(frozen=True)

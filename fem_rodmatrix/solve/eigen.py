@@ -11,12 +11,14 @@ Two solvers:
 * :func:`slepc_buckling_modes`: the full FE system, SLEPc Krylov--Schur with shift-and-invert at
   target 0 (MUMPS LU). K_G is singular (zero on the matrix dofs), so almost all eigenvalues are
   infinite; shift-and-invert maps them to 0 and returns the smallest finite ones. Dirichlet dofs
-  must have 1 on the diagonal of K and a zero row and column in K_G (:func:`apply_dirichlet`), so
-  they only carry infinite eigenvalues.
+  must have 1 on the diagonal of K and a zero row and column in K_G (as
+  :func:`~fem_rodmatrix.solve.condensation.full_system` builds them), so they only carry infinite
+  eigenvalues.
 
 Every returned pair is checked by its normwise backward error (SLEPc's ``BACKWARD`` measure)
 ``||K x - lambda K_G x|| / ((||K||_inf + |lambda| ||K_G||_inf) ||x||)``: round-off gives ~1e-15;
-anything above ~1e-8 means a wrong pair.
+anything above :data:`RESIDUAL_LIMIT` (1e-8) means a wrong pair, and the models refuse to report it
+(:func:`check_residuals`).
 """
 
 from __future__ import annotations
@@ -28,6 +30,20 @@ import scipy.linalg as sla
 from petsc4py import PETSc
 
 from ..errors import require_integer_at_least
+
+
+#: largest normwise backward error of a reported eigenpair (round-off gives ~1e-15; every stress-test
+#: case, eta 1..1e8 and E_r/E_m up to 1e9, passes it)
+RESIDUAL_LIMIT = 1e-8
+
+
+def check_residuals(residuals) -> None:
+    """Raise RuntimeError when an eigenpair's backward error is above :data:`RESIDUAL_LIMIT` or not
+    finite: a wrong answer is not reported."""
+    r = np.asarray(residuals, dtype=float)
+    if r.size and not (np.all(np.isfinite(r)) and float(np.max(r)) <= RESIDUAL_LIMIT):
+        raise RuntimeError(f"eigenpair backward error {float(np.max(r)):.3g} > {RESIDUAL_LIMIT:g}: the "
+                           "eigensolver returned a wrong pair (ill-conditioned or failed factorisation)")
 
 
 @dataclass(frozen=True)
@@ -83,13 +99,6 @@ def dense_buckling_modes(a, b, n_modes: int) -> EigenPairs:
     return EigenPairs(values, vectors, relative_residuals(a, b, values, vectors))
 
 
-def apply_dirichlet(k: PETSc.Mat, kg: PETSc.Mat, rows) -> None:
-    """Dirichlet dofs (global indices, any rank may list any): 1 on K's diagonal, zero in K_G."""
-    rows = np.asarray(rows, dtype=PETSc.IntType)
-    k.zeroRowsColumns(rows, diag=1.0)
-    kg.zeroRowsColumns(rows, diag=0.0)
-
-
 def slepc_buckling_modes(k: PETSc.Mat, kg: PETSc.Mat, n_modes: int, *, tol: float = 1e-12,
                          max_it: int = 500, symmetric: bool = True) -> EigenPairs:
     r"""Smallest finite eigenvalues of ``K x = lambda K_G x`` by SLEPc shift-and-invert (target 0).
@@ -98,7 +107,7 @@ def slepc_buckling_modes(k: PETSc.Mat, kg: PETSc.Mat, n_modes: int, *, tol: floa
     ----------
     k, kg : PETSc.Mat
         Full-system stiffness and geometric stiffness (same layout, any communicator); Dirichlet
-        rows already applied (:func:`apply_dirichlet`).
+        rows already applied (:func:`fem_rodmatrix.solve.condensation.full_system` does it).
     n_modes : int
         Number of converged pairs wanted.
     tol : float

@@ -68,10 +68,3 @@ def vec_to_numpy_all(v: PETSc.Vec) -> np.ndarray:
         return local
     return np.concatenate(comm.allgather(local))
 
-
-def numpy_to_vec(x: np.ndarray, template: PETSc.Vec) -> PETSc.Vec:
-    """A new vector with the layout of ``template`` filled from the global array ``x``."""
-    v = template.duplicate()
-    r0, r1 = v.getOwnershipRange()
-    v.getArray()[:] = np.asarray(x)[r0:r1]
-    return v

@@ -32,6 +32,16 @@ For a fat rod in a matrix stiffer than itself (a/L = 0.1, E_r/E_m < 1) ``k_n`` g
 ``n^4`` and there is no such count: the clamped end then has a corner singularity that converges
 slowly (measured: 0.1-0.5 % on f_1..f_3 at 48-192 axial elements); this is refused.
 
+The harmonic model's radial mesh is graded geometrically, ``r_j = a (R/a)^(j/n_r)``; its error
+depends on the ratio per layer ``rho = (R/a)^(1/n_r)`` (:func:`check_radial_resolution`):
+
+.. math:: e_r(\rho) \approx 0.015\, (\ln \rho)^4
+
+measured at n_x = 96-192 (axial error <= 1.5e-6 except at eta = 1e8) against the exact reference,
+pinned and clamped, eta = 1e2..1e8, a/L = 1e-6..1e-3, R/L = 0.1..1e4, n_r = 4..48: rho = 1.33:
+4.5e-5..1.5e-4 measured / 1.2e-4 estimated; 1.77: 6e-4..1.5e-3 / 1.6e-3; 2.36: 2.5e-3..6.3e-3 /
+8.1e-3; 3.14: 7e-3..1.6e-2 / 2.6e-2 (an upper bound above rho ~ 4, where the error saturates).
+
 Decisions (module constants): an estimate above :data:`REFUSE_ERROR` (1 %) raises
 :class:`~fem_rodmatrix.errors.ParameterError` naming the rod element size and the size that would
 give :data:`WARN_ERROR` (0.1 %); between the two a warning (same content) goes into the result.
@@ -54,6 +64,8 @@ REFUSE_ERROR = 1e-2
 WARN_ERROR = 1e-3
 #: mixed P2/P1: e = C x^-p (x = rod elements per half-wavelength)
 MIXED_ERROR_MODEL = (0.18, 6.3)
+#: harmonic model, geometric radial mesh: e_r = C (ln rho)^4, rho the size ratio per radial layer
+RADIAL_ERROR_COEFFICIENT = 0.015
 #: the displacement formulation is refused above this Poisson ratio (locking)
 DISPLACEMENT_MAX_POISSON = 0.499
 #: largest half-wave count searched for the Winkler balance
@@ -90,7 +102,13 @@ def elements_needed(tolerance: float, formulation: str = "mixed", poisson: float
 
 
 def check_formulation(formulation: str, poisson: float) -> None:
-    """Refuse the P2 displacement formulation above :data:`DISPLACEMENT_MAX_POISSON` (it locks)."""
+    """Refuse the P2 displacement formulation above :data:`DISPLACEMENT_MAX_POISSON` (it locks), and
+    the mixed one at nu = 0, where its pressure ``p = lambda div u`` has ``lambda = 0`` (the form
+    divides by lambda)."""
+    if formulation == "mixed" and poisson == 0.0:
+        raise ParameterError("formulation", formulation, "displacement for matrix_poisson = 0 (the mixed form "
+                             "carries p = lambda div u and divides by lambda = 0; the displacement form does "
+                             "not lock far from nu = 1/2)")
     if formulation == "displacement" and poisson > DISPLACEMENT_MAX_POISSON:
         raise ParameterError(
             "formulation", formulation,
@@ -258,6 +276,27 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
                             f"rod elements per half-wave, estimated f error {_percent(e_hi)} (these modes do not "
                             "define the critical load checked above)")
     return Resolution(n_check, h, x, err, h_req, n_req, tuple(warnings))
+
+
+def check_radial_resolution(n_r: int, r_over_a: float, *, refuse: float = REFUSE_ERROR,
+                            warn: float = WARN_ERROR) -> tuple[float, tuple]:
+    """``(estimated error, warnings)`` of the harmonic model's geometric radial mesh of ``n_r``
+    layers from r = a to R (module docstring: ``e_r = 0.015 (ln rho)^4``, ``rho = (R/a)^(1/n_r)``).
+
+    Raises ParameterError naming ``n_r`` above ``refuse``, with the layer count that gives ``warn``."""
+    log_span = math.log(float(r_over_a))
+    log_rho = log_span / int(n_r)
+    err = RADIAL_ERROR_COEFFICIENT * log_rho**4
+    need = math.ceil(log_span / (warn / RADIAL_ERROR_COEFFICIENT) ** 0.25)
+    what = (f"the radial mesh ({n_r} layers from r = a to R = {r_over_a:.4g} a, size ratio "
+            f"{math.exp(log_rho):.3g} per layer)")
+    if err > refuse:
+        raise ParameterError("n_r", int(n_r), f">= {need} radial layers for ~{warn:.1%}: {what}, estimated f "
+                             f"error {_percent(err)} > {refuse:.0%}")
+    if err > warn:
+        return err, (f"under-resolved: {what}, estimated f error {_percent(err)}; use n_r >= {need} for "
+                     f"~{warn:.1%}",)
+    return err, ()
 
 
 def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str = "mixed") -> Resolution:
