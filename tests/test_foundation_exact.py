@@ -21,6 +21,9 @@ import pytest
 from scipy import special
 
 from fem_rodmatrix.analytic.foundation_exact import (
+    FREE_QR_MIN,
+    Q_MAX,
+    QA_MIN,
     stiffness_over_shear_exact_finite,
     stiffness_over_shear_exact_infinite,
 )
@@ -349,9 +352,37 @@ def test_vectorised_shapes_and_scalar_agreement():
         (lambda: stiffness_over_shear_exact_finite(0.1, 0.1, 0.3, "free"), "q_times_R"),
         (lambda: stiffness_over_shear_exact_finite(0.1, 0.05, 0.3, "free"), "q_times_R"),
         (lambda: stiffness_over_shear_exact_finite(0.1, 1.0, 0.3, "fixed"), "outer"),
+        # outside the domain the solve returned NaN (inf / inf) without an error
+        (lambda: stiffness_over_shear_exact_infinite(1e-120, 0.3), "q_times_a"),
+        (lambda: stiffness_over_shear_exact_infinite(1e10, 0.3), "q_times_a"),
+        (lambda: stiffness_over_shear_exact_finite(1e-120, 1.0, 0.3, "sleeve"), "q_times_a"),
+        (lambda: stiffness_over_shear_exact_finite(0.1, 1e300, 0.3, "sleeve"), "q_times_R"),
+        (lambda: stiffness_over_shear_exact_finite(1e-9, 1e-8, 0.3, "free"), "q_times_R"),  # K came out <= 0
+        (lambda: stiffness_over_shear_exact_finite(0.1, np.nan, 0.3, "free"), "q_times_R"),
     ],
 )
 def test_invalid_input_raises_parameter_error(call, name):
     with pytest.raises(ParameterError) as info:
         call()
     assert info.value.parameter == name
+
+
+def test_refusal_names_the_first_bad_value_on_one_line():
+    qa = np.concatenate([np.full(400, 0.1), [1e-120, 1e-130]])
+    with pytest.raises(ParameterError) as info:
+        stiffness_over_shear_exact_infinite(qa, 0.3)
+    assert info.value.value == 1e-120 and "\n" not in str(info.value) and len(str(info.value)) < 150
+
+
+def test_domain_edges_are_finite_and_accurate():
+    """Source: at the edges of the accepted domain the result is finite and > 0, and the free-surface
+    edge qR = FREE_QR_MIN still matches Euler--Bernoulli tube bending (measured 2e-5 at nu = -0.9)."""
+    for nu in (-0.9, 0.3, 0.4999):
+        qa = np.array([QA_MIN, 1.0])
+        for k in (stiffness_over_shear_exact_infinite(np.array([QA_MIN, Q_MAX]), nu),
+                  stiffness_over_shear_exact_finite(qa, np.array([1.0, Q_MAX]), nu, "sleeve"),
+                  stiffness_over_shear_exact_finite(qa, np.array([FREE_QR_MIN, Q_MAX]), nu, "free")):
+            assert np.all(np.isfinite(k) & (k > 0)), (nu, k)
+        qR = FREE_QR_MIN
+        beam = (1.0 + nu) * np.pi / 2.0 * (qR**4 - (qR / 100) ** 4)
+        assert float(stiffness_over_shear_exact_finite(qR / 100, qR, nu, "free")) == pytest.approx(beam, rel=1e-4)

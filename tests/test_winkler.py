@@ -1,11 +1,13 @@
 """Winkler theory (verification ladder step 1, DESIGN section 6). Sources in each test."""
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy import optimize, special
 
-from fem_rodmatrix.analytic import foundation, wavelength, winkler
-from fem_rodmatrix.analytic.reference import spectrum_for_k
+from fem_rodmatrix.analytic import foundation, reference, wavelength, winkler
+from fem_rodmatrix.analytic.reference import spectrum_for_k, winkler_spectrum
 from fem_rodmatrix.config import MatrixSpec, RodSpec
 from fem_rodmatrix.errors import ParameterError
 
@@ -23,7 +25,7 @@ def test_pinned_closed_form():
 def test_pinned_degeneracies(m):
     # paper 001 eq 6: Delta f = 0 at k = m^2 (m+1)^2, where f_m = f_{m+1} = 2 m (m + 1) + 1
     k = winkler.pinned_degeneracy_k(m)
-    s = winkler.pinned_spectrum(float(k), n_max=60)
+    s = winkler.pinned_spectrum(float(k), n_modes=2)
     assert s.delta_f_over_f_cr == pytest.approx(0.0, abs=1e-14)
     assert sorted(s.n[:2]) == [m, m + 1]
     assert s.f_cr == pytest.approx(m**2 + (m + 1) ** 2)
@@ -36,9 +38,11 @@ def test_clamped_bare_rod_euler_loads():
     x = optimize.brentq(lambda t: np.tan(t) - t, 4.4, 4.6)
     second = 4 * x**2 / np.pi**2
     assert second == pytest.approx(8.182994, abs=1e-6)
+    x2 = optimize.brentq(lambda t: np.tan(t) - t, 7.6, 7.8)
     s = winkler.clamped_spectrum(0.0)
-    np.testing.assert_allclose(s.forces[:2], [4.0, second], atol=1e-6)
-    assert s.family[:2] == ("symmetric", "antisymmetric") and tuple(s.n[:2]) == (1, 2)
+    # symmetric loads (2 m)^2 = 4, 16; antisymmetric 4 x^2 / pi^2 = 8.183, 24.187; labels = dominant sine
+    np.testing.assert_allclose(s.forces[:4], [4.0, second, 16.0, 4 * x2**2 / np.pi**2], atol=1e-6)
+    assert s.family[:2] == ("symmetric", "antisymmetric") and tuple(s.n[:4]) == (1, 2, 3, 4)
     np.testing.assert_allclose(winkler.clamped_determinant_forces(0.0, "symmetric", 1), [4.0], atol=1e-10)
     np.testing.assert_allclose(winkler.clamped_determinant_forces(0.0, "antisymmetric", 1), [second], atol=1e-10)
 
@@ -124,11 +128,141 @@ def test_eq9_root_is_consistent_with_eq10_and_with_direct_minimisation():
     assert lam_direct == pytest.approx(lam, rel=1e-6)
 
 
+def _brute_force_pinned(eta, rod, matrix, n_max=4000):
+    """f_n = n^2 + k_n / n^2 (eq 4) over n = 1..n_max, sorted: no truncation logic involved."""
+    n = np.arange(1, n_max + 1)
+    f = n**2 + foundation.k_from_eta(eta, n, rod, matrix) / n**2
+    order = np.argsort(f)
+    return n[order], f[order]
+
+
+@pytest.mark.parametrize("eta", [1e9, 1e10, 1e11, 1e12])
+def test_pinned_spectrum_is_the_brute_force_minimum(eta):
+    # a fixed 60-term spectrum gave n_cr = 60 at every eta >= 1e9 (f_cr 8943.9 at 1e9, true 8924.9;
+    # 57039 at 1e10, true 33999.7 at n = 117); reference: eq 4 minimised over n <= 4000 (n_cr ~ 360 at 1e12)
+    rod, matrix = RodSpec(), MatrixSpec()
+    n, f = _brute_force_pinned(eta, rod, matrix)
+    s, k_cr = winkler_spectrum(eta, "pinned", rod, matrix)
+    assert s.critical_n == n[0] and s.f_cr == pytest.approx(f[0], rel=1e-14)
+    np.testing.assert_array_equal(s.n, n[:8])
+    np.testing.assert_allclose(s.forces, f[:8], rtol=1e-14)
+    assert k_cr == pytest.approx(float(foundation.k_from_eta(eta, n[0], rod, matrix)), rel=1e-14)
+    expected = {1e9: (62, 8924.894745977588), 1e10: (117, 33999.70703463651)}
+    if eta in expected:
+        assert (s.critical_n, s.f_cr) == (expected[eta][0], pytest.approx(expected[eta][1], rel=1e-12))
+
+
+def test_pinned_constant_k_beyond_60_half_waves():
+    # k = 100^4: f_100 = 2 * 100^2 = 20000 is critical (eq 4); a 60-term spectrum gave 31377.8 at n = 60
+    s = spectrum_for_k("pinned", 1e8, n_modes=3)
+    assert s.critical_n == 100 and s.f_cr == pytest.approx(20000.0, rel=1e-15)
+    assert sorted(s.n) == [99, 100, 101]
+
+
+def test_pinned_delta_f_matches_brute_force():
+    # eq 4 over n = 1..2000 for k from 0 (f = 1, 4: Delta f / f = 3) to 1e12 (n_cr = 1000)
+    k = np.concatenate([[0.0, 0.5, 144.0], np.geomspace(1.0, 1e12, 300)])
+    n = np.arange(1, 2001)
+    f = np.sort(n**2 + k[:, None] / n**2, axis=1)
+    np.testing.assert_allclose(winkler.pinned_delta_f_over_f_cr(k), (f[:, 1] - f[:, 0]) / f[:, 0],
+                               rtol=1e-12, atol=1e-15)
+    assert winkler.pinned_delta_f_over_f_cr(0.0) == 3.0
+
+
+def test_clamped_is_never_below_pinned():
+    # f = sum (n^4 + k_n) b_n^2 / sum n^2 b_n^2 is a weighted mean of the pinned f_n (Rayleigh quotient in
+    # the sine basis, winkler module docstring), so clamped f_cr >= pinned f_cr for the same foundation.
+    # With 400 sine terms the clamped f_cr was 161026 < 852293 at eta = 1e12 and -4.96e11 at 1e20.
+    rod, matrix = RodSpec(), MatrixSpec()
+    for eta in 10.0 ** np.arange(2, 13):
+        pinned, k_cr = winkler_spectrum(eta, "pinned", rod, matrix)
+        clamped, _ = winkler_spectrum(eta, "clamped", rod, matrix)
+        assert clamped.f_cr >= pinned.f_cr, (eta, clamped.f_cr, pinned.f_cr)
+        # the clamped modes sit within a half-wave of the pinned ones (labels saturated at 80 before)
+        assert abs(clamped.critical_n - pinned.critical_n) <= 1, (eta, clamped.critical_n, pinned.critical_n)
+        # constant k = k_{n_cr} (the paper's Fig 6A axis), the same k for both
+        const_pinned, const_clamped = spectrum_for_k("pinned", k_cr, 2), spectrum_for_k("clamped", k_cr, 2)
+        assert const_clamped.f_cr >= const_pinned.f_cr, (eta, k_cr, const_clamped.f_cr, const_pinned.f_cr)
+        assert abs(const_clamped.critical_n - const_pinned.critical_n) <= 1, (eta, k_cr)
+
+
+def test_large_clamped_basis_stays_positive_definite():
+    # the basis (1 - x^2)^2 P_j made int y'^2 indefinite in floating point from ~1700 functions
+    # (LinAlgError at 1716, and 1707: `winkler --ends clamped --eta 1e12 --k-mode critical` crashed);
+    # reference: spectral convergence, so neighbouring sizes agree, and clamped >= pinned (k = 9.28e10)
+    k = 9.28e10
+    forces = [winkler.clamped_galerkin_spectrum(k, basis_size=size, n_modes=2).forces for size in (1700, 1716)]
+    np.testing.assert_allclose(forces[1], forces[0], rtol=1e-9)
+    assert forces[0][0] >= winkler.pinned_spectrum(k, 1).f_cr
+
+
+def test_clamped_sine_terms_follow_the_critical_count():
+    # at eta = 1e11 the critical count is 215 (pinned, brute force): the clamped reference needs well over
+    # 2 x 215 sine terms (it had 400); twice its terms change f_cr by < 1e-8 (measured 2.3e-9)
+    rod, matrix = RodSpec(), MatrixSpec()
+    s, _ = winkler_spectrum(1e11, "clamped", rod, matrix, n_modes=2)
+    f_2 = _brute_force_pinned(1e11, rod, matrix)[1][1]
+    n_terms = reference.CLAMPED_SINES_PER_HALF_WAVE * int(np.ceil(np.sqrt(f_2)))
+    assert n_terms > 3 * 215
+    finer = winkler.clamped_spectrum(k_sine=reference.per_mode_k(1e11, rod, matrix, 2 * n_terms), n_modes=2)
+    assert s.f_cr == pytest.approx(finer.f_cr, rel=1e-8) and s.critical_n == 215
+
+
+def test_truncated_per_mode_input_is_refused():
+    # 10 values of k = 1e6: the critical mode is n = 31 (f = 2000), beyond the 10 given: f_10 = 10100 > 11^2
+    with pytest.raises(ParameterError) as info:
+        winkler.pinned_spectrum(np.full(10, 1e6), n_modes=2)
+    assert info.value.parameter == "k"
+    # clamped: sines beyond N feel no foundation, so every f above (N + 1)^2 = 441 is an artefact
+    with pytest.raises(ParameterError) as info:
+        winkler.clamped_galerkin_spectrum(k_sine=np.full(20, 1e6), basis_size=120, n_modes=2)
+    assert info.value.parameter == "k_sine"
+
+
+def test_galerkin_basis_size_rule():
+    # 3 n + 24 for the highest half-wave count n among the requested modes (pinned count + 1), >= 40
+    assert winkler.galerkin_basis_size(0.0, n_modes=4) == 40
+    assert winkler.galerkin_basis_size(0.0, n_modes=8) == 3 * 9 + 24  # pinned modes n = 1..8
+    assert winkler.galerkin_basis_size(1e8, n_modes=3) == 3 * 102 + 24  # pinned modes n = 99, 100, 101
+    with pytest.raises(ParameterError) as info:
+        winkler.galerkin_basis_size(1e14)  # asked for 9525 functions (0.7 GB) before
+    assert info.value.parameter == "k"
+
+
+def test_foundation_refusals_are_one_line_without_warnings():
+    fat_rod, tube = RodSpec(radius_m=0.05), MatrixSpec(radius_m=0.1)
+    n = np.arange(1, 401)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for call, parameter in (
+            # eq 8: ln(2 L / (n a)) <= 0 from n = 2 L / a = 3.9
+            (lambda: foundation.stiffness_over_shear(n, fat_rod, tube, "eq8"), "rod_radius_m"),
+            # eq 7: K0(q a), K1(q a) underflow from q a ~ 700 (n ~ 430): K = inf
+            (lambda: foundation.stiffness_over_shear(n + 400, fat_rod, tube, "eq7"), "rod_radius_m"),
+            # exact-finite: q R = n pi R / L > 1e8 (the solve overflowed to NaN)
+            (lambda: foundation.stiffness_over_shear(n, RodSpec(), MatrixSpec(radius_m=1e300)), "matrix_radius_m"),
+            # free outer surface: q R < 1e-5 (K ~ (q R)^4 loses its digits)
+            (lambda: foundation.stiffness_over_shear(n, RodSpec(radius_m=1e-7), MatrixSpec(radius_m=2e-7),
+                                                     "exact-finite", "free"), "matrix_radius_m"),
+        ):
+            with pytest.raises(ParameterError) as info:
+                call()
+            assert info.value.parameter == parameter
+            assert "\n" not in str(info.value) and len(str(info.value)) < 250, str(info.value)
+
+
 @pytest.mark.parametrize(
     "call, parameter",
     [
         (lambda: winkler.pinned_forces(-1.0), "k"),
         (lambda: winkler.clamped_spectrum(k=float("nan")), "k"),
+        (lambda: winkler.pinned_terms(float("nan"), 8), "k"),
+        (lambda: winkler.clamped_spectrum(k=1e300), "k"),
+        (lambda: winkler.clamped_spectrum(k=2e12), "k"),
+        (lambda: winkler.pinned_spectrum(1.0, n_modes=10**20), "n_modes"),
+        (lambda: winkler.clamped_spectrum(1.0, n_modes=201), "n_modes"),
+        (lambda: winkler_spectrum(1e20, "clamped", RodSpec(), MatrixSpec()), "eta"),
+        (lambda: winkler_spectrum(1e5, "pinned", RodSpec(), MatrixSpec(), n_modes=0), "n_modes"),
         (lambda: foundation.k_from_eta(-5.0, 1, RodSpec(), MatrixSpec(), "eq7"), "eta"),
         (lambda: foundation.stiffness_over_shear(1, RodSpec(), MatrixSpec(), "winkler"), "foundation"),
         (lambda: MatrixSpec(poisson=0.5), "matrix_poisson"),

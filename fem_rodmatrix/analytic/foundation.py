@@ -29,7 +29,8 @@ DEFAULT_FOUNDATION = "exact-finite"
 def stiffness_over_shear_eq7(q_times_a, nu):
     """K/G = 16 pi (1 - nu) / (2 (3 - 4 nu) K0(qa) + qa K1(qa)) (paper 001, eq 7)."""
     qa = np.asarray(q_times_a, dtype=float)
-    return 16 * np.pi * (1 - nu) / (2 * (3 - 4 * nu) * special.k0(qa) + qa * special.k1(qa))
+    with np.errstate(divide="ignore", over="ignore"):  # inf where K0, K1 underflow (qa >~ 700): the caller refuses
+        return 16 * np.pi * (1 - nu) / (2 * (3 - 4 * nu) * special.k0(qa) + qa * special.k1(qa))
 
 
 def stiffness_over_shear_eq8(n, a_over_l, nu):
@@ -40,24 +41,58 @@ def stiffness_over_shear_eq8(n, a_over_l, nu):
 
 def stiffness_over_shear(n, rod: RodSpec, matrix: MatrixSpec, foundation: str = DEFAULT_FOUNDATION,
                          outer: str = "sleeve"):
-    """K_n / G_m for half-wave counts ``n`` (array), q = n pi / L, by the chosen foundation model."""
+    """K_n / G_m for half-wave counts ``n`` (array), q = n pi / L, by the chosen foundation model.
+
+    Refuses, naming rod_radius_m or matrix_radius_m with the allowed range, a geometry where the model
+    is undefined at some n (eq 8: ln(2 L / (n a)) <= 0; exact-finite: q R outside the domain of
+    ``foundation_exact``) or where K_n comes out non-finite or <= 0 (eq 7: K0(qa) underflows for
+    qa >~ 700).
+    """
     require_choice("foundation", foundation, FOUNDATIONS)
     n = np.asarray(n, dtype=float)
-    if np.any(n <= 0):
-        raise ParameterError("n", n.tolist(), "half-wave counts >= 1")
+    if n.size == 0 or not np.all(n >= 1):
+        raise ParameterError("n", float(n[~(n >= 1)].flat[0]) if n.size else "none", "half-wave counts >= 1")
     matrix.check_contains(rod)
-    q = n * np.pi / rod.length_m
-    qa = q * rod.radius_m
+    a, length = rod.radius_m, rod.length_m
+    n_lo, n_hi = float(n.min()), float(n.max())
+    q = n * np.pi / length
+    qa = q * a
     if foundation == "eq7":
-        return stiffness_over_shear_eq7(qa, matrix.poisson)
-    if foundation == "eq8":
-        return stiffness_over_shear_eq8(n, rod.radius_m / rod.length_m, matrix.poisson)
-    from . import foundation_exact
+        kg = stiffness_over_shear_eq7(qa, matrix.poisson)
+    elif foundation == "eq8":
+        if n_hi * a >= 2 * length:
+            raise ParameterError("rod_radius_m", a, f"< 2 L / n = {2 * length / n_hi:.4g} m for foundation eq8 "
+                                 f"(ln(2 L / (n a)) > 0 up to the highest mode used, n = {n_hi:g})")
+        kg = stiffness_over_shear_eq8(n, a / length, matrix.poisson)
+    elif foundation == "exact-infinite":
+        from . import foundation_exact as fx
 
-    if foundation == "exact-infinite":
-        return foundation_exact.stiffness_over_shear_exact_infinite(qa, matrix.poisson)
-    require_choice("outer", outer, OUTER_FOR_FOUNDATION)
-    return foundation_exact.stiffness_over_shear_exact_finite(qa, q * matrix.radius_m, matrix.poisson, outer)
+        kg = fx.stiffness_over_shear_exact_infinite(qa, matrix.poisson)
+    else:
+        from . import foundation_exact as fx
+
+        require_choice("outer", outer, OUTER_FOR_FOUNDATION)
+        _check_matrix_radius(n_lo, n_hi, rod, matrix, foundation, outer, fx)
+        kg = fx.stiffness_over_shear_exact_finite(qa, q * matrix.radius_m, matrix.poisson, outer)
+    bad = ~(np.isfinite(kg) & (kg > 0))
+    if np.any(bad):
+        n_bad = float(n[bad].flat[0])
+        raise ParameterError("rod_radius_m", a, f"a radius for which foundation {foundation} gives a finite K > 0 "
+                             f"at every mode used (not at n = {n_bad:g}, q a = {n_bad * np.pi * a / length:.4g})")
+    return kg
+
+
+def _check_matrix_radius(n_lo, n_hi, rod, matrix, foundation, outer, fx) -> None:
+    """q R <= Q_MAX at the highest n, and q R >= FREE_QR_MIN at the lowest for a free outer surface
+    (``foundation_exact``), as matrix radii (RodSpec keeps q a = n pi a / L inside its domain)."""
+    per_m = np.pi / rod.length_m  # q / n
+    if n_hi * per_m * matrix.radius_m > fx.Q_MAX:
+        raise ParameterError("matrix_radius_m", matrix.radius_m, f"<= {fx.Q_MAX / (n_hi * per_m):.4g} m for "
+                             f"foundation {foundation} (q R <= {fx.Q_MAX:g} at n = {n_hi:g})")
+    if outer == "free" and n_lo * per_m * matrix.radius_m < fx.FREE_QR_MIN:
+        raise ParameterError("matrix_radius_m", matrix.radius_m, f">= {fx.FREE_QR_MIN / (n_lo * per_m):.4g} m for "
+                             f"foundation {foundation} with a free outer surface (q R >= {fx.FREE_QR_MIN:g} at "
+                             f"n = {n_lo:g})")
 
 
 def k_per_eta(n, rod: RodSpec, matrix: MatrixSpec, foundation: str = DEFAULT_FOUNDATION, outer="sleeve"):

@@ -81,7 +81,9 @@ Scaling. Exponentially scaled Bessel functions are used: the K family is normali
 equilibrated. No switch to the infinite formula is needed: when ``q (R - a)`` is so large that
 ``e^{-(qR - qA)}`` underflows, the coupling blocks of the 6x6 system vanish exactly and the hole
 rows reduce to the 3x3 infinite system, so the finite result tends smoothly to the infinite one.
-Tested for ``1e-5 <= qa <= 10`` and ``qR`` up to ``1e3`` (and beyond).
+Tested for ``1e-5 <= qa <= 10`` and ``qR`` up to ``1e3`` (and beyond). Outside ``QA_MIN <= qa``,
+``qa, qR <= Q_MAX`` (and ``qR >= FREE_QR_MIN`` for ``free``) the arithmetic overflows or the result
+loses its digits: refused with ParameterError.
 
 Verification lives in ``tests/test_foundation_exact.py``: an independent Chebyshev collocation of
 the Navier ODEs for (U, V, W) with the energy computed as a volume integral, the beam-theory limit
@@ -103,6 +105,13 @@ __all__ = [
 ]
 
 OUTER_CONDITIONS = ("free", "sleeve")
+#: smallest q a: K_m(q a) ~ (q a)^-m (m <= 3) overflows in the products of the system below ~3e-77
+QA_MIN = 1e-50
+#: largest q a and q R: the equilibrated solve returns inf / NaN from q R ~ 2e9 (q a ~ 3e10 unbounded) on
+Q_MAX = 1e8
+#: smallest q R with a free outer surface: K ~ (q R)^4 from O(1) coefficients; relative error against
+#: tube bending measured 2e-5 at q R = 1e-5, 3e-2 at 1e-6 (nu = -0.9), K <= 0 below ~1e-8
+FREE_QR_MIN = 1e-5
 
 
 # --------------------------------------------------------------------------------------------
@@ -113,9 +122,17 @@ def _positive_array(name: str, value) -> np.ndarray:
         x = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ParameterError(name, value, "a real number or array of real numbers > 0") from None
-    if x.size == 0 or not np.all(np.isfinite(x)) or not np.all(x > 0.0):
-        raise ParameterError(name, value, "finite and > 0 (every element)")
+    if x.size == 0:
+        raise ParameterError(name, "an empty array", "finite and > 0 (every element)")
+    _require_range(name, x, 0.0, np.inf, "finite and > 0 (every element)", open_low=True)
     return x
+
+
+def _require_range(name: str, x: np.ndarray, low: float, high: float, allowed: str, open_low=False) -> None:
+    """Every element of x finite and in [low, high] (or (low, high]); the first one outside is named."""
+    ok = np.isfinite(x) & (x > low if open_low else x >= low) & (x <= high)
+    if not np.all(ok):
+        raise ParameterError(name, float(x[~ok].flat[0]), allowed)
 
 
 def _nu(nu) -> float:
@@ -252,7 +269,7 @@ def stiffness_over_shear_exact_infinite(q_times_a, nu) -> np.ndarray:
     Parameters
     ----------
     q_times_a : float or array_like
-        ``q a > 0`` (``q`` the axial wavenumber, ``a`` the rod radius). Any shape.
+        ``QA_MIN <= q a <= Q_MAX`` (``q`` the axial wavenumber, ``a`` the rod radius). Any shape.
     nu : float
         Poisson ratio of the matrix, ``-1 < nu < 0.5``.
 
@@ -264,9 +281,10 @@ def stiffness_over_shear_exact_infinite(q_times_a, nu) -> np.ndarray:
     Raises
     ------
     ParameterError
-        If ``q_times_a`` is not finite and positive or ``nu`` is outside (-1, 0.5).
+        If ``q_times_a`` is outside [QA_MIN, Q_MAX] or ``nu`` outside (-1, 0.5).
     """
     qa = _positive_array("q_times_a", q_times_a)
+    _require_range("q_times_a", qa, QA_MIN, Q_MAX, f"in [{QA_MIN:g}, {Q_MAX:g}] (overflow outside)")
     nu = _nu(nu)
     shape = qa.shape
     A = qa.ravel()
@@ -290,9 +308,10 @@ def stiffness_over_shear_exact_finite(
     Parameters
     ----------
     q_times_a : float or array_like
-        ``q a > 0``.
+        ``QA_MIN <= q a``.
     q_times_R : float or array_like
-        ``q R > q a`` (broadcast against ``q_times_a``). ``inf`` gives the unbounded result.
+        ``q a < q R <= Q_MAX`` (``>= FREE_QR_MIN`` for ``free``), broadcast against ``q_times_a``.
+        ``inf`` gives the unbounded result.
     nu : float
         Poisson ratio, ``-1 < nu < 0.5``.
     outer : {"free", "sleeve"}
@@ -319,23 +338,30 @@ def stiffness_over_shear_exact_finite(
     Raises
     ------
     ParameterError
-        Invalid ``q_times_a``, ``q_times_R`` (must exceed ``q_times_a``), ``nu`` or ``outer``.
+        Invalid ``q_times_a`` (outside [QA_MIN, Q_MAX]), ``q_times_R`` (must exceed ``q_times_a``, be
+        <= Q_MAX or inf, and >= FREE_QR_MIN for ``free``), ``nu`` or ``outer``.
     """
     qa = _positive_array("q_times_a", q_times_a)
+    _require_range("q_times_a", qa, QA_MIN, Q_MAX, f"in [{QA_MIN:g}, {Q_MAX:g}] (overflow outside)")
     try:
         qr_in = np.asarray(q_times_R, dtype=float)
     except (TypeError, ValueError):
         raise ParameterError("q_times_R", q_times_R, "a real number > q_times_a") from None
-    if qr_in.size == 0 or np.any(np.isnan(qr_in)):
-        raise ParameterError("q_times_R", q_times_R, "a real number > q_times_a (or inf)")
+    if qr_in.size == 0:
+        raise ParameterError("q_times_R", "an empty array", "a real number > q_times_a (or inf)")
     nu = _nu(nu)
     require_choice("outer", outer, OUTER_CONDITIONS)
+    low = FREE_QR_MIN if outer == "free" else 0.0
+    _require_range("q_times_R", np.where(np.isposinf(qr_in), Q_MAX, qr_in), low, Q_MAX,
+                   f"in [{low:g}, {Q_MAX:g}] or inf (outer {outer}: overflow or lost digits outside)")
     try:
         qa_b, qr_b = np.broadcast_arrays(qa, qr_in)
     except ValueError:
-        raise ParameterError("q_times_R", q_times_R, "an array broadcastable with q_times_a") from None
+        raise ParameterError("q_times_R", f"shape {qr_in.shape}", f"an array broadcastable with q_times_a "
+                             f"(shape {qa.shape})") from None
     if not np.all(qr_b > qa_b):
-        raise ParameterError("q_times_R", q_times_R, "> q_times_a (outer radius beyond the rod)")
+        raise ParameterError("q_times_R", float(qr_b[~(qr_b > qa_b)].flat[0]),
+                             "> q_times_a (outer radius beyond the rod)")
     shape = qa_b.shape
     A = qa_b.ravel().astype(float)
     B = qr_b.ravel().astype(float)

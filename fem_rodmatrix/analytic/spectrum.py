@@ -11,7 +11,9 @@ import numpy as np
 class Spectrum:
     """Eigenvalues f (units of pi^2 E_r I_r / L^2) of one lateral plane, ascending, with labels.
 
-    ``n`` is the half-wave count (interior zeros + 1) and ``family`` is ``symmetric`` or
+    ``n`` is the half-wave count: the sine sin(n pi s) carrying the largest share of int y'^2 (exact
+    for the pinned sine modes; for clamped ones the same rule as the FE models, which gives the bare
+    clamped rod, f = 4, 8.18, 16, 24.19, the labels 1, 2, 3, 4), and ``family`` is ``symmetric`` or
     ``antisymmetric`` about mid-span. Labels are for reporting only: ``f_cr`` and
     ``delta_f_over_f_cr`` are computed from the eigenvalues alone.
     """

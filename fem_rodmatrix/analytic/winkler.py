@@ -6,12 +6,21 @@ one value per half-wave count n. Clamped ends (y = y' = 0): no closed form; two 
 * ``clamped_determinant_forces``: roots of the boundary determinant per symmetry family (supplement
   S13-S27, written on the half span with the mid-span symmetry conditions and the transfer matrix
   ``expm(A/2)`` of the first-order system, which covers the real and complex root cases at once);
-* ``clamped_galerkin_spectrum``: Ritz-Galerkin with the basis ``(1 - x^2)^2 P_j(x)`` (Legendre P_j,
-  x = 2 s - 1), exact by Gauss quadrature, spectrally convergent, upper bounds.
+* ``clamped_galerkin_spectrum``: Ritz-Galerkin with the basis ``phi_j'' = P_{j+2}(x)`` (Legendre P,
+  x = 2 s - 1; Shen's basis: the polynomials of degree <= size + 3 with y = y' = 0 at both ends, as
+  ``(1 - x^2)^2 P_j``, but with a diagonal int y''^2 and an int y'^2 whose diagonally scaled condition
+  number grows like size^2, 7e4 at 1000 and 6e5 at 3000; with ``(1 - x^2)^2 P_j`` it was 8e13 at 1000
+  and indefinite in floating point from ~1700), exact by Gauss quadrature, spectrally convergent,
+  upper bounds.
 
 A foundation that is diagonal in the sine basis (``k_sine[n-1]`` for sin(n pi s)) is also accepted by
 the Galerkin method; that is the exact matrix response with axially sliding matrix end faces
-(DESIGN section 2) and reduces to the constant-k Winkler foundation when all k_n are equal.
+(DESIGN section 2) and reduces to the constant-k Winkler foundation when all k_n are equal. With
+``y = sum b_n sin(n pi s)`` its Rayleigh quotient is ``f = sum (n^4 + k_n) b_n^2 / sum n^2 b_n^2``, a
+weighted mean of the pinned f_n: clamped f_cr >= pinned f_cr for the same foundation.
+
+The critical half-wave count grows like k^(1/4); the pinned terms, the Galerkin basis and the labels
+follow it, within the bounds ``K_MAX``, ``N_CR_MAX`` and ``MODES_MAX``.
 """
 
 from __future__ import annotations
@@ -19,17 +28,59 @@ from __future__ import annotations
 import functools
 
 import numpy as np
-from scipy import linalg, optimize
+from scipy import linalg, optimize, special
 
 from ..errors import ParameterError, require_integer_at_least, require_nonnegative, require_nonnegative_array
 from .spectrum import Spectrum, sorted_spectrum
 
 FAMILIES = ("symmetric", "antisymmetric")
-LABEL_SINES = 80  # sine terms used to label clamped modes by their dominant half-wave count
+#: largest critical half-wave count: ~3x the 359 of the paper's rod at ETA_MAX = 1e12 (config); the
+#: clamped Galerkin basis is then ~3000 functions
+N_CR_MAX = 1000
+#: largest constant k: its critical half-wave count k^(1/4) is N_CR_MAX
+K_MAX = float(N_CR_MAX) ** 4
+#: most modes in one spectrum: they spread over ~MODES_MAX / 2 half-waves around n_cr, so the clamped
+#: basis stays below 3 (N_CR_MAX + MODES_MAX) + 24 functions (the reports use a handful of modes)
+MODES_MAX = 200
 
 
 def _check_k(k):
     return require_nonnegative_array("k", k)
+
+
+def require_k(k) -> float:
+    """A constant k: finite and 0 <= k <= K_MAX (critical half-wave count k^(1/4) <= N_CR_MAX)."""
+    x = require_nonnegative("k", k)
+    if x > K_MAX:
+        raise ParameterError("k", k, f"<= {K_MAX:g} (the critical mode would have k^(1/4) = {x ** 0.25:.3g} "
+                             f"half-waves, more than {N_CR_MAX})")
+    return x
+
+
+def require_n_modes(n_modes, parameter: str = "n_modes") -> int:
+    """A mode count: an integer in 1..MODES_MAX."""
+    n = require_integer_at_least(parameter, n_modes, 1)
+    if n > MODES_MAX:
+        raise ParameterError(parameter, n_modes, f"an integer in 1..{MODES_MAX}")
+    return n
+
+
+def pinned_terms(k, n_modes: int) -> int:
+    """Terms N = 2 m + n_modes, m = floor(k^(1/4)) + 1, that hold the lowest n_modes pinned modes of a
+    constant k (eq 4): n = m..m+n_modes-1 have f_n <= (m + n_modes)^2 + m^2 < N^2 (k / n^2 <= m^2),
+    and every n > N has f_n > n^2 > N^2."""
+    return 2 * (int(require_k(k) ** 0.25) + 1) + require_n_modes(n_modes)
+
+
+def require_complete(forces, n_modes: int) -> None:
+    """f_n = n^2 + k_n / n^2 for n = 1..N (k_n >= 0 for all n): its lowest n_modes are the lowest of all
+    n if the n_modes-th is <= (N + 1)^2, below every f_n (> n^2) with n > N; refused otherwise."""
+    n_terms = forces.size
+    f_last = float(np.sort(forces)[n_modes - 1])
+    if not f_last <= (n_terms + 1) ** 2:
+        raise ParameterError("k", f"{n_terms} per-mode values",
+                             f"enough values for the lowest {n_modes} pinned modes (f_{n_modes} = {f_last:.6g} "
+                             f"> (N + 1)^2 = {(n_terms + 1) ** 2}: modes beyond N may be lower)")
 
 
 # ---------------------------------------------------------------------------------------------- pinned
@@ -48,17 +99,33 @@ def pinned_forces(k, n_max: int = 40) -> np.ndarray:
     return n**2 + k / n**2
 
 
-def pinned_spectrum(k, n_max: int = 40) -> Spectrum:
-    """Sorted pinned spectrum for one case (scalar k or per-mode k of shape (n_max,))."""
-    forces = pinned_forces(k, n_max)
-    if forces.ndim != 1:
-        raise ParameterError("k", np.shape(k), "a scalar or one value per mode (shape (n_max,))")
-    return sorted_spectrum(forces, np.arange(1, n_max + 1))
+def pinned_spectrum(k, n_modes: int = 8) -> Spectrum:
+    """The lowest ``n_modes`` of f_n = n^2 + k_n / n^2 (eq 4): constant k (scalar, terms from
+    :func:`pinned_terms`) or per-mode k_n for n = 1..N (1-D, refused by :func:`require_complete` if N
+    is too short); at most N modes."""
+    n_modes = require_n_modes(n_modes)
+    k = _check_k(k)
+    if k.ndim > 1 or k.size == 0:
+        raise ParameterError("k", f"an array of shape {k.shape}", "a scalar or one value per mode (1-D)")
+    if k.ndim == 0:
+        forces = pinned_forces(k, pinned_terms(float(k), n_modes))
+    else:
+        n = np.arange(1, k.size + 1)
+        forces = n**2 + k / n**2
+        require_complete(forces, min(n_modes, k.size))
+    full = sorted_spectrum(forces, np.arange(1, forces.size + 1))
+    return Spectrum(full.forces[:n_modes], full.n[:n_modes], full.family[:n_modes])
 
 
-def pinned_delta_f_over_f_cr(k, n_max: int = 200) -> np.ndarray:
-    """Vectorised Delta f / f_cr for constant k (any shape): the two lowest of f_n = n^2 + k/n^2."""
-    forces = np.sort(pinned_forces(k, n_max), axis=-1)
+def pinned_delta_f_over_f_cr(k) -> np.ndarray:
+    """Vectorised Delta f / f_cr for constant k (any shape): the two lowest of f_n = n^2 + k / n^2 (eq 4).
+
+    f_n is unimodal in n with its minimum at n = k^(1/4), so the two lowest are among the four counts
+    max(floor(k^(1/4)) - 1, 1) + (0, 1, 2, 3): no truncation, any finite k >= 0.
+    """
+    k = _check_k(k)
+    n = np.maximum(np.floor(k**0.25) - 1.0, 1.0)[..., None] + np.arange(4.0)
+    forces = np.sort(n**2 + k[..., None] / n**2, axis=-1)
     return (forces[..., 1] - forces[..., 0]) / forces[..., 0]
 
 
@@ -74,8 +141,8 @@ def _half_span_determinant(f: float, k: float, family: str) -> float:
 
     State Z = (y, y', y'', y'''), Z' = A Z with y'''' = -pi^2 f y'' - pi^4 k y. Clamped at s = 0:
     Z(0) = (0, 0, c1, c2). Symmetric modes need y'(1/2) = y'''(1/2) = 0, antisymmetric ones
-    y(1/2) = y''(1/2) = 0. The determinant is scaled by its Frobenius norm (a positive factor, so
-    its roots are unchanged) to stay O(1) for stiff foundations.
+    y(1/2) = y''(1/2) = 0. The determinant is divided by the squared Frobenius norm of the block
+    (a positive factor, so its roots are unchanged) to stay O(1) for stiff foundations.
     """
     a = np.array(
         [[0.0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1], [-(np.pi**4) * k, 0, -(np.pi**2) * f, 0]]
@@ -116,58 +183,71 @@ def clamped_determinant_forces(k: float, family: str, n_roots: int = 4, f_max: f
 
 
 # ---------------------------------------------------------------------------------- clamped: Galerkin
-class _ClampedBasis:
-    """phi_j(x) = (1 - x^2)^2 P_j(x) on x = 2 s - 1 in [-1, 1], j = 0..size-1, at Gauss points."""
+def _basis_functions(size: int, x: np.ndarray, derivatives: bool = True):
+    """phi_j(x), j = 0..size-1, at the points x: (values, d/dx, d^2/dx^2), or the values alone.
 
-    def __init__(self, size: int, quad_points: int):
-        leg = np.polynomial.legendre
-        x, w = leg.leggauss(quad_points)
-        self.x, self.w, self.s = x, w, 0.5 * (x + 1.0)
-        bubble = leg.poly2leg([1.0, 0.0, -2.0, 0.0, 1.0])  # (1 - x^2)^2 as a Legendre series
-        self.values, self.d1, self.d2 = (np.empty((size, x.size)) for _ in range(3))
-        for j in range(size):
-            c = leg.legmul(bubble, np.eye(size)[j])  # stays in the well-conditioned Legendre basis
-            self.values[j], self.d1[j], self.d2[j] = (leg.legval(x, leg.legder(c, d)) for d in range(3))
-        self.parity = np.array(["symmetric" if j % 2 == 0 else "antisymmetric" for j in range(size)])
-
-    def gram(self, a, b):
-        return (a * self.w) @ b.T
-
-
-@functools.lru_cache(maxsize=16)
-def _basis(size: int, quad_points: int) -> _ClampedBasis:
-    return _ClampedBasis(size, quad_points)
+    phi_j'' = P_{j+2}, phi_j' = (P_{j+3} - P_{j+1}) / (2j + 5) and
+    phi_j = [(P_{j+4} - P_{j+2}) / (2j + 7) - (P_{j+2} - P_j) / (2j + 3)] / (2j + 5), from
+    int_{-1}^x P_n = (P_{n+1} - P_{n-1}) / (2n + 1); Legendre P_n by (n+1) P_{n+1} = (2n+1) x P_n - n P_{n-1}.
+    """
+    p = np.empty((size + 4, x.size))
+    p[0], p[1] = 1.0, x
+    for n in range(1, size + 3):
+        p[n + 1] = ((2 * n + 1) * x * p[n] - n * p[n - 1]) / (n + 1)
+    j = np.arange(size)[:, None]
+    values = ((p[4:] - p[2:-2]) / (2 * j + 7) - (p[2:-2] - p[:-4]) / (2 * j + 3)) / (2 * j + 5)
+    if not derivatives:
+        return values
+    return values, (p[3:-1] - p[1:-3]) / (2 * j + 5), p[2:-2]
 
 
-@functools.lru_cache(maxsize=16)
-def _label_projections(size: int, n_sine: int = LABEL_SINES) -> np.ndarray:
-    """Sine coefficients of every basis function, for labelling (exact Gauss quadrature)."""
-    return _sine_projections(_basis(size, max(size + 12, 2 * n_sine + 20)), n_sine)
+@functools.lru_cache(maxsize=4)
+def _galerkin_matrices(size: int):
+    """int y_ss^2 ds, int y_s^2 ds, int y^2 ds on the basis (x = 2 s - 1: 8 int y_xx^2 dx,
+    2 int y_x^2 dx, int y^2 dx / 2), exact by (size + 12)-point Gauss quadrature.
+
+    By Legendre orthogonality the first is diagonal, the second has the offsets 0, +-2 and the third
+    0, +-2, +-4; only those diagonals are summed.
+    """
+    x, w = special.roots_legendre(size + 12)
+    grams = []
+    for c, a, band in zip((8.0, 2.0, 0.5), _basis_functions(size, x)[::-1], (0, 2, 4)):
+        g = np.zeros((size, size))
+        for d in range(0, min(band, size - 1) + 1, 2):
+            i = np.arange(size - d)
+            g[i, i + d] = g[i + d, i] = c * np.einsum("ij,ij->i", a[: size - d] * w, a[d:])
+        grams.append(g)
+    return tuple(grams)
 
 
-def _sine_projections(basis: _ClampedBasis, n_sine: int) -> np.ndarray:
-    """b[n-1, j] = 2 int_0^1 phi_j(s) sin(n pi s) ds: sine coefficients of each basis function."""
-    n = np.arange(1, n_sine + 1)[:, None]
-    sines = np.sin(n * np.pi * basis.s[None, :])
-    # ds = dx / 2, so 2 int ... ds = int ... dx
-    return (sines * basis.w) @ basis.values.T
+@functools.lru_cache(maxsize=4)
+def _sine_projections(size: int, n_sine: int) -> np.ndarray:
+    """b[n-1, j] = 2 int_0^1 phi_j(s) sin(n pi s) ds = int phi_j(x) sin(n pi (x + 1) / 2) dx, n = 1..n_sine,
+    by Gauss quadrature with max(size + 12, 2 n_sine + 20) points (rounded up to even).
+
+    sin(n pi (x + 1) / 2) is +-cos(n pi x / 2) for odd n and +-sin(n pi x / 2) for even n, and phi_j has
+    the parity of j, so b vanishes unless n + j is odd and the rest is twice the sum over x > 0."""
+    x, w = special.roots_legendre(2 * ((max(size + 12, 2 * n_sine + 20) + 1) // 2))
+    x, w = x[x > 0], 2.0 * w[x > 0]
+    values = _basis_functions(size, x, derivatives=False)
+    b = np.zeros((n_sine, size))
+    for first in (0, 1):  # n - 1 = first, first + 2, ... with j of the same parity
+        n = np.arange(first + 1, n_sine + 1, 2)[:, None]
+        b[first::2, first::2] = (np.sin(n * np.pi * 0.5 * (x + 1.0)) * w) @ values[first::2].T
+    return b
 
 
 def galerkin_basis_size(k=0.0, k_sine=None, n_modes: int = 8) -> int:
-    """Basis size that resolves the lowest ``n_modes`` clamped modes to ~1e-12.
+    """Basis size that resolves the lowest ``n_modes`` clamped modes to ~1e-12: 3 n + 24 functions for
+    the highest half-wave count n among the requested modes (at least 40).
 
-    A mode of n half-waves needs about 3 n + 24 functions (1 + 2 n/3 of them per half-wave
-    beyond a fixed 24), measured against a 260-function solution at constant k = n_cr^4: with 40
-    functions the error is 1e-12 at n_cr = 10, 5e-4 at n_cr = 20, 8e-2 at 30; with 3 n + 24 it is
-    < 1e-11 up to n_cr = 40. n is taken from the pinned spectrum of the same foundation (the
-    clamped modes sit within a half-wave of the pinned ones)."""
-    if k_sine is None:
-        k = float(_check_k(k))
-        pinned = pinned_spectrum(k, max(60, 2 * n_modes, int(2 * k**0.25) + n_modes))
-    else:
-        pinned = pinned_spectrum(np.asarray(k_sine, dtype=float), np.asarray(k_sine).size)
-    n_top = int(np.max(pinned.n[:max(n_modes, 1)])) + 1
-    return max(40, 3 * n_top + 24)
+    n is the highest count of the lowest ``n_modes`` pinned modes of the same foundation, plus one
+    (the clamped modes sit within a half-wave of the pinned ones). Measured against a 260-function
+    solution at constant k = n_cr^4: with 40 functions the error is 1e-12 at n_cr = 10, 5e-4 at
+    n_cr = 20, 8e-2 at 30; with 3 n + 24 it is < 1e-11 up to n_cr = 40 (4e-10 at n_cr = 1000, k = 1e12,
+    against 300 more functions)."""
+    pinned = pinned_spectrum(k if k_sine is None else k_sine, n_modes)
+    return max(40, 3 * (int(np.max(pinned.n)) + 1) + 24)
 
 
 def clamped_galerkin_spectrum(
@@ -177,57 +257,69 @@ def clamped_galerkin_spectrum(
 
     The foundation is the constant ``k`` (energy pi^4 k int y^2) or, when ``k_sine`` (shape (N,))
     is given, diagonal in the sine basis: energy pi^4 sum_n k_n b_n^2 / 2 with b_n the sine
-    coefficients of y (truncated at N terms; b_n decays like n^-3 for clamped shapes).
+    coefficients of y (truncated at N terms; b_n decays like n^-3 for clamped shapes). Sines beyond N
+    feel no foundation, so an f above (N + 1)^2 is refused (the truncation is too short).
     ``family`` restricts to one symmetry family. Half-wave counts: the dominant sine in int y'^2.
-    In x = 2 s - 1: int y_ss^2 ds = 8 int y_xx^2 dx, int y_s^2 ds = 2 int y_x^2 dx,
-    int y^2 ds = int y^2 dx / 2. ``basis_size`` None: :func:`galerkin_basis_size`.
+    ``basis_size`` None: :func:`galerkin_basis_size`.
     """
+    n_modes = require_n_modes(n_modes)
+    if k_sine is None:
+        k = require_k(k)
+    else:
+        k_sine = _check_k(k_sine)
     if basis_size is None:
         basis_size = galerkin_basis_size(k, k_sine, n_modes)
     basis_size = require_integer_at_least("basis_size", basis_size, 4)
-    basis = _basis(basis_size, basis_size + 12)
-    stiffness = 8.0 * basis.gram(basis.d2, basis.d2)
-    geometric = 2.0 * basis.gram(basis.d1, basis.d1)
+    stiffness, geometric, mass = _galerkin_matrices(basis_size)
     if k_sine is None:
-        k = float(_check_k(k))
-        stiffness = stiffness + np.pi**4 * k * 0.5 * basis.gram(basis.values, basis.values)
+        stiffness = stiffness + np.pi**4 * k * mass
     else:
-        k_sine = _check_k(k_sine)
-        basis_fine = _basis(basis_size, max(basis_size + 12, 2 * k_sine.size + 20))
-        b = _sine_projections(basis_fine, k_sine.size)
+        b = _sine_projections(basis_size, k_sine.size)
         stiffness = stiffness + np.pi**4 * 0.5 * (b.T * k_sine) @ b
-    families = FAMILIES if family is None else (family,)
-    forces, mode_shapes, labels = [], [], []
-    for fam in families:
-        idx = np.flatnonzero(basis.parity == fam)
-        lam, vec = linalg.eigh(stiffness[np.ix_(idx, idx)], geometric[np.ix_(idx, idx)])
+    parity = np.arange(basis_size) % 2  # phi_j has the parity of j: 0 symmetric, 1 antisymmetric
+    forces, vectors, labels = [], [], []
+    for fam in FAMILIES if family is None else (family,):
+        idx = np.flatnonzero(parity == FAMILIES.index(fam))
+        lam, vec = linalg.eigh(stiffness[np.ix_(idx, idx)], geometric[np.ix_(idx, idx)],
+                               subset_by_index=[0, min(n_modes, idx.size) - 1])
         forces.append(lam / np.pi**2)
-        mode_shapes.append((idx, vec))
+        full = np.zeros((basis_size, lam.size))
+        full[idx] = vec
+        vectors.append(full)
         labels += [fam] * lam.size
     forces = np.concatenate(forces)
     order = np.argsort(forces)[:n_modes]
-    all_vectors = [(idx, vec[:, j]) for idx, vec in mode_shapes for j in range(vec.shape[1])]
-    half_waves = [_dominant_sine(basis_size, *all_vectors[i]) for i in order]
-    return Spectrum(forces[order], np.array(half_waves), tuple(labels[i] for i in order))
+    lowest = forces[order]
+    if not np.all(lowest > 0):  # the Rayleigh quotient of k >= 0 is > 0: anything else is round-off
+        raise ParameterError("k", "this foundation",
+                             f"one the Galerkin solve resolves (it gave f = {lowest.min():.6g})")
+    if k_sine is not None and lowest[-1] > (k_sine.size + 1) ** 2:
+        raise ParameterError("k_sine", f"{k_sine.size} terms", f"more terms (f = {lowest[-1]:.6g} is above "
+                             f"(N + 1)^2 = {(k_sine.size + 1) ** 2}, where the sines without foundation begin)")
+    half_waves = _dominant_sines(np.concatenate(vectors, axis=1)[:, order])
+    return Spectrum(lowest, half_waves, tuple(labels[i] for i in order))
 
 
-def _dominant_sine(size: int, idx, coef) -> int:
-    """Half-wave count n: the sine sin(n pi s) carrying the largest share of int y'^2.
+def _dominant_sines(coef: np.ndarray) -> np.ndarray:
+    """Half-wave counts n of the modes y = sum_j coef[j, m] phi_j: the sine sin(n pi s) carrying the
+    largest share of int y'^2.
 
-    With y = sum b_n sin(n pi s), int y'^2 ds = sum (n pi b_n)^2 / 2, so the shares are n^2 b_n^2.
-    This is the same label as the FE models' (``fem_rodmatrix.post.modes``): it gives the bare
-    clamped modes (f = 4, 8.18, 16, 24.2) the labels 1, 2, 3, 4.
+    With y = sum b_n sin(n pi s), int y'^2 ds = sum (n pi b_n)^2 / 2, so the shares are n^2 b_n^2,
+    taken over n = 1..size (a basis of ``size`` polynomials resolves fewer half-waves), b_n by
+    (2 size + 20)-point Gauss quadrature. This is the same label as the FE models'
+    (``fem_rodmatrix.post.modes``): it gives the bare clamped modes (f = 4, 8.18, 16, 24.2) the
+    labels 1, 2, 3, 4.
     """
-    full = np.zeros(size)
-    full[idx] = coef
-    b = _label_projections(size) @ full
-    n = np.arange(1, b.size + 1)
-    return int(np.argmax((n * b) ** 2) + 1)
+    size = coef.shape[0]
+    x, w = special.roots_legendre(2 * size + 20)
+    y = coef.T @ _basis_functions(size, x, derivatives=False)
+    n = np.arange(1, size + 1)
+    b = (y * w) @ np.sin(n[:, None] * np.pi * 0.5 * (x + 1.0)).T
+    return np.argmax((n * b) ** 2, axis=1) + 1
 
 
 def clamped_spectrum(k=0.0, k_sine=None, n_modes: int = 8, basis_size: int | None = None) -> Spectrum:
     """Clamped spectrum (Galerkin), the default entry point for constant or sine-diagonal k."""
-    require_nonnegative("n_modes", n_modes)
     return clamped_galerkin_spectrum(k=k, k_sine=k_sine, basis_size=basis_size, n_modes=n_modes)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..analytic.foundation import DEFAULT_FOUNDATION, FOUNDATIONS, OUTER_FOR_FOUNDATION
 from ..config import ROD_ENDS
-from ..errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative
+from ..errors import ParameterError, require_choice, require_integer_at_least
 from .common import add_rod_matrix_options, print_json, rod_matrix_from_args
 
 
@@ -18,34 +18,35 @@ def register(subparsers) -> None:
     )
     p.add_argument("--ends", required=True, help="rod ends: pinned or clamped")
     source = p.add_mutually_exclusive_group(required=True)
-    source.add_argument("--k", type=float, help="constant dimensionless spring stiffness K L^4/(pi^4 E_r I_r)")
-    source.add_argument("--eta", type=float, help="dimensionless matrix stiffness E_m L^4/(E_r I_r)")
+    source.add_argument("--k", type=float, help="constant dimensionless spring stiffness K L^4/(pi^4 E_r I_r), "
+                        "at most 1e12")
+    source.add_argument("--eta", type=float, help="dimensionless matrix stiffness E_m L^4/(E_r I_r), at most 1e12")
     p.add_argument("--foundation", default=DEFAULT_FOUNDATION, help="one of " + ", ".join(FOUNDATIONS))
     p.add_argument("--outer", default="sleeve", help="outer surface for exact-finite: free or sleeve")
     p.add_argument("--k-mode", default="per-mode", help="per-mode (each mode its own K_n, default) or "
                    "critical (one k from the critical mode, the paper's Fig 6A axis)")
-    p.add_argument("--modes", type=int, default=6, help="number of modes to report")
+    p.add_argument("--modes", type=int, default=6, help="number of modes to report (2 to 200)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_rod_matrix_options(p)
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from ..analytic import reference
+    from ..analytic import reference, winkler
     from ..analytic.spectrum import Spectrum
-    from ..config import matrix_youngs_modulus_pa
+    from ..config import matrix_youngs_modulus_pa, require_eta
 
     require_choice("ends", args.ends, ROD_ENDS)
     require_choice("foundation", args.foundation, FOUNDATIONS)
     require_choice("outer", args.outer, OUTER_FOR_FOUNDATION)
-    n_modes = require_integer_at_least("modes", args.modes, 2)
+    n_modes = winkler.require_n_modes(require_integer_at_least("modes", args.modes, 2), "modes")
     rod, matrix = rod_matrix_from_args(args)
     if args.k is not None:
-        k = require_nonnegative("k", args.k)
+        k = winkler.require_k(args.k)
         spectrum: Spectrum = reference.spectrum_for_k(args.ends, k, n_modes)
         eta = None
     else:
-        eta = require_nonnegative("eta", args.eta)
+        eta = require_eta(args.eta)
         if eta == 0.0:
             raise ParameterError("eta", eta, "> 0 with --eta (use --k 0 for the bare rod)")
         spectrum, k = reference.winkler_spectrum(

@@ -6,13 +6,34 @@ from __future__ import annotations
 import numpy as np
 
 from ..analytic import winkler
+from ..errors import ParameterError, require_positive
+
+#: largest k_max: every clamped crossing k = (m^2 - 1)^2 up to k_max is found by a Brent search of
+#: Galerkin solves (30 at 1e6: ~15 s here; 99 at 1e8: ~70 s)
+K_MAX_PLOT = 1e6
+
+
+def require_k_max(k_max) -> float:
+    """0 < k_max <= K_MAX_PLOT."""
+    x = require_positive("k_max", k_max)
+    if x > K_MAX_PLOT:
+        raise ParameterError("k_max", k_max, f"<= {K_MAX_PLOT:g} (each clamped degeneracy below k_max is searched)")
+    return x
+
+
+def _degeneracy_counts(k_max: float) -> np.ndarray:
+    """m = 1..m_max, m_max = floor(k_max^(1/4)) + 1: covers pinned m^2 (m+1)^2 and clamped (m^2 - 1)^2 <= k_max."""
+    return np.arange(1, int(k_max**0.25) + 2)
 
 
 def winkler_curves(k_max: float = 1e4, points: int = 3000):
-    """Logarithmic k grid on [1, k_max] with every degeneracy on it, and Delta f / f_cr there."""
+    """Logarithmic k grid on [1, k_max] with every degeneracy on it (eq 6 and (m^2 - 1)^2), and
+    Delta f / f_cr there."""
+    k_max = require_k_max(k_max)
+    m = _degeneracy_counts(k_max)
     k = np.geomspace(1.0, k_max, points)
-    k = np.union1d(k, winkler.pinned_degeneracy_k(np.arange(1, 12)))
-    k = np.union1d(k, (np.arange(2, 12) ** 2 - 1.0) ** 2)
+    k = np.union1d(k, winkler.pinned_degeneracy_k(m))
+    k = np.union1d(k, (m[1:] ** 2 - 1.0) ** 2)
     k = k[k <= k_max]
     return k, winkler.pinned_delta_f_over_f_cr(k), winkler.clamped_delta_f_over_f_cr(k)
 
@@ -25,9 +46,10 @@ def plot_winkler(path, k_max: float = 1e4, points: int = 3000) -> None:
     import matplotlib.pyplot as plt
 
     k, pinned, clamped = winkler_curves(k_max, points)
+    m = _degeneracy_counts(k_max)
     fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
-    pinned_zeros = winkler.pinned_degeneracy_k(np.arange(1, 10)).astype(float)
-    clamped_zeros = winkler.clamped_degeneracy_k(int(np.sqrt(np.sqrt(k_max)) + 1) + 1)
+    pinned_zeros = winkler.pinned_degeneracy_k(m).astype(float)
+    clamped_zeros = winkler.clamped_degeneracy_k(max(1, int(np.sum((m[1:] ** 2 - 1.0) ** 2 <= k_max))))
     for ax, curve, zeros, label, rule in (
         (axes[0], pinned, pinned_zeros, "pinned (free to rotate)", "k = m²(m+1)²"),
         (axes[1], clamped, clamped_zeros, "clamped (fixed)", "k = (m²−1)²"),
