@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from ..config import MatrixSpec, RodSpec, require_eta
+from ..config import ROD_ENDS, MatrixSpec, RodSpec, require_eta
 from ..errors import ParameterError, require_choice
 from . import winkler
 from .foundation import DEFAULT_FOUNDATION, k_from_eta
@@ -45,9 +45,9 @@ def per_mode_k(eta, rod: RodSpec, matrix: MatrixSpec, n_terms: int, foundation=D
 
 
 def pinned_terms_per_mode(eta, rod: RodSpec, matrix: MatrixSpec, foundation=DEFAULT_FOUNDATION,
-                          outer="sleeve", n_modes: int = 8) -> tuple[int, float]:
-    """Terms N holding the lowest ``n_modes`` of f_n = n^2 + k_n / n^2 for per-mode k_n (eq 4), and the
-    n_modes-th lowest f, f_m.
+                          outer="sleeve", n_modes: int = 8) -> tuple[int, float, np.ndarray]:
+    """Terms N holding the lowest ``n_modes`` of f_n = n^2 + k_n / n^2 for per-mode k_n (eq 4), the
+    n_modes-th lowest f, f_m, and those k_n (n = 1..N).
 
     N doubles from 2 (n_modes + 16) until f_m over n = 1..N is <= (N + 1)^2, below every f_n > n^2
     with n > N (:func:`winkler.require_complete`); refused (naming eta) where that needs more than
@@ -56,9 +56,10 @@ def pinned_terms_per_mode(eta, rod: RodSpec, matrix: MatrixSpec, foundation=DEFA
     n_terms = 2 * (n_modes + 16)
     while True:
         n = np.arange(1, n_terms + 1)
-        f_m = float(np.sort(n**2 + per_mode_k(eta, rod, matrix, n_terms, foundation, outer) / n**2)[n_modes - 1])
+        k_n = per_mode_k(eta, rod, matrix, n_terms, foundation, outer)
+        f_m = float(np.sort(n**2 + k_n / n**2)[n_modes - 1])
         if f_m <= (n_terms + 1) ** 2:
-            return n_terms, f_m
+            return n_terms, f_m, k_n
         if n_terms >= PINNED_TERMS_MAX:
             raise ParameterError("eta", eta, f"a value whose lowest {n_modes} modes have n <= {PINNED_TERMS_MAX} "
                                  f"(foundation {foundation}: f_{n_modes} = {f_m:.4g} at n <= {n_terms})")
@@ -78,10 +79,10 @@ def winkler_spectrum(eta, ends: str, rod: RodSpec, matrix: MatrixSpec, foundatio
     require_choice("k_mode", k_mode, K_MODES)
     eta = require_eta(eta)
     n_modes = winkler.require_n_modes(n_modes)
-    n_terms, f_m = pinned_terms_per_mode(eta, rod, matrix, foundation, outer, n_modes)
-    if ends == "clamped":
+    n_terms, f_m, k_n = pinned_terms_per_mode(eta, rod, matrix, foundation, outer, n_modes)
+    if ends == "clamped":  # the clamped modes need more sine terms than the pinned count
         n_terms = max(CLAMPED_SINE_TERMS_MIN, CLAMPED_SINES_PER_HALF_WAVE * math.ceil(math.sqrt(f_m)))
-    k_n = per_mode_k(eta, rod, matrix, n_terms, foundation, outer)
+        k_n = per_mode_k(eta, rod, matrix, n_terms, foundation, outer)
     n_cr = winkler.pinned_spectrum(k_n, 1).critical_n
     if n_cr > winkler.N_CR_MAX:
         raise ParameterError("eta", eta, f"a value with critical half-wave count <= {winkler.N_CR_MAX} "
@@ -95,7 +96,7 @@ def winkler_spectrum(eta, ends: str, rod: RodSpec, matrix: MatrixSpec, foundatio
 
 def spectrum_for_k(ends: str, k, n_modes: int = 8) -> Spectrum:
     """Spectrum for a constant k (scalar) or a per-mode / sine-diagonal k_n (array, n = 1..N)."""
-    require_choice("ends", ends, ("pinned", "clamped"))
+    require_choice("ends", ends, ROD_ENDS)
     k = np.asarray(k, dtype=float)
     if ends == "pinned":
         return winkler.pinned_spectrum(k, n_modes)

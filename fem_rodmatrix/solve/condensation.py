@@ -145,16 +145,13 @@ class Condensation:
         s1 = k_rr - schur
         self.S1 = 0.5 * (s1 + s1.T)
         t2 = time.perf_counter()
-        self.timings = {"factorisation": t1 - t0, "condensation": t2 - t1}
-        if factorisation is not None:  # re-used: its cost was counted where it was made
-            del self.timings["factorisation"]
+        # a re-used factorisation was counted where it was made
+        self.timings = ({} if factorisation is not None else {"factorisation": t1 - t0}) | {"condensation": t2 - t1}
 
     def solve_columns(self, rhs_local) -> np.ndarray:
         """``K_ff^{-1} B`` for a block of right-hand sides (one MUMPS multi-RHS solve with the
         existing factorisation). ``rhs_local``: this rank's rows of B (the layout of K_ff), shape
         (n_local, m); returns this rank's rows of the solution."""
-        from petsc4py import PETSc
-
         comm = self.k_ff.getComm()
         block = np.asfortranarray(rhs_local, dtype=float)
         n_loc, m = block.shape
