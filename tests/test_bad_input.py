@@ -184,6 +184,10 @@ CLI_CASES = [
     ("report-without-study", ["report", f"{OUT}-no-study"], "run directory", "no study.json beside the results"),
     ("report-incomplete-rows", ["report", f"{OUT}-incomplete-rows"], "run directory",
      "result rows without modes, f_cr, ... (refused before any plot)"),
+    # issue 11: sweep data safety, paths, study validation (sweep / study)
+    # issue 11: report and output files (report / render / VTK / mesh)
+    # issue 11: command-line options (buckle / winkler / cli)
+    # issue 11: derived quantities and resolution (config / resolution)
 ]
 
 
