@@ -23,12 +23,28 @@ def _forces(beam, ends, extra=None, n=6):
     kg = beam.geometric_stiffness().toarray()
     free = beam.free_dofs(ends)
     pairs = dense_buckling_modes(k[np.ix_(free, free)], kg[np.ix_(free, free)], n)
-    assert np.all(pairs.residuals < 1e-12), pairs.residuals
-    # invariant: each eigenvalue is the Rayleigh quotient of its vector
-    v = pairs.vectors
-    rq = np.einsum("ij,ij->j", v, k[np.ix_(free, free)] @ v) / np.einsum("ij,ij->j", v, kg[np.ix_(free, free)] @ v)
-    np.testing.assert_allclose(rq, pairs.values, rtol=1e-7)
+    assert np.all(pairs.residuals < 1e-12), pairs.residuals  # LAPACK: backward error ~ m eps
+    _assert_rayleigh_quotients(k[np.ix_(free, free)], kg[np.ix_(free, free)], pairs)
     return pairs.f
+
+
+def _assert_rayleigh_quotients(k, kg, pairs):
+    """Each eigenvalue is the Rayleigh quotient of its vector, to what round-off allows.
+
+    With r = K v - lam K_G v: RQ - lam = v^T r / v^T K_G v, and forming the two quadratic forms in
+    floating point adds at most m eps (|v|^T |K| |v| + lam |v|^T |K_G| |v|) (Higham, Accuracy and
+    Stability, sec 3.1; factor 10 of margin). Both terms scale with the conditioning of K (element
+    size ratios), so the check holds on every CPU and BLAS; a fixed rtol does not (1.2e-7 on 150
+    random nodes on one machine, 1.3e-8 on another, against an old rtol of 1e-7)."""
+    v, lam = pairs.vectors, pairs.values
+    vkgv = np.einsum("ij,ij->j", v, kg @ v)
+    rq = np.einsum("ij,ij->j", v, k @ v) / vkgv
+    r = k @ v - (kg @ v) * lam
+    av = np.abs(v)
+    rounding = 10 * k.shape[0] * np.finfo(float).eps * (
+        np.einsum("ij,ij->j", av, np.abs(k) @ av) + np.abs(lam) * np.einsum("ij,ij->j", av, np.abs(kg) @ av))
+    bound = (np.linalg.norm(v, axis=0) * np.linalg.norm(r, axis=0) + rounding) / vkgv
+    assert np.all(np.abs(rq - lam) <= bound), (np.abs(rq - lam), bound)
 
 
 def _clamped_determinant(f, k):
@@ -116,8 +132,13 @@ def test_winkler_clamped_vs_determinant(k):
 
 
 def test_winkler_on_nonuniform_nodes():
+    """Random but well-conditioned nodes: a uniform grid of 151 elements, each interior node moved by
+    up to 30 % of h (element lengths 0.4 h .. 1.6 h, so the stiffness conditioning is that of a
+    uniform mesh within a factor 4^3)."""
     rng = np.random.default_rng(1)
-    x = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0, 1, 150)]))
+    h = 1.0 / 151
+    x = np.linspace(0.0, 1.0, 152)
+    x[1:-1] += rng.uniform(-0.3 * h, 0.3 * h, 150)
     beam = HermiteBeam(x)
     f = _forces(beam, "pinned", beam.foundation(100.0), n=3)
     np.testing.assert_allclose(f, [100 / 9 + 9, 16 + 100 / 16, 25 + 4], rtol=1e-5)
