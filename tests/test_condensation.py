@@ -95,11 +95,23 @@ def test_condensed_equals_full_slepc(problem, ends, eta):
         assert ks[d, d] == 1.0 and abs(ks[d]).sum() == 1.0 and abs(gs[d]).sum() == 0.0
 
 
-def test_stiffness_is_linear_in_eta(problem):
+@pytest.mark.parametrize("eta", [0.3, 40.0])
+def test_condensed_stiffness_is_the_coupled_static_response(problem, eta):
+    """S(eta) = K_rod + eta S_1 must give the rod displacement of the whole coupled system: solve
+    [[eta K_ff, eta K_fr], [eta K_rf, K_rod + eta K_rr]] [u; q] = [0; F] directly (sparse LU of the
+    unreduced system, an independent route) and compare q with S(eta)^-1 F."""
     beam, k_ff, k_fr, k_rr, *_ = problem
     cond = Condensation(k_ff, k_fr, k_rr)
     k_rod = beam.stiffness()
-    np.testing.assert_allclose(cond.stiffness(2.0, k_rod) - cond.stiffness(1.0, k_rod), cond.S1)
+    free = beam.free_dofs("pinned")
+    load = np.sin(np.linspace(0.3, 2.9, beam.ndofs))  # any rod load
+    full = sp.bmat([[eta * k_ff, eta * k_fr], [eta * k_fr.T, k_rod + eta * sp.csr_matrix(k_rr)]]).tocsr()
+    keep = np.r_[np.arange(k_ff.shape[0]), k_ff.shape[0] + free]
+    q_full = spla.spsolve(full[keep][:, keep].tocsc(), np.r_[np.zeros(k_ff.shape[0]), load[free]])[-free.size:]
+    s = cond.stiffness(eta, k_rod)
+    q_cond = np.linalg.solve(s[np.ix_(free, free)], load[free])
+    # both are backward stable solves of systems with cond ~ 1e6-1e8: 1e-7 leaves ~100x margin
+    np.testing.assert_allclose(q_cond, q_full, rtol=1e-7, atol=1e-7 * abs(q_full).max())
 
 
 def test_ritz_basis_gives_upper_bounds(problem):

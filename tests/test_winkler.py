@@ -147,6 +147,9 @@ def test_pinned_spectrum_is_the_brute_force_minimum(eta):
     np.testing.assert_array_equal(s.n, n[:8])
     np.testing.assert_allclose(s.forces, f[:8], rtol=1e-14)
     assert k_cr == pytest.approx(float(foundation.k_from_eta(eta, n[0], rod, matrix)), rel=1e-14)
+    # regression pins of the brute-force reference itself (eq 4 with eq 7's K_n, minimised over
+    # n <= 4000 by _brute_force_pinned when this test was written): they catch a change that moves
+    # both the spectrum and the brute force, which the comparisons above cannot
     expected = {1e9: (62, 8924.894745977588), 1e10: (117, 33999.70703463651)}
     if eta in expected:
         assert (s.critical_n, s.f_cr) == (expected[eta][0], pytest.approx(expected[eta][1], rel=1e-12))
