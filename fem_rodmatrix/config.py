@@ -8,7 +8,10 @@ dimensionless stiffness ``eta = E_m L^4 / (E_r I_r)`` (paper 001, eq 1).
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
+
+import numpy as np
 
 from .errors import ParameterError, require_nonnegative, require_open_interval, require_positive
 
@@ -17,6 +20,32 @@ OUTER_SURFACE = ("free", "sleeve", "fixed")
 MATRIX_ENDS = ("sliding", "glued", "free")
 #: how the rod is tied to the matrix: over its real radius (converges) or along its axis line (Abaqus)
 COUPLINGS = ("surface", "line")
+
+
+#: every length (rod radius and length, matrix radius) lies in this range, in metres
+LENGTH_RANGE_M = (1e-30, 1e30)
+#: the SI scales the results are converted with, E_r I_r (N m^2), the Euler load pi^2 E_r I_r / L^2 (N)
+#: and the modulus unit E_r I_r / L^4 (Pa; E_m = eta times it), lie in this range: far inside the
+#: normal floats (1e-308..1e308), so the dimensionless results (f <= ~1e7, k <= ~1e14) times them
+#: neither overflow nor underflow (issue 11: 1e308 Pa gave Infinity in the JSON, 1e-310 Pa "E_m = 0 Pa")
+SI_SCALE_RANGE = (1e-100, 1e100)
+
+
+def require_length_m(parameter: str, value) -> float:
+    """A length in metres: finite, > 0 and within :data:`LENGTH_RANGE_M`."""
+    x = require_positive(parameter, value)
+    lo, hi = LENGTH_RANGE_M
+    if not lo <= x <= hi:
+        raise ParameterError(parameter, value, f"a length in [{lo:g}, {hi:g}] m")
+    return x
+
+
+def _require_scale(parameter: str, value, quantity: str, scale: float, unit: str) -> None:
+    """Refuse a derived SI scale outside :data:`SI_SCALE_RANGE` (overflow, underflow, subnormal)."""
+    lo, hi = SI_SCALE_RANGE
+    if not (math.isfinite(scale) and lo <= scale <= hi):
+        raise ParameterError(parameter, value, f"a value giving {quantity} in [{lo:g}, {hi:g}] {unit} "
+                             f"(this one gives {scale:.3g}: the SI results would overflow or underflow)")
 
 
 #: largest rod slenderness L / a accepted (the paper's rod: 956; verified against the exact reference
@@ -34,14 +63,29 @@ class RodSpec:
 
     def __post_init__(self):
         require_positive("rod_youngs_modulus_pa", self.youngs_modulus_pa)
-        require_positive("rod_radius_m", self.radius_m)
-        require_positive("length_m", self.length_m)
+        require_length_m("rod_radius_m", self.radius_m)
+        require_length_m("length_m", self.length_m)
         if self.radius_m >= self.length_m:
             raise ParameterError("rod_radius_m", self.radius_m, f"< length_m = {self.length_m}")
         if self.length_m > MAX_SLENDERNESS * self.radius_m * (1 + 1e-12):  # L/a = 1e6 itself is accepted
             raise ParameterError("rod_radius_m", self.radius_m, f">= length_m / {MAX_SLENDERNESS:g} = "
                                  f"{self.length_m / MAX_SLENDERNESS:.3g} m (slenderness L/a <= {MAX_SLENDERNESS:g}; "
                                  "the harmonic model is verified down to a/L = 1e-6)")
+        self._check_scales()
+
+    def _check_scales(self) -> None:
+        """E_r I_r, the Euler load and E_r I_r / L^4 within :data:`SI_SCALE_RANGE` (lengths are
+        already in range, so an out-of-range scale is the modulus's doing)."""
+        e = self.youngs_modulus_pa
+        _require_scale("rod_youngs_modulus_pa", e, "E_r I_r = E_r pi a^4 / 4", self.bending_stiffness_nm2, "N m^2")
+        _require_scale("rod_youngs_modulus_pa", e, "the Euler load pi^2 E_r I_r / L^2", self.euler_load_n, "N")
+        _require_scale("rod_youngs_modulus_pa", e, "the modulus unit E_r I_r / L^4 (E_m = eta times it)",
+                       self.modulus_unit_pa, "Pa")
+
+    @property
+    def modulus_unit_pa(self) -> float:
+        """E_r I_r / L^4: E_m of eta = 1 (paper 001, eq 1)."""
+        return self.bending_stiffness_nm2 / self.length_m**4
 
     @property
     def second_moment_m4(self) -> float:
@@ -67,7 +111,7 @@ class MatrixSpec:
     poisson: float = 0.495
 
     def __post_init__(self):
-        require_positive("matrix_radius_m", self.radius_m)
+        require_length_m("matrix_radius_m", self.radius_m)
         require_open_interval("matrix_poisson", self.poisson, -1.0, 0.5)
 
     def check_contains(self, rod: RodSpec) -> None:
@@ -77,13 +121,36 @@ class MatrixSpec:
 
 
 def matrix_youngs_modulus_pa(eta, rod: RodSpec):
-    """E_m = eta E_r I_r / L^4 (inverse of paper 001, eq 1)."""
-    return eta * rod.bending_stiffness_nm2 / rod.length_m**4
+    """E_m = eta E_r I_r / L^4 (inverse of paper 001, eq 1). Refuses (naming eta) an E_m that is not
+    finite, or that underflows to zero or a subnormal number while eta > 0 (arrays: checked as a whole)."""
+    e_m = eta * rod.modulus_unit_pa
+    values = np.atleast_1d(np.asarray(e_m, dtype=float))
+    etas = np.broadcast_to(np.asarray(eta, dtype=float), values.shape)
+    bad = ~np.isfinite(values) | ((etas > 0) & (np.abs(values) < sys.float_info.min))
+    if np.any(bad):
+        i = int(np.flatnonzero(bad)[0])
+        raise ParameterError("eta", float(etas.flat[i]), f"a value giving a representable E_m = eta E_r I_r / L^4 "
+                             f"(this one gives {float(values.flat[i]):.3g} Pa with E_r I_r / L^4 = "
+                             f"{rod.modulus_unit_pa:.3g} Pa)")
+    return e_m
 
 
 def eta_from_matrix_modulus(matrix_youngs_modulus_pa, rod: RodSpec):
-    """eta = E_m L^4 / (E_r I_r) (paper 001, eq 1)."""
-    return matrix_youngs_modulus_pa * rod.length_m**4 / rod.bending_stiffness_nm2
+    """eta = E_m L^4 / (E_r I_r) (paper 001, eq 1). Refuses (naming matrix_youngs_modulus_pa) an E_m
+    that is subnormal, or whose eta overflows, underflows to zero or a subnormal number, or exceeds
+    :data:`ETA_MAX`."""
+    e_m = float(matrix_youngs_modulus_pa)
+    eta = e_m / rod.modulus_unit_pa
+    tiny = sys.float_info.min
+    if not math.isfinite(eta) or (e_m > 0 and (e_m < tiny or eta < tiny)):
+        raise ParameterError("matrix_youngs_modulus_pa", matrix_youngs_modulus_pa,
+                             f"a modulus giving a representable eta = E_m L^4 / (E_r I_r) (E_r I_r / L^4 = "
+                             f"{rod.modulus_unit_pa:.3g} Pa; this gives eta = {eta:.3g})")
+    if eta > ETA_MAX:
+        raise ParameterError("matrix_youngs_modulus_pa", matrix_youngs_modulus_pa,
+                             f"<= {ETA_MAX * rod.modulus_unit_pa:.4g} Pa (eta = E_m L^4 / (E_r I_r) <= {ETA_MAX:g}; "
+                             f"this gives eta = {eta:.3g})")
+    return eta
 
 
 #: largest eta the FE models accept: the critical half-wave count grows like ~eta^(1/4) / 3 (~330 at

@@ -130,6 +130,15 @@ class BucklingResult:
 
     # -- output --------------------------------------------------------------------------------
     def to_json(self) -> dict:
+        """The JSON object (module docstring); any non-finite number becomes null and is named in
+        ``warnings`` (JSON has no NaN or Infinity)."""
+        out, replaced = json_safe(self._json_fields())
+        if replaced:
+            out["warnings"] = out["warnings"] + [f"non-finite values written as null: {', '.join(replaced[:8])}"
+                                                 + (f" and {len(replaced) - 8} more" if len(replaced) > 8 else "")]
+        return out
+
+    def _json_fields(self) -> dict:
         return {
             "eta": self.eta,
             "ends": self.ends,
@@ -158,7 +167,7 @@ class BucklingResult:
         }
 
     def dumps(self) -> str:
-        return json.dumps(self.to_json(), indent=2)
+        return json.dumps(self.to_json(), indent=2, allow_nan=False)
 
 
 def mode_records(beam, ends: str, f, q, participation, residuals, *, planes: int = 1,
@@ -228,6 +237,30 @@ def _num(x):
         return None
     x = float(x)
     return x if math.isfinite(x) else None
+
+
+def json_safe(obj, path: str = "") -> tuple:
+    """``(copy, replaced)``: ``obj`` (dicts, lists, tuples, numbers, numpy scalars) with every
+    non-finite float replaced by None, and the paths (``k_eff[0].K_n_per_m2``) of the replaced ones."""
+    replaced: list[str] = []
+
+    def walk(x, where):
+        if isinstance(x, dict):
+            return {k: walk(v, f"{where}.{k}" if where else str(k)) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [walk(v, f"{where}[{i}]") for i, v in enumerate(x)]
+        if isinstance(x, (bool, np.bool_)):
+            return bool(x)
+        if isinstance(x, (int, np.integer)):
+            return int(x)
+        if isinstance(x, (float, np.floating)):
+            if math.isfinite(x):
+                return float(x)
+            replaced.append(where)
+            return None
+        return x
+
+    return walk(obj, path), replaced
 
 
 def _global_warnings(modes) -> list[str]:

@@ -188,6 +188,21 @@ CLI_CASES = [
     # issue 11: report and output files (report / render / VTK / mesh)
     # issue 11: command-line options (buckle / winkler / cli)
     # issue 11: derived quantities and resolution (config / resolution)
+    ("rod-modulus-overflows-json", ["buckle", "--rod-youngs-modulus-pa", "1e308", "--rod-radius-m", "0.009",
+     "--matrix-radius-m", "0.01", "--eta", "2e4", "--json"], "rod_youngs_modulus_pa",
+     "E_r I_r ~ 5e299 N m^2: K_n in N/m^2 overflowed to Infinity in the JSON"),
+    ("rod-modulus-subnormal-em-zero", ["buckle", "--rod-youngs-modulus-pa", "1e-310", "--matrix-youngs-modulus-pa",
+     "0"], "rod_youngs_modulus_pa", "subnormal E_r: E_r I_r underflows to 0 (was a ZeroDivisionError)"),
+    ("rod-modulus-subnormal", ["buckle", "--rod-youngs-modulus-pa", "1e-310", "--eta", "1e3"],
+     "rod_youngs_modulus_pa", "subnormal E_r (printed E_m = 0 Pa and a 0 N load)"),
+    ("winkler-rod-modulus-overflows", ["winkler", "--ends", "pinned", "--eta", "1e3", "--rod-youngs-modulus-pa",
+     "1e300", "--json"], "rod_youngs_modulus_pa", "Winkler with an E_r whose SI scales overflow"),
+    ("matrix-modulus-subnormal", ["buckle", "--matrix-youngs-modulus-pa", "1e-310"], "matrix_youngs_modulus_pa",
+     "subnormal E_m (eta underflows)"),
+    ("matrix-modulus-eta-too-large", ["buckle", "--matrix-youngs-modulus-pa", "1e300"],
+     "matrix_youngs_modulus_pa", "E_m whose eta exceeds 1e12 (the message named eta)"),
+    ("length-overflows", ["buckle", "--eta", "1", "--length-m", "1e40", "--rod-radius-m", "1e36",
+     "--matrix-radius-m", "1e37"], "rod_radius_m", "lengths whose fourth powers overflow"),
 ]
 
 

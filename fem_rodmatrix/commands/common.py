@@ -57,5 +57,7 @@ def check_3d_mesh_budget(rod, matrix, spec, parameter: str = "rod_element_size_m
 
 
 def print_json(obj) -> None:
-    json.dump(obj, sys.stdout, indent=2)
+    from ..result import json_safe  # JSON has no NaN/Infinity: null (BucklingResult.to_json names them)
+
+    json.dump(json_safe(obj)[0], sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")
