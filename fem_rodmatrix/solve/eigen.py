@@ -142,7 +142,7 @@ def slepc_buckling_modes(k: PETSc.Mat, kg: PETSc.Mat, n_modes: int, *, tol: floa
     pc.setType(PETSc.PC.Type.LU)
     pc.setFactorSolverType("mumps")
     eps.solve()
-    from .condensation import check_mumps
+    from .factorize import check_mumps
 
     check_mumps(pc.getFactorMatrix())  # a failed factorisation would otherwise pass silently
     nconv = eps.getConverged()
