@@ -5,15 +5,28 @@ preparation serves both end conditions and every eta.
 
 Rows are flat dicts with the columns of ``results.csv`` (see ``sweep.ROW_DOC``). The ``winkler``
 model is the analytic one (``fem_rodmatrix.analytic``); the FE models plug in here.
+
+Importing gmsh (4.8) resets SIGINT to the default action, which kills the process on Ctrl-C without
+letting the sweep save its tables: the FE back ends are loaded with gmsh imported first and Python's
+handler put back (:func:`restore_sigint`), and every ``prepare`` restores it again.
 """
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 
 from .analytic.reference import winkler_spectrum
 from .errors import ParameterError
 from .study import CaseSpec, StudySpec
+
+
+def winkler_case_spectrum(study: StudySpec, case: CaseSpec, eta: float, ends: str):
+    """The spectrum of a ``winkler`` case (``case.foundation``, each sine mode its own K_n)."""
+    spectrum, _ = winkler_spectrum(eta, ends, study.rod, study.matrix_for(case), case.foundation,
+                                   case.outer if case.outer != "fixed" else "sleeve", "per-mode", case.modes)
+    return spectrum
 
 
 class WinklerPrepared:
@@ -28,9 +41,7 @@ class WinklerPrepared:
 
     def solve(self, eta: float, ends: str) -> dict:
         t0 = time.perf_counter()
-        spectrum, _ = winkler_spectrum(eta, ends, self.study.rod, self.study.matrix_for(self.case), self.case.foundation,
-                                       self.case.outer if self.case.outer != "fixed" else "sleeve",
-                                       "per-mode", self.case.modes)
+        spectrum = winkler_case_spectrum(self.study, self.case, eta, ends)
         modes = [{"n": m["n"], "f": m["f"], "plane": "any", "kind": "local"} for m in spectrum.modes()]
         return {
             "f_cr": spectrum.f_cr, "delta_f_over_f_cr": spectrum.delta_f_over_f_cr,
@@ -47,16 +58,41 @@ def register_backend(model: str, factory) -> None:
     _BACKENDS[model] = factory
 
 
-def prepare(study: StudySpec, case: CaseSpec):
-    if case.model not in _BACKENDS:
+def _factory(model: str):
+    if model not in _BACKENDS:
         _load_fe_backends()
     try:
-        factory = _BACKENDS[case.model]
+        return _BACKENDS[model]
     except KeyError:
-        raise ParameterError("case.model", case.model, "one of " + ", ".join(sorted(_BACKENDS))) from None
-    return factory(study, case)
+        raise ParameterError("case.model", model, "one of " + ", ".join(sorted(_BACKENDS))) from None
+
+
+def prepare(study: StudySpec, case: CaseSpec):
+    factory = _factory(case.model)
+    try:
+        return factory(study, case)
+    finally:
+        restore_sigint()
+
+
+def writes_mode_shapes(model: str) -> bool:
+    """Whether prepared cases of ``model`` write VTK mode shapes (``write_vtk``)."""
+    return hasattr(_factory(model), "write_vtk")
+
+
+def restore_sigint() -> None:
+    """Ctrl-C raises KeyboardInterrupt again (gmsh's import sets SIGINT to SIG_DFL)."""
+    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is signal.SIG_DFL:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _load_fe_backends() -> None:
-    """Import the FE back ends (dolfinx) only when a study needs one."""
+    """Import the FE back ends (dolfinx) only when a study needs one; gmsh first (see module doc)."""
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        import gmsh  # noqa: F401
+    except ImportError:  # the FE back ends say so when they need it
+        pass
+    if threading.current_thread() is threading.main_thread() and before is not None:
+        signal.signal(signal.SIGINT, before)
     from . import fe_backends  # noqa: F401  (registers axisym / 3d)

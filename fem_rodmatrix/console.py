@@ -128,3 +128,8 @@ def stage(name: str):
     t0 = time.perf_counter()
     yield
     info(f"{name}: {format_seconds(time.perf_counter() - t0)}")
+
+
+def notice(message: str) -> None:
+    """A line shown at every verbosity without the warning prefix (e.g. a sweep's ``interrupted: ...``)."""
+    _emit(message, 0)

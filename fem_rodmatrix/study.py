@@ -5,10 +5,17 @@ tables (model + boundary conditions + mesh). Every case runs at every eta (or at
 ``eta_values``) for every end condition. ``--set key=value`` overrides use dotted paths into the
 TOML document before validation (``eta.points=5``, ``matrix.radius_m=0.02``, ``case.mesh=coarse``
 for all cases, ``case.1.mesh=fine`` for one).
+
+Refused at load, naming the key (``case.N.KEY`` for a case): wrong types (a TOML date, a number as
+label), a label or study name that is not a safe file name (:func:`fem_rodmatrix.rundir.safe_name`),
+repeated end conditions, eta values equal after the 12-digit rounding of :func:`point_id`, two cases
+with the same settings, one label for two different cases, ``case.modes`` beyond
+``winkler.MODES_MAX``, eta beyond ``config.ETA_MAX`` and more than ``MAX_POINTS`` points in all.
 """
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import tomllib
@@ -17,14 +24,24 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import COUPLINGS, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
+from .analytic.winkler import MODES_MAX
+from .config import COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
 from .errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative, require_positive
+from .rundir import safe_name
 
 MODELS = ("winkler", "axisym", "3d")
 MESH_LEVELS = ("coarse", "default", "fine")
 WINKLER_FOUNDATIONS = ("eq7", "eq8", "exact-infinite", "exact-finite")
 STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"
 DEFAULT_STUDY = "paper_fe"
+#: most points (cases x rod ends x eta values) in one sweep: ~1 day of the harmonic model at 1 s a
+#: point; the journal and tables grow linearly (a few kB a point)
+MAX_POINTS = 100_000
+
+
+def eta_key(eta) -> float:
+    """eta rounded to 12 significant digits: the value point ids (and duplicate checks) use."""
+    return float(f"{float(eta):.12g}")
 
 
 @dataclass(frozen=True)
@@ -50,7 +67,10 @@ class CaseSpec:
         require_choice("case.matrix_ends", self.matrix_ends, MATRIX_ENDS)
         require_choice("case.mesh", self.mesh, MESH_LEVELS)
         require_choice("case.foundation", self.foundation, WINKLER_FOUNDATIONS)
-        object.__setattr__(self, "modes", require_integer_at_least("case.modes", self.modes, 2))
+        modes = require_integer_at_least("case.modes", self.modes, 2)
+        if modes > MODES_MAX:
+            raise ParameterError("case.modes", self.modes, f"an integer in 2..{MODES_MAX}")
+        object.__setattr__(self, "modes", modes)
         for name in ("rod_element_size_m", "matrix_radius_m"):
             if getattr(self, name) is not None:
                 require_positive(f"case.{name}", getattr(self, name))
@@ -61,8 +81,9 @@ class CaseSpec:
             raise ParameterError("case.outer", self.outer, "free or sleeve for the exact-finite foundation")
         if self.eta_values is not None:
             object.__setattr__(self, "eta_values", _eta_list("case.eta_values", self.eta_values))
-        if not self.label:
-            object.__setattr__(self, "label", self.default_label())
+        if not isinstance(self.label, str):
+            raise ParameterError("case.label", self.label, "a string (or leave it out for the default label)")
+        object.__setattr__(self, "label", safe_name("case.label", self.label or self.default_label()))
 
     def default_label(self) -> str:
         if self.model == "winkler":
@@ -76,7 +97,25 @@ class CaseSpec:
 def _eta_list(name, values) -> tuple:
     if not isinstance(values, (list, tuple)) or not values:
         raise ParameterError(name, values, "a non-empty list of eta values >= 0")
-    return tuple(require_nonnegative(name, v) for v in values)
+    if len(values) > MAX_POINTS:
+        raise ParameterError(name, f"{len(values)} values", f"at most {MAX_POINTS} values (MAX_POINTS)")
+    etas = tuple(require_nonnegative(name, v) for v in values)
+    for v in etas:
+        if v > ETA_MAX:
+            raise ParameterError(name, v, f"eta values <= {ETA_MAX:g} (config.ETA_MAX)")
+    _refuse_repeats(name, etas)
+    return etas
+
+
+def _refuse_repeats(name: str, etas, shown=None) -> None:
+    """Refuse eta values that are equal after :func:`eta_key` rounding (they would be one point)."""
+    seen = {}
+    for index, v in enumerate(etas):
+        key = eta_key(v)
+        if key in seen:
+            raise ParameterError(name, v if shown is None else shown, f"distinct eta values (entries {seen[key]} "
+                                 f"and {index} are both {key:.12g} to 12 digits)")
+        seen[key] = index
 
 
 @dataclass(frozen=True)
@@ -91,11 +130,18 @@ class EtaGrid:
     def __post_init__(self):
         require_positive("eta.start", self.start)
         require_positive("eta.stop", self.stop)
-        object.__setattr__(self, "points", require_integer_at_least("eta.points", self.points, 1))
+        points = require_integer_at_least("eta.points", self.points, 1)
+        if points > MAX_POINTS:
+            raise ParameterError("eta.points", self.points, f"an integer in 1..{MAX_POINTS} (MAX_POINTS, the cap "
+                                 "on the points of one sweep)")
+        object.__setattr__(self, "points", points)
         require_choice("eta.spacing", self.spacing, ("linear", "log"))
         if self.stop < self.start or (self.stop == self.start and self.points > 1):
             raise ParameterError("eta.stop", self.stop, f"> eta.start = {self.start} (a non-empty, "
                                  "increasing range)")
+        if self.stop > ETA_MAX:
+            raise ParameterError("eta.stop", self.stop, f"<= {ETA_MAX:g} (config.ETA_MAX)")
+        _refuse_repeats("eta.points", self.values(), self.points)
 
     def values(self) -> np.ndarray:
         space = np.geomspace if self.spacing == "log" else np.linspace
@@ -113,12 +159,22 @@ class StudySpec:
     cases: tuple = field(default_factory=tuple)
 
     def __post_init__(self):
+        safe_name("study.name", self.name)
+        if not isinstance(self.description, str):
+            raise ParameterError("study.description", self.description, "a string")
         if not self.cases:
             raise ParameterError("case", [], "at least one [[case]] table")
-        for e in self.ends:
+        for index, e in enumerate(self.ends):
             require_choice("study.ends", e, ROD_ENDS)
+            if e in self.ends[:index]:
+                raise ParameterError("study.ends", list(self.ends), f"each end condition once ({e} is repeated)")
         for case in self.cases:
             self.matrix_for(case).check_contains(self.rod)
+        _refuse_duplicate_cases(self.cases)
+        total = len(self.ends) * sum(len(self.eta_values(c)) for c in self.cases)
+        if total > MAX_POINTS:
+            raise ParameterError("eta.points", self.eta.points, f"a study of at most {MAX_POINTS} points (MAX_POINTS; "
+                                 f"cases x ends x eta values = {total})")
 
     def matrix_for(self, case: CaseSpec) -> MatrixSpec:
         """The study's matrix with the case's radius override applied."""
@@ -138,10 +194,30 @@ class StudySpec:
         }
 
 
+def _settings(case: CaseSpec) -> dict:
+    """What a case computes: everything but its label and eta list."""
+    return {k: v for k, v in asdict(case).items() if k not in ("label", "eta_values")}
+
+
+def _refuse_duplicate_cases(cases) -> None:
+    """Two cases with the same settings, or one label for two different cases, are refused."""
+    for j, case in enumerate(cases):
+        for i, other in enumerate(cases[:j]):
+            if _settings(case) == _settings(other):
+                raise ParameterError(f"case.{j}", case.label, f"a case whose settings differ from every other "
+                                     f"case (case.{j} repeats case.{i}, {other.label}: give one case all the eta "
+                                     "values)")
+            if case.label == other.label:
+                diff = ", ".join(f"{k} {v!r} vs {_settings(case)[k]!r}" for k, v in _settings(other).items()
+                                 if _settings(case)[k] != v)
+                raise ParameterError(f"case.{j}.label", case.label, f"a label no other case has (case.{i} has it "
+                                     f"too, with other settings: {diff}; set label = \"...\" in one of them)")
+
+
 def point_id(study: StudySpec, case: CaseSpec, ends: str, eta: float) -> str:
     """Hash of everything that determines one result: resumable sweeps skip ids already stored."""
     key = {"rod": asdict(study.rod), "matrix": asdict(study.matrix), "case": asdict(case) | {"eta_values": None},
-           "ends": ends, "eta": float(f"{eta:.12g}")}
+           "ends": ends, "eta": eta_key(eta)}
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -182,7 +258,7 @@ def _parse_value(text: str):
 
 def apply_overrides(document: dict, overrides) -> dict:
     """Apply ``key=value`` overrides (dotted paths) to a parsed study document (returns a copy)."""
-    doc = json.loads(json.dumps(document))
+    doc = copy.deepcopy(document)
     for item in overrides or ():
         if "=" not in item:
             raise ParameterError("--set", item, "key=value with a dotted key, e.g. eta.points=5")
@@ -214,6 +290,10 @@ def _build(cls, table: dict, where: str):
         return cls(**table)
     except TypeError as exc:  # e.g. a string where a number belongs, caught by a require_* first
         raise ParameterError(where, table, str(exc)) from None
+    except ParameterError as exc:  # case.modes -> case.3.modes: which case it is
+        if where.startswith("case.") and exc.parameter.startswith("case."):
+            raise ParameterError(where + exc.parameter[4:], exc.value, exc.allowed) from None
+        raise
 
 
 def study_from_document(document: dict, name: str) -> StudySpec:
@@ -224,8 +304,8 @@ def study_from_document(document: dict, name: str) -> StudySpec:
     if isinstance(ends, str) or not isinstance(ends, list) or not ends:
         raise ParameterError("study.ends", ends, "a non-empty list of pinned, clamped")
     return StudySpec(
-        name=str(head.get("name", name)),
-        description=str(head.get("description", "")),
+        name=head.get("name", name),
+        description=head.get("description", ""),
         rod=_build(RodSpec, _table(document, "rod"), "rod"),
         matrix=_build(MatrixSpec, _table(document, "matrix"), "matrix"),
         ends=tuple(ends),

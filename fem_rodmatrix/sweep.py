@@ -1,42 +1,55 @@
 """Resumable eta sweeps: one ``prepare`` (factorisation) per case, one cheap ``solve(eta, ends)``
-per point, each finished point appended to ``results.jsonl`` at once.
+per point, each finished point appended to the journal at once.
 
-Output directory:
+Run directory (``--out``, default ``runs/STUDY``; nothing is written outside it):
 
-* ``study.json``: the resolved study (what was asked);
-* ``results.jsonl``: one JSON row per finished point, appended and flushed as it goes (a killed
-  sweep loses at most the point that was running; a truncated last line is cut off on resume);
-* ``results.csv`` / ``results.json``: all rows, rewritten atomically after every point;
-* ``versions.json``: package versions.
+* ``study.json``: the resolved study; ``versions.json``: package versions;
+* ``results.jsonl``: the journal, one checksummed row per finished point (:mod:`fem_rodmatrix.journal`);
+* ``results.json``, ``results.csv``, ``modes.csv``: the tables (:mod:`fem_rodmatrix.sweep_tables`),
+  rebuilt from the rows at the end, on an interruption and at most every ``TABLE_INTERVAL_S``;
+* ``vtk/LABEL/ENDS_etaETA/``: VTK + PNG renders of the two lowest modes of each FE case at its
+  smallest Delta f/f_cr, with ``.complete`` written when all of them are;
+* ``sweep.log``: every progress and warning line, time-stamped; ``.lock`` while a sweep runs;
+  ``results.rejected.jsonl``: journal lines refused on resume; ``superseded/TIME/``: what ``--force``
+  moved aside.
 
-Rows carry ``point_id`` (hash of the resolved point), so a resumed sweep skips finished points.
+Rules: one sweep per directory at a time (``flock`` on ``.lock``; a second one is refused naming the
+holder's PID). A directory is resumed only if its ``study.json`` equals the resolved study (else
+refused naming the first differences, or with ``force`` the old outputs are moved to
+``superseded/``: rows of two studies never mix). On resume, finished points (by ``point_id``) are
+kept, bad journal lines are named and their points recomputed, and missing mode-shape outputs are
+made (re-preparing only the cases that lack them). Every file is written atomically; an OSError (a
+full disk) is one line naming the file. At most ``study.MAX_POINTS`` points per sweep. Ctrl-C saves
+the tables and says how to resume (:class:`SweepInterrupted`).
 """
 
 from __future__ import annotations
 
-import csv
 import json
 import math
-import os
+import re
 import time
 from pathlib import Path
 
-from . import backends
+from . import backends, console
 from .analytic.foundation import k_from_eta
 from .analytic.reference import winkler_spectrum
 from .errors import ParameterError
+from .journal import REJECTED_FILE, Journal, describe_bad, read_journal, repair
+from .rundir import JOURNAL_FILE, STUDY_FILE, check_same_study, locked, output_path, set_aside, write_atomic
 from .study import StudySpec, point_id
+from .sweep_tables import CSV_MODES, ROW_DOC, write_tables  # noqa: F401  (re-exported)
 
-CSV_MODES = 4  # lowest modes spelled out as columns in results.csv
-ROW_DOC = {
-    "eta": "dimensionless matrix stiffness E_m L^4 / (E_r I_r)",
-    "matrix_youngs_modulus_pa": "E_m in Pa",
-    "k_eq7": "k = K L^4/(pi^4 E_r I_r) from eq 7 at the critical half-wave count",
-    "f_cr": "lowest local critical force, units pi^2 E_r I_r / L^2",
-    "delta_f_over_f_cr": "(f_2 - f_cr)/f_cr over local modes of one lateral plane",
-    "winkler_eq7_*": "Winkler with eq 7, each mode its own K_n",
-    "exact_sliding_*": "exact reference (exact-finite foundation, sliding matrix ends; outer free/sleeve)",
-}
+TABLE_INTERVAL_S = 60.0  # the tables are rebuilt at most this often while a sweep runs
+COMPLETE_MARKER = ".complete"
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep, after the tables of the saved points were written."""
+
+    def __init__(self, saved: int, total: int):
+        super().__init__(f"interrupted: {saved} of {total} points saved; run the same command to resume")
+        self.saved, self.total = saved, total
 
 
 def package_versions() -> dict:
@@ -52,35 +65,9 @@ def package_versions() -> dict:
     return versions
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text)
-    tmp.replace(path)
-
-
-def read_rows(out_dir: Path) -> list[dict]:
-    """Finished rows from ``results.jsonl`` (a truncated last line from a killed run is skipped)."""
-    path = Path(out_dir) / "results.jsonl"
-    if not path.exists():
-        return []
-    rows = []
-    for line in path.read_text().splitlines():
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:
-            continue
-    return rows
-
-
-def _drop_partial_line(path: Path) -> None:
-    """Cut off a last line without its newline (a run killed while writing it), so rows appended
-    after it are lines of their own."""
-    if not path.exists():
-        return
-    with open(path, "r+b") as fh:
-        data = fh.read()
-        if data and not data.endswith(b"\n"):
-            fh.truncate(data.rfind(b"\n") + 1)
+def read_rows(out_dir) -> list[dict]:
+    """The intact rows of a run directory's journal."""
+    return read_journal(Path(out_dir) / JOURNAL_FILE).rows
 
 
 def _finite_or_none(value):
@@ -98,33 +85,6 @@ def _show(value) -> str:
     return "   (none)" if value is None else f"{value:9.5g}"
 
 
-def _flat(row: dict) -> dict:
-    """One CSV row: scalars as they are, the lowest modes spelled out, other lists/dicts as JSON."""
-    flat = {k: (json.dumps(v) if isinstance(v, (list, dict)) else v)
-            for k, v in row.items() if k not in ("modes", "global_modes")}
-    for i in range(CSV_MODES):
-        mode = row["modes"][i] if i < len(row["modes"]) else {}
-        for key in ("f", "n", "plane", "kind"):
-            flat[f"mode{i + 1}_{key}"] = mode.get(key, "")
-    flat["global_modes_f"] = " ".join(f"{m['f']:.6g}" for m in row.get("global_modes", []))
-    return flat
-
-
-def write_tables(rows: list[dict], out_dir: Path) -> None:
-    out_dir = Path(out_dir)
-    _write_atomic(out_dir / "results.json", json.dumps({"columns": ROW_DOC, "rows": rows}, indent=1))
-    if not rows:
-        return
-    flat = [_flat(r) for r in rows]
-    columns = list(dict.fromkeys(k for r in flat for k in r))
-    tmp = out_dir / "results.csv.part"
-    with open(tmp, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(flat)
-    tmp.replace(out_dir / "results.csv")
-
-
 def _winkler_columns(study: StudySpec, ends: str, eta: float, case) -> dict:
     """Winkler (eq 7 per mode) and the exact sliding-end reference beside each FE point."""
     cols, matrix = {}, study.matrix_for(case)
@@ -139,32 +99,105 @@ def _winkler_columns(study: StudySpec, ends: str, eta: float, case) -> dict:
     return cols
 
 
-def showcase_modes(prepared, case, rows: list[dict], out_dir: Path, log=print) -> None:
+def check_points(study: StudySpec) -> None:
+    """Refuse, before anything is written, a case whose largest eta the analytic spectra cannot
+    reach (term count, critical half-wave count; they grow with eta, and the pinned spectrum carries
+    both limits): the Winkler cases themselves and the reference columns of every case."""
+    for index, case in enumerate(study.cases):
+        eta = float(max(study.eta_values(case)))
+        try:
+            _winkler_columns(study, "pinned", eta, case)
+            if case.model == "winkler":
+                backends.winkler_case_spectrum(study, case, eta, "pinned")
+        except ParameterError as exc:
+            if exc.parameter != "eta":
+                raise
+            name = f"case.{index}.eta_values" if case.eta_values is not None else "eta.stop"
+            raise ParameterError(name, eta, f"{exc.allowed} ({case.label})") from None
+
+
+def _settings_columns(case) -> dict:
+    """The case's settings as row columns; None where the model has no such setting."""
+    winkler = case.model == "winkler"
+    exact = winkler and case.foundation == "exact-finite"
+    return {"model": case.model, "coupling": None if winkler else case.coupling,
+            "outer": case.outer if (exact or not winkler) else None,
+            "matrix_ends": case.matrix_ends if (exact or not winkler) else None,
+            "mesh": None if winkler else case.mesh}
+
+
+def _make_row(study: StudySpec, case, ends: str, eta: float, prepared) -> dict:
+    from .config import matrix_youngs_modulus_pa
+
+    t0 = time.perf_counter()
+    result = prepared.solve(eta, ends)
+    n_cr = int(result["critical_n"] or 0)
+    matrix = study.matrix_for(case)
+    row = {
+        "point_id": point_id(study, case, ends, eta), "study": study.name, "label": case.label, "eta": eta,
+        "ends": ends, **_settings_columns(case),
+        "matrix_youngs_modulus_pa": float(matrix_youngs_modulus_pa(eta, study.rod)),
+        "matrix_radius_m": matrix.radius_m,
+        "k_eq7": float(k_from_eta(eta, n_cr, study.rod, matrix, "eq7")) if n_cr else None,
+        **result,
+        **_winkler_columns(study, ends, eta, case),
+        "wall_time_s": time.perf_counter() - t0,
+        "prepare_time_s": float(getattr(prepared, "prepare_time_s", 0.0)),
+    }
+    if row["delta_f_over_f_cr"] is None or not math.isfinite(row["delta_f_over_f_cr"]):
+        row.setdefault("warnings", []).append("fewer than two local modes found: Delta f/f_cr undefined")
+    return _finite_or_none(row)
+
+
+def _warn_row(row: dict) -> None:
+    """A row's warnings on stderr, each kind once per case (numbers do not make a new kind)."""
+    where = f"first at {row['ends']}, eta = {row['eta']:.4g}; every point in results.csv"
+    for text in row.get("warnings") or ():
+        console.warn(f"{row['label']}: {text} ({where})", key=(row["label"], re.sub(r"\d[\d.eE+-]*", "#", text)))
+    if row.get("global_critical"):
+        console.warn(f"{row['label']}: a global (column) mode is critical ({where}); f_cr and Delta f/f_cr "
+                     "are over local modes", key=(row["label"], "global critical"))
+
+
+# --------------------------------------------------------------------------------- mode shapes
+def _showcases(case, rows: list[dict], out_dir: Path) -> list[tuple]:
+    """(ends, eta, directory) of the renders ``case`` should have: per rod end, the eta where
+    Delta f/f_cr is smallest (the likeliest coil)."""
+    targets = []
+    for ends in ("pinned", "clamped"):
+        mine = [r for r in rows if r["label"] == case.label and r["ends"] == ends
+                and r["delta_f_over_f_cr"] is not None]
+        if mine:
+            best = min(mine, key=lambda r: r["delta_f_over_f_cr"])
+            directory = output_path(out_dir, "vtk", case.label, f"{ends}_eta{best['eta']:.6g}")
+            targets.append((ends, best["eta"], directory))
+    return targets
+
+
+def missing_showcases(case, rows: list[dict], out_dir) -> list[tuple]:
+    """The showcases of ``case`` not completely written yet (no ``.complete`` marker)."""
+    return [t for t in _showcases(case, rows, Path(out_dir)) if not (t[2] / COMPLETE_MARKER).exists()]
+
+
+def showcase_modes(prepared, case, rows: list[dict], out_dir: Path, log=console.info) -> None:
     """VTK + PNG renders of the two lowest modes of ``case`` at the eta where Delta f/f_cr is
-    smallest (the likeliest coil), for each rod end condition; skipped if already rendered."""
+    smallest, for each rod end condition; skipped where already complete."""
     if not hasattr(prepared, "write_vtk"):
         return
     from .post.render import render_modes_isolated
 
-    for ends in ("pinned", "clamped"):
-        mine = [r for r in rows if r["label"] == case.label and r["ends"] == ends
-                and r["delta_f_over_f_cr"] is not None]
-        if not mine:
-            continue
-        best = min(mine, key=lambda r: r["delta_f_over_f_cr"])
-        directory = out_dir / "vtk" / case.label / f"{ends}_eta{best['eta']:.6g}"
-        if (directory / "render_01.png").exists():
-            continue
-        titles = prepared.write_vtk(directory, best["eta"], ends)
-        render_modes_isolated(directory, 2, [f"{case.label}, {ends}, eta = {best['eta']:.4g}: {t}" for t in titles])
-        log(f"wrote VTK and renders of {case.label} ({ends}, eta = {best['eta']:.4g}) to {directory}")
+    for ends, eta, directory in missing_showcases(case, rows, out_dir):
+        directory.mkdir(parents=True, exist_ok=True)
+        titles = prepared.write_vtk(directory, eta, ends)
+        backends.restore_sigint()
+        render_modes_isolated(directory, 2, [f"{case.label}, {ends}, eta = {eta:.4g}: {t}" for t in titles])
+        names = sorted(p.name for p in directory.iterdir() if not p.name.startswith("."))
+        write_atomic(directory / COMPLETE_MARKER, json.dumps({"files": names}) + "\n")
+        log(f"wrote VTK and renders of {case.label} ({ends}, eta = {eta:.4g}) to {directory}")
 
 
-def run_sweep(study: StudySpec, out_dir, log=print, vtk: bool = True) -> list[dict]:
-    """Run (or resume) every (case, ends, eta) point of ``study``; returns all rows."""
-    from .config import matrix_youngs_modulus_pa
-
-    out_dir = Path(out_dir)
+# ------------------------------------------------------------------------------- run directory
+def _make_directory(out_dir: Path) -> None:
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
         probe = out_dir / ".write-test"
@@ -172,56 +205,96 @@ def run_sweep(study: StudySpec, out_dir, log=print, vtk: bool = True) -> list[di
         probe.unlink()
     except OSError as exc:
         raise ParameterError("--out", str(out_dir), f"a writable directory ({exc.strerror})") from None
-    _write_atomic(out_dir / "study.json", json.dumps(study.resolved(), indent=1))
-    _write_atomic(out_dir / "versions.json", json.dumps(package_versions(), indent=1))
-    _drop_partial_line(out_dir / "results.jsonl")
-    rows = read_rows(out_dir)
-    done = {r["point_id"] for r in rows}
-    todo = [(case, ends, float(eta)) for case in study.cases for ends in study.ends
-            for eta in study.eta_values(case)]
-    total, skipped = len(todo), sum(point_id(study, c, e, x) in done for c, e, x in todo)
-    if skipped:
-        log(f"resuming: {skipped} of {total} points already in {out_dir / 'results.jsonl'}")
-    prepared_key, prepared = None, None
-    with open(out_dir / "results.jsonl", "a") as journal:
-        for index, (case, ends, eta) in enumerate(todo, 1):
-            pid = point_id(study, case, ends, eta)
-            if pid in done:
-                continue
-            if prepared_key != case:  # one factorisation per case serves both rod ends and all eta
-                if vtk and prepared is not None:
-                    showcase_modes(prepared, prepared_key, rows, out_dir, log)
-                t0 = time.perf_counter()
-                prepared, prepared_key = backends.prepare(study, case), case
-                log(f"prepared {case.label}: {getattr(prepared, 'dofs', 0)} dofs in "
-                    f"{time.perf_counter() - t0:.2f} s")
-            t0 = time.perf_counter()
-            result = prepared.solve(eta, ends)
-            n_cr = int(result["critical_n"] or 0)
-            row = {
-                "point_id": pid, "study": study.name, "label": case.label, "eta": eta, "ends": ends,
-                "model": case.model, "coupling": case.coupling if case.model != "winkler" else "none",
-                "outer": case.outer, "matrix_ends": case.matrix_ends, "mesh": case.mesh,
-                "matrix_youngs_modulus_pa": float(matrix_youngs_modulus_pa(eta, study.rod)),
-                "matrix_radius_m": study.matrix_for(case).radius_m,
-                "k_eq7": float(k_from_eta(eta, n_cr, study.rod, study.matrix_for(case), "eq7")) if n_cr else None,
-                **result,
-                **_winkler_columns(study, ends, eta, case),
-                "wall_time_s": time.perf_counter() - t0,
-                "prepare_time_s": float(getattr(prepared, "prepare_time_s", 0.0)),
-            }
-            if row["delta_f_over_f_cr"] is None or not math.isfinite(row["delta_f_over_f_cr"]):
-                row.setdefault("warnings", []).append("fewer than two local modes found: Delta f/f_cr undefined")
-            row = _finite_or_none(row)
-            journal.write(json.dumps(row) + "\n")
-            journal.flush()
-            os.fsync(journal.fileno())
-            rows.append(row)
-            write_tables(rows, out_dir)
-            warn = "  WARNING: a global (column) mode is critical" if result.get("global_critical") else ""
-            log(f"[{index:>4}/{total}] {case.label:<34} {ends:<8} eta={eta:10.4g}  f_cr={_show(row['f_cr'])}  "
-                f"n_cr={n_cr:<3d} df/f={_show(row['delta_f_over_f_cr'])}  {row['wall_time_s']:.2f} s{warn}")
-    if vtk and prepared is not None:
-        showcase_modes(prepared, prepared_key, rows, out_dir, log)
-    write_tables(rows, out_dir)
+
+
+def _resume(study: StudySpec, out_dir: Path, log) -> list[dict]:
+    """The journal's intact rows of this study; bad lines named, set aside and recomputed."""
+    ids = {point_id(study, c, e, x) for c in study.cases for e in study.ends for x in study.eta_values(c)}
+    path = output_path(out_dir, JOURNAL_FILE)
+    state = read_journal(path, ids)
+    if state.bad:
+        console.warn(f"{path}: {describe_bad(state)}; moved to {REJECTED_FILE}, their points are recomputed")
+    if state.truncated:
+        log(f"{path}: cut off a truncated last line (an interrupted write); its point is recomputed")
+    repair(out_dir, state)
+    if state.rows:
+        log(f"resuming: {len(state.rows)} of {len(ids)} points already in {path}")
+    return state.rows
+
+
+def run_sweep(study: StudySpec, out_dir, log=None, vtk: bool = True, force: bool = False) -> list[dict]:
+    """Run (or resume) every (case, ends, eta) point of ``study`` in ``out_dir``; returns all rows.
+    ``force``: move a previous study's outputs to ``superseded/`` and start afresh."""
+    log = log or console.info
+    out_dir = Path(out_dir)
+    check_points(study)
+    resolved = study.resolved()
+    if out_dir.is_dir():
+        check_same_study(out_dir, resolved, force)  # refused before anything is written
+    _make_directory(out_dir)
+    with locked(out_dir):
+        if check_same_study(out_dir, resolved, force):  # again under the lock
+            log(f"moved the previous results to {set_aside(out_dir)}")
+        console.attach_log_file(output_path(out_dir, "sweep.log"))
+        try:
+            write_atomic(output_path(out_dir, STUDY_FILE), json.dumps(resolved, indent=1))
+            write_atomic(output_path(out_dir, "versions.json"), json.dumps(package_versions(), indent=1))
+            rows = _resume(study, out_dir, log)
+            _run_points(study, out_dir, rows, log, vtk)
+        finally:
+            console.detach_log_file()
     return rows
+
+
+def _run_points(study: StudySpec, out_dir: Path, rows: list[dict], log, vtk: bool) -> None:
+    """Compute the missing points case by case (appending to ``rows``), then the tables."""
+    total = len(study.ends) * sum(len(study.eta_values(c)) for c in study.cases)
+    for row in rows:
+        _warn_row(row)
+    journal = Journal(output_path(out_dir, JOURNAL_FILE))
+    progress, tables_at = console.Progress(total, len(rows)), time.monotonic()
+    try:
+        for case in study.cases:
+            done = {r["point_id"] for r in rows}
+            pending = [(e, float(x)) for e in study.ends for x in study.eta_values(case)
+                       if point_id(study, case, e, x) not in done]
+            prepared = _prepare(study, case, log) if pending else None
+            for ends, eta in pending:
+                row = _make_row(study, case, ends, eta, prepared)
+                journal.append(row)
+                rows.append(row)
+                _warn_row(row)
+                progress.step(f"{case.label:<34} {ends:<8} eta={eta:10.4g}  f_cr={_show(row['f_cr'])}  "
+                              f"n_cr={row['critical_n'] or 0:<3d} df/f={_show(row['delta_f_over_f_cr'])}")
+                if time.monotonic() - tables_at > TABLE_INTERVAL_S:
+                    write_tables(rows, out_dir)
+                    tables_at = time.monotonic()
+            if vtk and backends.writes_mode_shapes(case.model) and missing_showcases(case, rows, out_dir):
+                showcase_modes(prepared or _prepare(study, case, log), case, rows, out_dir, log)
+            prepared = None  # free the factorisation before the next case
+    except KeyboardInterrupt:
+        _save_tables(rows, out_dir)
+        interrupted = SweepInterrupted(len(rows), total)
+        console.notice(str(interrupted))
+        raise interrupted from None
+    except BaseException:
+        _save_tables(rows, out_dir)
+        raise
+    finally:
+        journal.close()
+    write_tables(rows, out_dir)
+
+
+def _save_tables(rows: list[dict], out_dir: Path) -> None:
+    """The tables of what is saved, on the way out of a failed sweep (a second failure is dropped)."""
+    try:
+        write_tables(rows, out_dir)
+    except (OSError, ParameterError, KeyboardInterrupt):
+        pass
+
+
+def _prepare(study: StudySpec, case, log):
+    t0 = time.perf_counter()
+    prepared = backends.prepare(study, case)
+    log(f"prepared {case.label}: {getattr(prepared, 'dofs', 0)} dofs in {time.perf_counter() - t0:.2f} s")
+    return prepared

@@ -9,13 +9,15 @@ from fem_rodmatrix.study import STUDIES_DIR, load_study
 from fem_rodmatrix.sweep import run_sweep
 
 # Per study: overrides that keep its structure (every case, both ends) but cut the eta grid and meshes.
+# Cases that differ only in their mesh would be one case on the coarse mesh (refused as duplicates):
+# a 1-2 % smaller matrix radius keeps them distinct at the same cost.
 SHRINK = {
     "paper_fe": ["eta.points=2", "case.mesh=coarse", "case.1.eta_values=[1.3e5]"],
     "unbounded": ["eta.points=2", "case.mesh=coarse"],
     "outer_bc": ["eta.points=2", "case.mesh=coarse"],
-    "coupling": ["eta.points=1", "case.mesh=coarse"],
+    "coupling": ["eta.points=1", "case.mesh=coarse", "case.1.matrix_radius_m=0.0099", "case.2.matrix_radius_m=0.0098"],
     "matrix_radius": ["eta.points=2", "case.mesh=coarse"],
-    "paper_shift": ["eta.points=1", "case.mesh=coarse"],
+    "paper_shift": ["eta.points=1", "case.mesh=coarse", "case.3.matrix_radius_m=0.0099"],
     "template": ["eta.points=2"],
 }
 
@@ -53,6 +55,11 @@ def test_study_runs_shrunk(name, tmp_path):
         assert len(pngs) == 8, pngs
         for png in pngs:
             assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000
-        assert sorted(tmp_path.glob("vtk/3d*/*/mode_00.pvd")) and sorted(tmp_path.glob("vtk/axisym*/*/mode_00.vtk"))
+        showcases = sorted(tmp_path.glob("vtk/*/*/"))
+        assert len(showcases) == 4  # each written completely: the marker lists what is there
+        for directory in showcases:
+            listed = json.loads((directory / ".complete").read_text())["files"]
+            assert sorted(p.name for p in directory.iterdir() if p.name != ".complete") == listed
+            assert any(name.startswith("mode_00.") for name in listed), listed
         assert "render_00.png" in (tmp_path / "report.md").read_text()
     json.loads((tmp_path / "results.json").read_text())

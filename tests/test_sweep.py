@@ -67,6 +67,7 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     assert len(calls) == total - 4 and len(rows) == total
     assert len({r["point_id"] for r in rows}) == total
     journal = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
+    assert all(len(r.pop("checksum")) == 64 for r in journal)  # sha256 of each row, hex
     assert journal == rows == json.loads((tmp_path / "results.json").read_text())["rows"]
     calls.clear()
     assert run_sweep(study, tmp_path, log=quiet) == rows and calls == []  # a second resume recomputes nothing
@@ -119,15 +120,15 @@ def test_report_rebuilds_from_stored_results(tmp_path, monkeypatch):
         (["eta.start=3e5"], "eta.stop"),  # reversed range
         (["eta.points=0"], "eta.points"),
         (["eta.points=2.5"], "eta.points"),
-        (["case.modes=2.5"], "case.modes"),
+        (["case.modes=2.5"], "case.0.modes"),
         (["eta.stop=abc"], "eta.stop"),  # non-numeric
         (["eta.colour=3"], "eta.colour"),  # unknown key
         (["rod.radius_m=-1"], "rod_radius_m"),
         (["matrix.poisson=0.5"], "matrix_poisson"),
-        (["case.model=abaqus"], "case.model"),
-        (["case.outer=glass"], "case.outer"),
-        (["case.mesh=huge"], "case.mesh"),
-        (["case.outer=fixed"], "case.outer"),  # case 1 is winkler exact-finite: free or sleeve only
+        (["case.model=abaqus"], "case.0.model"),
+        (["case.outer=glass"], "case.0.outer"),
+        (["case.mesh=huge"], "case.0.mesh"),
+        (["case.outer=fixed"], "case.1.outer"),  # case 1 is winkler exact-finite: free or sleeve only
         (["study.ends=[\"welded\"]"], "study.ends"),
         (["nonsense"], "--set"),
     ],

@@ -1,4 +1,10 @@
-"""``fem-rodmatrix sweep``: run (or resume) the eta sweep of a study and write its report."""
+"""``fem-rodmatrix sweep``: run (or resume) the eta sweep of a study and write its report.
+
+Progress, warnings and the ``interrupted: ...`` line go to stderr (and ``OUT/sweep.log``); the only
+stdout line is ``report: PATH``. Ctrl-C saves the tables and exits with status 130; running the same
+command resumes. A directory holding another study is refused unless ``--force``, which moves its
+outputs into ``OUT/superseded/TIME/`` and starts afresh (see :mod:`fem_rodmatrix.sweep`).
+"""
 
 from __future__ import annotations
 
@@ -12,6 +18,9 @@ def register(subparsers) -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a study value by dotted key, e.g. eta.points=5 or case.mesh=coarse")
     p.add_argument("--no-report", action="store_true", help="skip the report at the end")
+    p.add_argument("--force", action="store_true",
+                   help="start afresh: move the directory's previous results into OUT/superseded/TIME/ (needed "
+                        "when OUT holds another study)")
     p.set_defaults(func=run)
 
 
@@ -67,11 +76,23 @@ def run(args) -> int:
     from ..study import load_study
     from ..sweep import run_sweep
 
+    from ..rundir import OutputError
+    from ..sweep import SweepInterrupted
+
     study = load_study(args.study, args.set)
     out = args.out or f"runs/{study.name}"
     require_writable_directory("--out", out)
     preflight(study)
-    run_sweep(study, out)
+    try:
+        run_sweep(study, out, force=args.force)
+    except SweepInterrupted:  # the message is on stderr already
+        return 130
     if not args.no_report:
-        print(f"report: {build_report(out)}")
+        report = build_report(out)
+        try:
+            print(f"report: {report}", flush=True)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise OutputError("standard output", exc) from None
     return 0
