@@ -63,7 +63,7 @@ class AxisymPrepared(_PreparedFE):
 
 class Solid3DPrepared(_PreparedFE):
     def _write(self, directory, result, n_modes):
-        self.model.write_vtk(directory, n_modes=n_modes)
+        self.model.write_vtk(directory, result, n_modes=n_modes)
 
     @staticmethod
     def _build(bc, case):

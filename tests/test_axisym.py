@@ -279,24 +279,26 @@ def test_vtk_revolved_mode_and_rod_polyline(tmp_path):
     model = AxisymModel(case, MeridianMeshSpec(level="coarse"))
     res = model.solve(n_modes=3)
     paths = write_axisym_modes(tmp_path, model, res, n_modes=2, n_theta=16)
-    assert [p.name for p in paths] == ["mode_00.vtk", "rod_mode_00.vtk", "mode_01.vtk", "rod_mode_01.vtk"]
+    assert [p.name for p in paths] == ["mode_00.vtu", "rod_mode_00.vtu", "mode_01.vtu", "rod_mode_01.vtu",
+                                       "modes.pvd"]
     grid = pv.read(paths[0])
-    assert grid.dimensions == (2 * 24 + 1, 2 * 12 + 1, 17)
-    pts, u = grid.points, grid["u"]
+    assert grid.n_points == (2 * 24 + 1) * (2 * 12 + 1) * 16
+    length = case.rod.length_m
+    pts, u = grid.points / length, grid["displacement"]
     a = case.a_over_l
-    hole = np.abs(np.hypot(pts[:, 1], pts[:, 2]) - a) < 1e-9
+    hole = np.abs(np.hypot(pts[:, 1], pts[:, 2]) - a) < 1e-6  # float32 coordinates in metres
     rod = pv.read(paths[1])
     # on the hole every point moves laterally with the rod section: u_y = w, u_z = 0
-    w_at = np.interp(pts[hole, 0], rod.points[:, 0], rod["w"][:, 1])
+    w_at = np.interp(pts[hole, 0], rod.points[:, 0] / length, rod["displacement"][:, 1])
     np.testing.assert_allclose(u[hole, 1], w_at, atol=2e-3)
     np.testing.assert_allclose(u[hole, 2], 0.0, atol=1e-6)
-    assert abs(np.abs(rod["w"][:, 1]).max() - 1.0) < 1e-9  # scaled to max |w| = 1
+    assert abs(np.abs(rod["displacement"][:, 1]).max() - 1.0) < 1e-6  # scaled to max |w| = 1
 
 
 def test_cli_vtk_option(tmp_path):
     out = _cli("--eta", "1e5", "--level", "coarse", "--modes", "2", "--vtk", str(tmp_path / "v"))
     assert out.returncode == 0, out.stderr
-    assert (tmp_path / "v" / "mode_00.vtk").exists() and (tmp_path / "v" / "rod_mode_01.vtk").exists()
+    assert (tmp_path / "v" / "mode_00.vtu").exists() and (tmp_path / "v" / "rod_mode_01.vtu").exists()
 
 
 # ------------------------------------------------------------------------- against the 3D model

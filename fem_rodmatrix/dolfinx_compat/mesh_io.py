@@ -148,3 +148,43 @@ def entity_dof_coordinates(mesh, dim: int, entities, degree: int = 2) -> np.ndar
     mesh.topology.create_connectivity(dim, mesh.topology.dim)
     dofs = dolfinx.fem.locate_dofs_topological(V, dim, np.asarray(entities, dtype=np.int32))
     return V.tabulate_dof_coordinates()[dofs]
+
+
+def function_vtk_piece(function):
+    """The local VTK piece of a vector Lagrange ``function`` on the mesh geometry nodes (VTK Lagrange
+    cells, node order of ``dolfinx.plot.create_vtk_mesh(mesh)``; 0.9: ``dolfinx.plot.vtk_mesh``).
+
+    As dolfinx's own VTKFile: when the function's degree equals the geometry's (P2 on curved P2
+    cells), local dof i of a cell is its geometry node i, so the values are exact at every node;
+    otherwise the function is interpolated onto the geometry's degree first. dolfinx 0.5's
+    ``create_vtk_mesh`` swaps the nodes on the edges (3, 7) and (2, 6) of a 27-node hexahedron
+    (VTK_LAGRANGE_HEXAHEDRON orders them 18, 19; the swapped cells came out 25 % too small against
+    pi (R^2 - a^2) L, dolfinx's VTKFile 1 %): they are swapped back here.
+
+    Returns (points (n, 3), connectivity, offsets, cell types, values (n, block size)), indices local
+    to this rank.
+    """
+    import dolfinx.fem
+    import dolfinx.plot
+
+    mesh = function.function_space.mesh
+    topology, cell_types, points = dolfinx.plot.create_vtk_mesh(mesh)
+    degree = mesh.geometry.cmap.degree
+    if function.function_space.ufl_element().degree() != degree:
+        target = dolfinx.fem.VectorFunctionSpace(mesh, ("Lagrange", degree))
+        interpolated = dolfinx.fem.Function(target)
+        interpolated.interpolate(function)
+        function = interpolated
+    V = function.function_space
+    n_cells = len(cell_types)
+    nodes = np.asarray(mesh.geometry.dofmap.array).reshape(n_cells, -1)
+    dofs = np.asarray(V.dofmap.list.array).reshape(-1, nodes.shape[1])[:n_cells]
+    bs = V.dofmap.index_map_bs
+    values = np.zeros((points.shape[0], bs))
+    values[nodes] = np.asarray(function.x.array).reshape(-1, bs)[dofs]
+    topology = np.asarray(topology, dtype=np.int64).reshape(n_cells, -1)  # [k, node_1..node_k] per cell
+    k = topology.shape[1] - 1 if n_cells else 0
+    if k == 27 and cell_types[0] == 72:
+        topology[:, [19, 20]] = topology[:, [20, 19]]  # columns shifted by the leading count
+    return (np.asarray(points, dtype=float), topology[:, 1:].ravel(), k * np.arange(1, n_cells + 1, dtype=np.int64),
+            np.asarray(cell_types), values)

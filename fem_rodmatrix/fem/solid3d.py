@@ -566,53 +566,38 @@ class Solid3DModel:
         return result
 
     # -- output ----------------------------------------------------------------------------------
-    def write_vtk(self, directory, n_modes: int = 4) -> list:
-        """Write the lowest modes of the last :meth:`solve`: the matrix displacement at full P2/Q2
-        resolution (``mode_NN.pvd``, VTKFile) and the rod centreline as a polyline
-        (``rod_mode_NN.vtk``, legacy VTK, written by rank 0). Returns the paths (rank 0)."""
-        from pathlib import Path
-
+    def write_vtk(self, directory, result: BucklingResult, n_modes: int = 4) -> list:
+        """Write the lowest ``n_modes`` distinct modes of ``result`` (this model's last :meth:`solve`)
+        as VTK in metres (:mod:`fem_rodmatrix.post.vtk_files`: the matrix at full P2/Q2 resolution,
+        the rod axis, ``modes.pvd``). One eigenpair per y/z twin. Collective; rank 0 writes and
+        returns the paths."""
         from ..dolfinx_compat import fem3d as dfc
+        from ..dolfinx_compat.mesh_io import function_vtk_piece
+        from ..post import vtk_files as vf
 
-        if not hasattr(self, "last_rod"):
+        if getattr(self, "last_rod", None) is None:
             raise ParameterError("vtk", str(directory), "a model that has been solved first")
-        if self.last_fields is None:
-            self.last_fields = self.lift_fields(self.last_rod[:, :n_modes])
-        out = Path(directory)
-        if self.comm.rank == 0:
-            out.mkdir(parents=True, exist_ok=True)
-        self.comm.barrier()
-        paths = []
+        out = vf.prepare_directory(directory, self.comm)
+        modes = list(result.modes[:n_modes])
+        picks = [int(np.argmin(np.abs(self.last_f - m.f))) for m in modes]  # the twin's first pair
+        fields = ([self.last_fields[j] for j in picks] if self.last_fields is not None
+                  else self.lift_fields(self.last_rod[:, picks]))
         x = np.linspace(0.0, 1.0, 20 * self.beam.n_elements + 1)
-        nb = self.beam.ndofs
-        for j in range(min(n_modes, len(self.last_fields))):
-            w_abs = np.hypot(self.beam.evaluate(self.last_rod[:nb, j], x), self.beam.evaluate(self.last_rod[nb:, j], x))
-            scale = 1.0 / max(np.max(w_abs), np.finfo(float).tiny)  # unit peak rod deflection
-            u = dfc.displacement_function(self.space, self.mixed, self.last_fields[j] * scale,
-                                          name=f"u_mode{j}")
-            p = out / f"mode_{j:02d}.pvd"
-            dfc.write_vtk_functions(p, self.comm, [u])
-            paths.append(p)
-            if self.comm.rank == 0:
-                wy = self.beam.evaluate(self.last_rod[:nb, j] * scale, x)
-                wz = self.beam.evaluate(self.last_rod[nb:, j] * scale, x)
-                rp = out / f"rod_mode_{j:02d}.vtk"
-                _write_polyline(rp, np.column_stack([x, wy, wz]), f"rod centreline, mode {j}, "
-                                f"f = {self.last_f[j]:.8g}")
-                paths.append(rp)
-        return paths
-
-
-def _write_polyline(path, points: np.ndarray, title: str) -> None:
-    """Legacy-VTK polydata with one polyline (the deflected rod axis, x / L; deflection in y, z)."""
-    n = points.shape[0]
-    lines = ["# vtk DataFile Version 3.0", title[:250], "ASCII", "DATASET POLYDATA", f"POINTS {n} double"]
-    lines += [f"{p[0]:.12g} 0 0" for p in points]
-    lines += [f"LINES 1 {n + 1}", " ".join(map(str, [n] + list(range(n))))]
-    lines += [f"POINT_DATA {n}", "VECTORS w double"]
-    lines += [f"0 {p[1]:.12g} {p[2]:.12g}" for p in points]
-    with open(path, "w") as fh:
-        fh.write("\n".join(lines) + "\n")
+        nb, length = self.beam.ndofs, self.case.rod.length_m
+        written = []  # gather every mode first (collective), then rank 0 writes
+        for k, (j, mode) in enumerate(zip(picks, modes)):
+            wy, wz = self.beam.evaluate(self.last_rod[:nb, j], x), self.beam.evaluate(self.last_rod[nb:, j], x)
+            scale = 1.0 / max(np.max(np.hypot(wy, wz)), np.finfo(float).tiny)  # unit peak rod deflection
+            u = dfc.displacement_function(self.space, self.mixed, fields[k] * scale)
+            piece = vf.gather_pieces(self.comm, *function_vtk_piece(u))
+            written.append((piece, wy * scale, wz * scale, vf.mode_field_data(result, mode, k)))
+        if self.comm.rank != 0:
+            return []
+        paths = []
+        for k, ((pts, conn, offs, types, vals), wy, wz, meta) in enumerate(written):
+            paths.append(vf.write_matrix(out / vf.matrix_name(k), pts * length, conn, offs, types, vals, meta))
+            paths.append(vf.write_rod(out / vf.rod_name(k), x * length, wy, wz, meta))
+        return paths + [vf.write_collection(out, [w[3] for w in written])]
 
 
 def solve_buckling(case: BucklingCase, mesh: MeshSpec | None = None, solver: SolverSpec | None = None, *,
@@ -662,5 +647,5 @@ def run_buckle_3d(args, case: BucklingCase, solver: SolverSpec) -> BucklingResul
     model = Solid3DModel(case, spec, formulation=formulation, method=solver.method)
     result = model.solve(case.eta, case.ends, solver.n_modes, solver.global_threshold)
     if getattr(args, "vtk", None):
-        model.write_vtk(args.vtk, n_modes=min(solver.n_modes, 4))
+        model.write_vtk(args.vtk, result, n_modes=min(solver.n_modes, 4))
     return result

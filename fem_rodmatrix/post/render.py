@@ -1,81 +1,175 @@
-"""Off-screen PNG renders of written mode shapes (pyvista; no display needed).
+"""PNG pictures of written mode shapes (pyvista slices the VTK files, matplotlib draws; no display).
 
-One picture per mode: the matrix displacement on the meridian slice through the axis in the plane of
-the rod's deflection (colour: lateral displacement relative to the rod's peak deflection), and the
-deflected rod centreline above it, exaggerated so the half-waves are visible.
+One figure per mode (``render_NN.png`` beside ``mode_NN.vtu``): the rod's deflection along x; the
+matrix on the axial section through the axis in the plane of the deflection; and the cross-section
+at the rod's peak deflection nearest mid-span (colour: displacement along the deflection direction
+relative to the rod's peak; arrows: in-plane displacement). Lengths in mm; the sections are zoomed to
+where the field is visible (> 2 % of the peak), which the panel titles state.
+
+Run in a child process (:func:`render_modes_isolated`): the VTK wheel pyvista uses and the
+dolfinx/PETSc libraries of a running FE process do not mix in one process.
 """
 
 from __future__ import annotations
 
+import json
+import sys
 from pathlib import Path
 
 import numpy as np
 
+from ..errors import ParameterError
+from .atomic import OutputError, atomic_path
+from .vtk_files import DISPLACEMENT, field_text, matrix_name, rod_name
 
-def _matrix_file(directory: Path, index: int) -> Path | None:
-    for name in (f"mode_{index:02d}.pvd", f"mode_{index:02d}.vtk"):
-        if (directory / name).exists():
-            return directory / name
-    return None
+VISIBLE = 0.02  # the sections show where |u| exceeds this share of the rod's peak deflection
+MM = 1e3
 
 
-def _read_mesh(path: Path):
+def _meta(mesh) -> dict:
+    return {k: (field_text(v) if np.asarray(v).dtype == np.uint8 else float(np.asarray(v).ravel()[0]))
+            for k, v in mesh.field_data.items()}
+
+
+def load_mode(directory, index: int) -> dict:
+    """The rod, matrix and field data of mode ``index`` and the deflection's own frame: ``d`` (unit
+    direction of the deflection in y, z) and ``t`` (the perpendicular lateral direction)."""
     import pyvista as pv
 
-    mesh = pv.read(str(path))
-    if isinstance(mesh, pv.MultiBlock):
-        mesh = mesh.combine()
-    return mesh
+    directory = Path(directory)
+    rod = pv.read(str(directory / rod_name(index)))
+    w = np.asarray(rod.point_data[DISPLACEMENT])[:, 1:]
+    _, _, vt = np.linalg.svd(w, full_matrices=False)  # principal direction of the deflection
+    d, t = np.array([0.0, vt[0, 0], vt[0, 1]]), np.array([0.0, -vt[0, 1], vt[0, 0]])
+    w_along = w @ vt[0]
+    if w_along[np.argmax(np.abs(w_along))] < 0:
+        d, t, w_along = -d, -t, -w_along
+    matrix_path = directory / matrix_name(index)
+    matrix = pv.read(str(matrix_path)) if matrix_path.exists() else None
+    return {"x": np.asarray(rod.points[:, 0]), "w": w_along, "peak": max(np.abs(w_along).max(), 1e-300),
+            "d": d, "t": t, "matrix": matrix, "meta": _meta(rod)}
+
+
+def _section(mesh, normal, origin, axes, mode):
+    """Triangulated slice: 2D coordinates (m) along ``axes``, triangles, displacement (n, 3) / peak."""
+    cut = mesh.slice(normal=normal, origin=origin)
+    if not cut.n_points:
+        return None
+    cut = cut.triangulate()
+    tri = np.asarray(cut.faces).reshape(-1, 4)[:, 1:]
+    xy = np.column_stack([np.asarray(cut.points) @ a for a in axes])
+    return xy, tri, np.asarray(cut.point_data[DISPLACEMENT]) / mode["peak"]
+
+
+def _sections(mode):
+    """(axial, cross, x0): the axial section in (x, d) and the cross-section at x0 in (d, t)."""
+    mesh, d, t = mode["matrix"], mode["d"], mode["t"]
+    length = mode["meta"]["length_m"]
+    tiny = 1e-9 * length  # a hair off exact grid planes, so no cut is degenerate
+    axial = _section(mesh, t, tiny * t + [0.5 * length, 0, 0], (np.array([1.0, 0, 0]), d), mode)
+    near = np.abs(mode["w"]) >= 0.98 * mode["peak"]
+    x0 = mode["x"][near][np.argmin(np.abs(mode["x"][near] - 0.5 * length))]
+    x0 = min(max(x0, 1e-6 * length), (1 - 1e-6) * length)
+    cross = _section(mesh, (1.0, 0, 0), (x0 + tiny, 0, 0), (d, t), mode)
+    return axial, cross, x0
+
+
+def visible_extent(section, rod_radius_m: float, matrix_radius_m: float) -> float:
+    """Lateral half-width (m) of the region where |u| > VISIBLE x peak, at least 5 rod radii, at most R."""
+    xy, _, u = section
+    shown = np.linalg.norm(u, axis=1) > VISIBLE
+    reach = np.abs(xy[shown, 1]).max() if shown.any() else matrix_radius_m
+    return float(min(matrix_radius_m, max(1.15 * reach, 5 * rod_radius_m)))
+
+
+def _draw_rod(ax, mode):
+    ax.plot(mode["x"] * MM, mode["w"] / mode["peak"], "k-", lw=1.5)
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set_ylabel("rod deflection\n/ peak")
+    ax.set_ylim(-1.15, 1.15)
+    ax.set_title("rod axis", fontsize=9, loc="left")
+
+
+def _draw_axial(ax, section, extent, mode, norm):
+    xy, tri, u = section
+    art = ax.tripcolor(xy[:, 0] * MM, xy[:, 1] * MM, tri, u @ mode["d"], shading="gouraud", cmap="RdBu_r", norm=norm)
+    ax.set_ylim(-extent * MM, extent * MM)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("lateral position\nin the deflection plane (mm)")
+    zoom = "" if extent >= 0.999 * mode["meta"]["matrix_radius_m"] else f", zoomed to |y| ≤ {extent * MM:.3g} mm"
+    ax.set_title(f"axial section (matrix radius R = {mode['meta']['matrix_radius_m'] * MM:.3g} mm{zoom})",
+                 fontsize=9, loc="left")
+    return art
+
+
+def _arrows(ax, s, u_d, u_t, extent_mm: float):
+    """In-plane displacement arrows on a 15 x 15 grid (linear interpolation of the slice points)."""
+    from scipy.interpolate import LinearNDInterpolator
+
+    _, keep = np.unique(np.round(s / (1e-6 * extent_mm)), axis=0, return_index=True)
+    grid = np.linspace(-extent_mm, extent_mm, 15)
+    gx, gy = np.meshgrid(grid, grid)
+    uv = LinearNDInterpolator(s[keep], np.column_stack([u_d, u_t])[keep])(gx, gy)
+    peak = np.nanmax(np.hypot(uv[..., 0], uv[..., 1]))
+    if np.isfinite(peak) and peak > 0:  # the longest arrow is 1.2 grid spacings
+        ax.quiver(gx, gy, uv[..., 0], uv[..., 1], color="k", angles="xy", scale_units="xy",
+                  scale=peak / (1.2 * (grid[1] - grid[0])), width=0.004)
+
+
+def _draw_cross(ax, section, extent, x0, mode, norm):
+    from matplotlib.patches import Circle
+
+    xy, tri, u = section
+    s = xy * MM
+    ax.tripcolor(s[:, 0], s[:, 1], tri, u @ mode["d"], shading="gouraud", cmap="RdBu_r", norm=norm)
+    _arrows(ax, s, u @ mode["d"], u @ mode["t"], extent * MM)
+    meta = mode["meta"]
+    for radius in (meta["rod_radius_m"], meta["matrix_radius_m"]):
+        ax.add_patch(Circle((0, 0), radius * MM, fill=False, color="k", lw=0.8))
+    ax.set_xlim(-extent * MM, extent * MM)
+    ax.set_ylim(-extent * MM, extent * MM)
+    ax.set_aspect("equal")
+    ax.set_xlabel("along the deflection (mm)")
+    ax.set_ylabel("across (mm)")
+    ax.set_title(f"cross-section at x = {x0 * MM:.3g} mm", fontsize=9, loc="left")
+
+
+def _heading(mode, title: str) -> str:
+    m = mode["meta"]
+    info = (f"mode {int(m.get('mode_index', 0))}: f = {m['f']:.5g} (F = {m['f_force_n'] * 1e3:.4g} mN), "
+            f"n = {int(m['n'])} half-waves, {m['kind']}, η = {m['eta']:.4g}, {m['ends']} rod ends")
+    return f"{title}\n{info}" if title else info
 
 
 def render_mode(directory, index: int, out_png, title: str = "") -> Path:
-    """Render mode ``index`` of a VTK directory written by the FE models to ``out_png``.
+    """Render mode ``index`` of a VTK directory written by the FE models to ``out_png`` (atomic)."""
+    import matplotlib
 
-    The picture plane is the plane of the rod's deflection (found from the polyline, so the y/z
-    twins of the 3D model, which may lie in any direction, render the same); the colour is the
-    displacement along the deflection direction, relative to the rod's peak deflection."""
-    import pyvista as pv
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import Normalize
 
-    pv.OFF_SCREEN = True
-    directory, out_png = Path(directory), Path(out_png)
-    rod = pv.read(str(directory / f"rod_mode_{index:02d}.vtk"))
-    w = np.asarray(rod.point_data["w"])[:, 1:]
-    peak = max(np.abs(w).max(), 1e-300)
-    # principal direction of the deflection in the (y, z) plane
-    _, _, vt = np.linalg.svd(w, full_matrices=False)
-    direction = np.array([0.0, vt[0, 0], vt[0, 1]])
-    normal = np.array([0.0, -vt[0, 1], vt[0, 0]])
-    w_along = w @ vt[0]
-    plotter = pv.Plotter(off_screen=True, window_size=(1400, 500))
-    matrix_path = _matrix_file(directory, index)
-    height = 0.1
-    if matrix_path is not None:
-        mesh = _read_mesh(matrix_path)
-        name = next(n for n in mesh.point_data.keys() if mesh.point_data[n].ndim == 2)
-        mesh.point_data["u_along"] = np.asarray(mesh.point_data[name]) @ direction / peak
-        # a hair off the exact plane, so cut cells are never degenerate on grid lines
-        slice_ = mesh.slice(normal=normal, origin=1e-9 * normal + np.array([0.5, 0.0, 0.0]))
-        if slice_.n_points:
-            # show the cut in the picture plane: rotate the deflection direction onto +y
-            angle = np.degrees(np.arctan2(direction[2], direction[1]))
-            slice_ = slice_.rotate_x(-angle, point=(0, 0, 0))
-            plotter.add_mesh(slice_, scalars="u_along", cmap="coolwarm", clim=(-1, 1),
-                             scalar_bar_args={"title": "lateral displacement / rod peak"})
-            height = slice_.bounds[3] - slice_.bounds[2]
-    shift = 0.5 * height + 0.35 * height
-    pts = rod.points.copy()
-    pts[:, 1] = shift + 0.25 * height * w_along / np.abs(w_along).max()
-    pts[:, 2] = 0.0
-    plotter.add_mesh(pv.lines_from_points(pts), color="black", line_width=3)
-    plotter.add_mesh(pv.Line((0, shift, 0), (1, shift, 0)), color="gray", line_width=1)
-    plotter.add_text(title or f"mode {index}", font_size=10)
-    plotter.view_xy()
-    plotter.camera.zoom(1.4)
-    tmp = out_png.with_name(out_png.stem + ".part.png")
-    plotter.screenshot(str(tmp))
-    plotter.close()
-    tmp.replace(out_png)
-    return out_png
+    mode = load_mode(directory, index)
+    fig = plt.figure(figsize=(11, 5.6), constrained_layout=True)
+    grid = fig.add_gridspec(2, 2, width_ratios=(2.4, 1), height_ratios=(1, 1.6))
+    ax_rod, ax_axial, ax_cross = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[:, 1])
+    ax_axial.sharex(ax_rod)
+    _draw_rod(ax_rod, mode)
+    norm = Normalize(-1.0, 1.0)
+    if mode["matrix"] is not None:
+        axial, cross, x0 = _sections(mode)
+        meta = mode["meta"]
+        extent = visible_extent(axial, meta["rod_radius_m"], meta["matrix_radius_m"])
+        art = _draw_axial(ax_axial, axial, extent, mode, norm)
+        if cross is not None:
+            _draw_cross(ax_cross, cross, extent, x0, mode, norm)
+        fig.colorbar(art, ax=[ax_axial, ax_cross], location="bottom", shrink=0.6, aspect=40,
+                     label="matrix displacement along the deflection / peak rod deflection")
+    fig.suptitle(_heading(mode, title), fontsize=10)
+    with atomic_path(out_png, "render") as tmp:
+        fig.savefig(tmp, dpi=130, format="png")
+    plt.close(fig)
+    return Path(out_png)
 
 
 def render_modes(directory, n_modes: int, titles=()) -> list[Path]:
@@ -83,7 +177,7 @@ def render_modes(directory, n_modes: int, titles=()) -> list[Path]:
     directory = Path(directory)
     out = []
     for j in range(n_modes):
-        if not (directory / f"rod_mode_{j:02d}.vtk").exists():
+        if not (directory / rod_name(j)).exists():
             break
         title = titles[j] if j < len(titles) else ""
         out.append(render_mode(directory, j, directory / f"render_{j:02d}.png", title))
@@ -91,16 +185,30 @@ def render_modes(directory, n_modes: int, titles=()) -> list[Path]:
 
 
 def render_modes_isolated(directory, n_modes: int, titles=()) -> list[Path]:
-    """``render_modes`` in a child process: the VTK wheel pyvista uses and the dolfinx/PETSc
-    libraries of a running FE process do not mix in one process (std::bad_alloc in VTK)."""
-    import json
+    """``render_modes`` in a child process started isolated (``python -I -m``: neither the working
+    directory nor PYTHON* variables reach its import path)."""
     import subprocess
-    import sys
 
-    code = ("import json, sys; from fem_rodmatrix.post.render import render_modes; "
-            "print(json.dumps([str(p) for p in render_modes(sys.argv[1], int(sys.argv[2]), json.loads(sys.argv[3]))]))")
-    proc = subprocess.run([sys.executable, "-c", code, str(directory), str(n_modes), json.dumps(list(titles))],
-                          capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-I", "-m", "fem_rodmatrix.post.render", str(directory), str(n_modes),
+                           json.dumps(list(titles))], capture_output=True, text=True)
+    if proc.returncode == 2:  # a refused output (e.g. a full disk): its one line
+        raise OutputError("render", directory, proc.stderr.strip().splitlines()[-1])
     if proc.returncode != 0:
         raise RuntimeError(f"rendering {directory} failed: {proc.stderr.strip()[-500:]}")
     return [Path(p) for p in json.loads(proc.stdout.strip().splitlines()[-1])]
+
+
+def main(argv) -> int:
+    """``python -m fem_rodmatrix.post.render DIRECTORY N_MODES TITLES_JSON``: prints the PNG paths."""
+    directory, n_modes, titles = argv[0], int(argv[1]), json.loads(argv[2]) if len(argv) > 2 else []
+    try:
+        paths = render_modes(directory, n_modes, titles)
+    except ParameterError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    print(json.dumps([str(p) for p in paths]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
