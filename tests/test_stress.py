@@ -328,3 +328,11 @@ def test_error_model_matches_measurements():
     assert estimated_error(8.0, "displacement", 0.495) == pytest.approx(9.8e-4, rel=0.3)  # measured 7.5e-4
     assert math.isinf(__import__("fem_rodmatrix.solve.resolution", fromlist=["x"]).elements_needed(
         1e-6, "displacement", 0.499))
+
+
+@pytest.mark.parametrize("gap_over_a,eta,mesh", [(0.02, 1e3, {}), (0.0049, 1e5, {"rod_element_size_m": 0.0006})])
+def test_thin_matrix_gap_is_never_a_silent_wrong_answer(gap_over_a, eta, mesh):
+    """Issue 11: R/a = 1.02 at eta = 1e3 was 0.155 % off 'clean' (> TOL_CLEAN), R = 1.02e-4 m at eta = 1e5
+    0.55 % off with an estimate of 0.083 %; both now carry the under-resolution warning."""
+    model = build(make_case(r_over_l=PAPER_A * (1 + gap_over_a)), **mesh)
+    assert assess(model, eta, "pinned")[0] == "warned"

@@ -396,9 +396,10 @@ class AxisymModel:
         field around the rod (:func:`~fem_rodmatrix.solve.resolution.check_radial_resolution`)."""
         from ..solve.resolution import check_modes, check_radial_resolution
 
-        radial_error, radial_warnings = check_radial_resolution(
-            self.mesh_info["n_r"], self.case.r_over_l / self.case.a_over_l)
         res = check_modes(self.beam.nodes, modes, self.case, eta, ends, self.formulation)
+        radial_error, radial_warnings = check_radial_resolution(
+            self.mesh_info["n_r"], self.case.r_over_l / self.case.a_over_l, half_wave_count=res.half_wave_count,
+            a_over_l=self.case.a_over_l)
         self.mesh_info["radial_error_estimate"] = float(f"{radial_error:.3g}")
         return replace(res, warnings=res.warnings + radial_warnings) if radial_warnings else res
 

@@ -24,6 +24,24 @@ the exact sliding-end reference):
   Above nu = 0.499 (:data:`DISPLACEMENT_MAX_POISSON`) the displacement form is refused outright:
   at nu = 0.4999 it is 0.2 % off even at n = 2 and 37 % at eta = 1e7.
 
+* thin matrix gap (issue 11): the rod is tied to the P2 matrix at its nodes, so the matrix sees the P2
+  interpolant of the rod's deflection. Where the gap R - a is thin against the axial element length
+  ``h`` the matrix acts as a local (Winkler) foundation, this interpolation error is not compensated
+  by the stiffer short-wave response of a thick matrix, and f is too low by up to
+
+  .. math:: e_g(x, g) \approx 0.3\, x^{-4.4} / (1 + 2 g^3),\qquad g = (R - a) / h,
+
+  added to the estimate (:func:`gap_error`). Fitted on 127 harmonic solves against the exact
+  reference (``benchmarks/bench_resolution_gap.py``; docs/benchmarks.md, "Matrix gap"): pinned,
+  sleeve, nu = 0.495, a/L = 1e-4..1e-2, (R - a)/a = 0.01..100, eta = 1e3..1e7, 48 and 96 rod
+  elements. Thin gaps: R/a = 1.02, eta = 1e3, 48 elements (x = 3): -0.155 % measured (was estimated
+  0.018 %), 0.26 % now; every error > 1e-4 is 1.2x-5.3x below its estimate (errors of 1e-5..1e-4,
+  far below the 0.1 % warning, down to 0.66x of it). The radial layers do not matter there (n_r =
+  6..48 agree to 1 %): the error is axial, converging like h^4.
+* fitted range (:func:`outside_fitted_range`): 0.3 <= nu < 1/2, L/a >= 50 (any eta <= 1e12). Outside it
+  (measured: nu = -0.5 / -0.9 up to 4x above the estimate, L/a = 10 up to 2x) the estimate is
+  multiplied by :data:`OUTSIDE_FIT_FACTOR` and a warning says so.
+
 The half-wave count to check is the largest of (a) the labels n of the modes that define f_cr and
 Delta f/f_cr and (b) where the modes are not pure sines (clamped rod ends, or matrix ends other than
 ``sliding``), the Winkler balance count :func:`winkler_balance_n`: the wavenumber at which rod
@@ -35,12 +53,16 @@ slowly (measured: 0.1-0.5 % on f_1..f_3 at 48-192 axial elements); this is refus
 The harmonic model's radial mesh is graded geometrically, ``r_j = a (R/a)^(j/n_r)``; its error
 depends on the ratio per layer ``rho = (R/a)^(1/n_r)`` (:func:`check_radial_resolution`):
 
-.. math:: e_r(\rho) \approx 0.015\, (\ln \rho)^4
+.. math:: e_r(\rho) \approx 0.015\, (\ln \rho)^4 + 0.04\, (q a)^{1.25} (\ln \rho)^3
 
 measured at n_x = 96-192 (axial error <= 1.5e-6 except at eta = 1e8) against the exact reference,
 pinned and clamped, eta = 1e2..1e8, a/L = 1e-6..1e-3, R/L = 0.1..1e4, n_r = 4..48: rho = 1.33:
 4.5e-5..1.5e-4 measured / 1.2e-4 estimated; 1.77: 6e-4..1.5e-3 / 1.6e-3; 2.36: 2.5e-3..6.3e-3 /
 8.1e-3; 3.14: 7e-3..1.6e-2 / 2.6e-2 (an upper bound above rho ~ 4, where the error saturates).
+A thick rod (``q a = n pi a / L`` not small: the field decays within a few rod radii, where the
+layers are coarsest relative to it) adds ``0.04 (q a)^1.25 (ln rho)^3`` (a/L = 0.1, n = 5, R/a = 31,
+n_r = 12 / 24 / 48: 1.05e-3 / 1.1e-4 / 2.3e-5 measured, 1.7e-3 / 2.1e-4 / 2.6e-5 estimated; a/L =
+0.02, n = 7: 1.7e-4 / 2.4e-5 / 4.3e-6 measured, 4.3e-4 / 4.8e-5 / 5.6e-6 estimated).
 
 Decisions (module constants): an estimate above :data:`REFUSE_ERROR` (1 %) raises
 :class:`~fem_rodmatrix.errors.ParameterError` naming the rod element size and the size that would
@@ -64,19 +86,42 @@ REFUSE_ERROR = 1e-2
 WARN_ERROR = 1e-3
 #: mixed P2/P1: e = C x^-p (x = rod elements per half-wavelength)
 MIXED_ERROR_MODEL = (0.18, 6.3)
+#: thin matrix gap: e_g = C x^-p / (1 + k g^m), g = (R - a) / h the gap in axial elements
+#: (docs/benchmarks.md, "Matrix gap"; fitted on 127 harmonic solves, benchmarks/bench_resolution_gap.py)
+GAP_ERROR_MODEL = (0.3, 4.4, 2.0, 3.0)
 #: harmonic model, geometric radial mesh: e_r = C (ln rho)^4, rho the size ratio per radial layer
 RADIAL_ERROR_COEFFICIENT = 0.015
+#: thick rod (q a not small, q = n pi / L): e_r += C (q a)^m (ln rho)^3
+RADIAL_THICK_ROD_MODEL = (0.04, 1.25)
+#: the error model's fitted range (:func:`outside_fitted_range`); outside it the estimate is multiplied
+#: by OUTSIDE_FIT_FACTOR (the largest under-estimate measured there) and a warning says so
+FITTED_POISSON_MIN = 0.3
+FITTED_SLENDERNESS_MIN = 50.0
+OUTSIDE_FIT_FACTOR = 4.0
 #: the displacement formulation is refused above this Poisson ratio (locking)
 DISPLACEMENT_MAX_POISSON = 0.499
 #: largest half-wave count searched for the Winkler balance
 BALANCE_N_MAX = 400
 
 
-def estimated_error(elements_per_half_wave, formulation: str = "mixed", poisson: float | None = None) -> float:
-    """A-priori relative eigenvalue error of a mode spanned by ``x`` rod elements per half-wave."""
+def gap_error(elements_per_half_wave, gap_half_waves: float) -> float:
+    """The thin-gap term ``0.3 x^-4.4 / (1 + 2 g^3)`` with ``g = t x`` the gap R - a in axial elements
+    (``t = (R - a) n / L``, the gap in half-wavelengths); module docstring."""
+    x = max(float(elements_per_half_wave), 1e-12)
+    c, p, k, m = GAP_ERROR_MODEL
+    g = float(gap_half_waves) * x
+    return c * x ** (-p) / (1.0 + k * g**m)
+
+
+def estimated_error(elements_per_half_wave, formulation: str = "mixed", poisson: float | None = None,
+                    gap_half_waves: float | None = None) -> float:
+    """A-priori relative eigenvalue error of a mode spanned by ``x`` rod elements per half-wave;
+    ``gap_half_waves`` = (R - a) n / L adds the thin-gap term (:func:`gap_error`)."""
     x = max(float(elements_per_half_wave), 1e-12)
     c, p = MIXED_ERROR_MODEL
     err = c * x ** (-p)
+    if gap_half_waves is not None:
+        err += gap_error(x, gap_half_waves)
     if formulation == "displacement":
         nu = 0.3 if poisson is None else float(poisson)
         chi = 1.0 / max(1.0 - 2.0 * nu, 1e-12)
@@ -84,17 +129,18 @@ def estimated_error(elements_per_half_wave, formulation: str = "mixed", poisson:
     return float(err)
 
 
-def elements_needed(tolerance: float, formulation: str = "mixed", poisson: float | None = None) -> float:
+def elements_needed(tolerance: float, formulation: str = "mixed", poisson: float | None = None,
+                    gap_half_waves: float | None = None) -> float:
     """Rod elements per half-wavelength for an estimated error <= ``tolerance`` (inf if unreachable,
     e.g. the radial locking floor of the displacement form exceeds it)."""
     lo, hi = 1.0, 1e4
-    if estimated_error(hi, formulation, poisson) > tolerance:
+    if estimated_error(hi, formulation, poisson, gap_half_waves) > tolerance:
         return math.inf
-    if estimated_error(lo, formulation, poisson) <= tolerance:
+    if estimated_error(lo, formulation, poisson, gap_half_waves) <= tolerance:
         return lo
     for _ in range(80):
         mid = math.sqrt(lo * hi)
-        if estimated_error(mid, formulation, poisson) > tolerance:
+        if estimated_error(mid, formulation, poisson, gap_half_waves) > tolerance:
             lo = mid
         else:
             hi = mid
@@ -188,8 +234,8 @@ class Resolution:
 def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mixed",
                      poisson: float | None = None, length_m: float | None = None,
                      boundary_n: tuple[int, bool] | None = None, prior_n: int | None = None, other_n=(),
-                     parameter: str = "rod_element_size_m", refuse: float = REFUSE_ERROR,
-                     warn: float = WARN_ERROR) -> Resolution:
+                     parameter: str = "rod_element_size_m", gap_over_l: float | None = None,
+                     safety: float = 1.0, refuse: float = REFUSE_ERROR, warn: float = WARN_ERROR) -> Resolution:
     """Check that the rod elements resolve the modes that define f_cr and Delta f/f_cr.
 
     Parameters
@@ -211,6 +257,10 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
         understate the scale to resolve.
     other_n : sequence of int
         Half-wave counts of further reported modes: a warning only, never a refusal.
+    gap_over_l : float, optional
+        Matrix gap (R - a) / L: adds the thin-gap term (:func:`gap_error`) to the estimate.
+    safety : float
+        Factor on the estimate (:data:`OUTSIDE_FIT_FACTOR` outside the fitted material range).
     refuse, warn : float
         Estimated-error thresholds (defaults :data:`REFUSE_ERROR`, :data:`WARN_ERROR`).
 
@@ -237,8 +287,12 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
     if boundary_n is not None and int(boundary_n[0]) > n_check:
         n_check, found, source = int(boundary_n[0]), bool(boundary_n[1]), "boundary"
     x = 1.0 / (n_check * h)
-    err = estimated_error(x, formulation, poisson)
-    need = elements_needed(warn, formulation, poisson)
+
+    def t_of(n):  # the gap in half-wavelengths of n half-waves
+        return None if gap_over_l is None else float(gap_over_l) * n
+
+    err = safety * estimated_error(x, formulation, poisson, t_of(n_check))
+    need = elements_needed(warn / safety, formulation, poisson, t_of(n_check))
     h_req = 1.0 / (need * n_check) if math.isfinite(need) else 0.0
     n_req = math.ceil(need * n_check) if math.isfinite(need) else 0
     res = Resolution(n_check, h, x, err, h_req, n_req)
@@ -261,6 +315,9 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
         fix = f"<= {size(h_req)} (>= {n_req} rod elements along the rod) for ~{warn:.1%}"
     else:
         fix = f"the mixed formulation (the displacement form cannot reach {warn:.1%} here)"
+    if gap_over_l is not None and safety * gap_error(x, t_of(n_check)) > 0.5 * err:
+        what += (f" (a thin matrix gap: R - a = {size(float(gap_over_l))} = {float(gap_over_l) / h:.2g} rod "
+                 "element lengths, where the error falls only like x^-4.4)")
     if err > refuse:
         raise ParameterError(parameter, float(f"{h * length_m:.4g}") if length_m else float(f"{h:.4g}"),
                              f"{fix}: {what}, estimated f error {shown} > {refuse:.0%}")
@@ -270,7 +327,7 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
     extra = [int(n) for n in np.atleast_1d(other_n) if int(n) > n_check]
     if extra:
         n_hi = max(extra)
-        e_hi = estimated_error(1.0 / (n_hi * h), formulation, poisson)
+        e_hi = safety * estimated_error(1.0 / (n_hi * h), formulation, poisson, t_of(n_hi))
         if e_hi > warn:
             warnings.append(f"higher reported modes are under-resolved: n = {n_hi} spans {1.0 / (n_hi * h):.2f} "
                             f"rod elements per half-wave, estimated f error {_percent(e_hi)} (these modes do not "
@@ -278,16 +335,30 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
     return Resolution(n_check, h, x, err, h_req, n_req, tuple(warnings))
 
 
-def check_radial_resolution(n_r: int, r_over_a: float, *, refuse: float = REFUSE_ERROR,
-                            warn: float = WARN_ERROR) -> tuple[float, tuple]:
+def radial_error(n_r: int, r_over_a: float, qa: float = 0.0) -> float:
+    """``0.015 (ln rho)^4 + 0.04 (q a)^1.25 (ln rho)^3``, ``rho = (R/a)^(1/n_r)``, ``q a = n pi a / L``
+    (module docstring; the second term is the thick-rod part, where the field decays within a few
+    rod radii)."""
+    log_rho = math.log(float(r_over_a)) / int(n_r)
+    c, m = RADIAL_THICK_ROD_MODEL
+    return RADIAL_ERROR_COEFFICIENT * log_rho**4 + c * max(float(qa), 0.0) ** m * log_rho**3
+
+
+def check_radial_resolution(n_r: int, r_over_a: float, *, half_wave_count: int = 0, a_over_l: float = 0.0,
+                            refuse: float = REFUSE_ERROR, warn: float = WARN_ERROR) -> tuple[float, tuple]:
     """``(estimated error, warnings)`` of the harmonic model's geometric radial mesh of ``n_r``
-    layers from r = a to R (module docstring: ``e_r = 0.015 (ln rho)^4``, ``rho = (R/a)^(1/n_r)``).
+    layers from r = a to R (:func:`radial_error`; ``q a = half_wave_count pi a_over_l``).
 
     Raises ParameterError naming ``n_r`` above ``refuse``, with the layer count that gives ``warn``."""
-    log_span = math.log(float(r_over_a))
-    log_rho = log_span / int(n_r)
-    err = RADIAL_ERROR_COEFFICIENT * log_rho**4
-    need = math.ceil(log_span / (warn / RADIAL_ERROR_COEFFICIENT) ** 0.25)
+    qa = math.pi * int(half_wave_count) * float(a_over_l)
+    err = radial_error(n_r, r_over_a, qa)
+    lo, need = 0, 1  # the fewest layers with an estimate <= warn (the estimate falls with n_r)
+    while radial_error(need, r_over_a, qa) > warn:
+        lo, need = need, 2 * need
+    while need - lo > 1:
+        mid = (lo + need) // 2
+        lo, need = (mid, need) if radial_error(mid, r_over_a, qa) > warn else (lo, mid)
+    log_rho = math.log(float(r_over_a)) / int(n_r)
     what = (f"the radial mesh ({n_r} layers from r = a to R = {r_over_a:.4g} a, size ratio "
             f"{math.exp(log_rho):.3g} per layer)")
     if err > refuse:
@@ -324,6 +395,7 @@ def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str 
     """
     from dataclasses import replace
 
+    outside = outside_fitted_range(case, eta)
     local = [m for m in modes if m.kind == "local"][:2]
     global_critical = bool(modes) and modes[0].kind == "global"
     strict = list(modes[:2]) if global_critical or not local else local
@@ -333,7 +405,8 @@ def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str 
         if not (ends == "pinned" and case.matrix_ends == "sliding"):
             boundary = winkler_balance_n(eta, case.rod, case.matrix)
     options = dict(formulation=formulation, poisson=case.matrix.poisson, length_m=case.rod.length_m,
-                   parameter="rod_element_size_m")
+                   parameter="rod_element_size_m", gap_over_l=case.r_over_l - case.a_over_l,
+                   safety=OUTSIDE_FIT_FACTOR if outside else 1.0)
     h = np.diff(np.asarray(rod_nodes, dtype=float))
     if global_critical:  # the local-mode estimate does not apply; end boundary layers still do
         res = check_resolution(h, [m.n for m in strict], boundary_n=boundary, other_n=[m.n for m in modes],
@@ -347,5 +420,23 @@ def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str 
         if extra.warnings:
             res = replace(res, warnings=res.warnings + tuple(f"local modes (a global mode is critical): {w}"
                                                               for w in extra.warnings))
-    thick = slenderness_warnings(case.rod)
+    thick = slenderness_warnings(case.rod) + tuple(f"{note}: the resolution estimates above are multiplied by "
+                                                   f"{OUTSIDE_FIT_FACTOR:g}" for note in outside)
     return replace(res, warnings=res.warnings + thick) if thick else res
+
+
+def outside_fitted_range(case, eta: float) -> tuple:
+    """Why the error estimate does not apply as fitted (empty when it does): the axial, gap and radial
+    terms were fitted on 0.3 <= nu_m < 1/2 and L/a >= 50 (measured outside: up to 4x above the
+    estimate at nu_m = -0.5..-0.9, 2x at L/a = 10). Every eta the models accept is covered: at
+    eta = 1e10 and 1e12 (paper geometry, x = 2.2 / 4.4 / 2.9) 1.24e-3 / 5.7e-5 / 6.0e-4 measured,
+    1.4e-3 / 1.2e-4 / 1.3e-3 estimated (axial + radial)."""
+    out = []
+    nu, ratio = case.matrix.poisson, case.rod.length_m / case.rod.radius_m
+    if nu < FITTED_POISSON_MIN:
+        out.append(f"matrix_poisson = {nu:g} is outside the range the error estimate was fitted on "
+                   f"({FITTED_POISSON_MIN:g} <= nu < 0.5; measured up to 4x above it at nu = -0.5 and -0.9)")
+    if ratio < FITTED_SLENDERNESS_MIN:
+        out.append(f"rod slenderness L/a = {ratio:.3g} is outside the range the error estimate was fitted on "
+                   f"(L/a >= {FITTED_SLENDERNESS_MIN:g}; measured up to 2x above it at L/a = 10)")
+    return tuple(out)
