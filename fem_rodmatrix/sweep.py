@@ -29,6 +29,7 @@ import json
 import math
 import re
 import time
+from contextlib import ExitStack
 from pathlib import Path
 
 from . import backends, console
@@ -38,6 +39,7 @@ from .errors import ParameterError
 from .journal import REJECTED_FILE, Journal, describe_bad, read_journal, repair
 from .rundir import JOURNAL_FILE, STUDY_FILE, check_same_study, locked, output_path, set_aside, write_atomic
 from .study import StudySpec, point_id
+from .sweep_ranks import FollowerExit, Ranks
 from .sweep_tables import CSV_MODES, ROW_DOC, write_tables  # noqa: F401  (re-exported)
 
 TABLE_INTERVAL_S = 60.0  # the tables are rebuilt at most this often while a sweep runs
@@ -53,16 +55,32 @@ class SweepInterrupted(KeyboardInterrupt):
 
 
 def package_versions() -> dict:
-    import importlib
+    """Versions of the packages a sweep uses, read without importing them (importing dolfinx on one
+    MPI rank alone would start PETSc there; gmsh's import resets SIGINT)."""
+    return {name: _version(name) for name in
+            ("fem_rodmatrix", "numpy", "scipy", "dolfinx", "petsc4py", "slepc4py", "gmsh")}
 
-    versions = {}
-    for name in ("fem_rodmatrix", "numpy", "scipy", "dolfinx", "petsc4py", "slepc4py", "gmsh"):
+
+def _version(name: str) -> str:
+    import importlib.metadata
+    import importlib.util
+    import sys
+
+    if name in sys.modules:
+        return str(getattr(sys.modules[name], "__version__", "unknown"))
+    for dist in (name, f"fenics-{name}"):
         try:
-            module = importlib.import_module(name)
-            versions[name] = str(getattr(module, "__version__", "unknown"))
-        except ImportError:
-            versions[name] = "not installed"
-    return versions
+            return importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            pass
+    spec = importlib.util.find_spec(name)
+    if spec is None:
+        return "not installed"
+    try:  # a single-module package (gmsh.py): its version assignment
+        found = re.search(r'(?:__version__|GMSH_API_VERSION)\s*=\s*"([^"]+)"', Path(spec.origin).read_text())
+    except (OSError, TypeError, UnicodeDecodeError):
+        found = None
+    return found.group(1) if found else "unknown"
 
 
 def read_rows(out_dir) -> list[dict]:
@@ -179,17 +197,19 @@ def missing_showcases(case, rows: list[dict], out_dir) -> list[tuple]:
     return [t for t in _showcases(case, rows, Path(out_dir)) if not (t[2] / COMPLETE_MARKER).exists()]
 
 
-def showcase_modes(prepared, case, rows: list[dict], out_dir: Path, log=console.info) -> None:
-    """VTK + PNG renders of the two lowest modes of ``case`` at the eta where Delta f/f_cr is
-    smallest, for each rod end condition; skipped where already complete."""
-    if not hasattr(prepared, "write_vtk"):
-        return
+def showcase_modes(prepared, case, targets: list[tuple], log=console.info, root: bool = True) -> None:
+    """VTK + PNG renders of the two lowest modes of ``case`` at each (ends, eta, directory) of
+    ``targets`` (:func:`missing_showcases`); ``.complete`` marks a directory done. Under MPI every
+    rank writes its part of the VTK, rank 0 renders."""
     from .post.render import render_modes_isolated
 
-    for ends, eta, directory in missing_showcases(case, rows, out_dir):
-        directory.mkdir(parents=True, exist_ok=True)
+    for ends, eta, directory in targets:
+        if root:
+            directory.mkdir(parents=True, exist_ok=True)
         titles = prepared.write_vtk(directory, eta, ends)
         backends.restore_sigint()
+        if not root:
+            continue
         render_modes_isolated(directory, 2, [f"{case.label}, {ends}, eta = {eta:.4g}: {t}" for t in titles])
         names = sorted(p.name for p in directory.iterdir() if not p.name.startswith("."))
         write_atomic(directory / COMPLETE_MARKER, json.dumps({"files": names}) + "\n")
@@ -224,36 +244,46 @@ def _resume(study: StudySpec, out_dir: Path, log) -> list[dict]:
 
 def run_sweep(study: StudySpec, out_dir, log=None, vtk: bool = True, force: bool = False) -> list[dict]:
     """Run (or resume) every (case, ends, eta) point of ``study`` in ``out_dir``; returns all rows.
-    ``force``: move a previous study's outputs to ``superseded/`` and start afresh."""
+    ``force``: move a previous study's outputs to ``superseded/`` and start afresh. Under mpirun
+    every rank computes, rank 0 writes (:mod:`fem_rodmatrix.sweep_ranks`)."""
     log = log or console.info
     out_dir = Path(out_dir)
     check_points(study)
+    ranks = Ranks()
+    with ExitStack() as held:
+        rows = ranks.from_root(lambda: _open_run_directory(study, out_dir, force, log, held))
+        _run_points(study, out_dir, rows, log if ranks.root else _silent, vtk, ranks)
+    return rows
+
+
+def _open_run_directory(study: StudySpec, out_dir: Path, force: bool, log, held: ExitStack) -> list[dict]:
+    """Check, lock (held until ``held`` closes) and prepare ``out_dir``; returns its finished rows."""
     resolved = study.resolved()
     if out_dir.is_dir():
         check_same_study(out_dir, resolved, force)  # refused before anything is written
     _make_directory(out_dir)
-    with locked(out_dir):
-        if check_same_study(out_dir, resolved, force):  # again under the lock
-            log(f"moved the previous results to {set_aside(out_dir)}")
-        console.attach_log_file(output_path(out_dir, "sweep.log"))
-        try:
-            write_atomic(output_path(out_dir, STUDY_FILE), json.dumps(resolved, indent=1))
-            write_atomic(output_path(out_dir, "versions.json"), json.dumps(package_versions(), indent=1))
-            rows = _resume(study, out_dir, log)
-            _run_points(study, out_dir, rows, log, vtk)
-        finally:
-            console.detach_log_file()
-    return rows
+    held.enter_context(locked(out_dir))
+    if check_same_study(out_dir, resolved, force):  # again under the lock
+        log(f"moved the previous results to {set_aside(out_dir)}")
+    console.attach_log_file(output_path(out_dir, "sweep.log"))
+    held.callback(console.detach_log_file)
+    write_atomic(output_path(out_dir, STUDY_FILE), json.dumps(resolved, indent=1))
+    write_atomic(output_path(out_dir, "versions.json"), json.dumps(package_versions(), indent=1))
+    return _resume(study, out_dir, log)
 
 
-def _run_points(study: StudySpec, out_dir: Path, rows: list[dict], log, vtk: bool) -> None:
+def _silent(*_):
+    pass
+
+
+def _run_points(study: StudySpec, out_dir: Path, rows: list[dict], log, vtk: bool, ranks: Ranks) -> None:
     """Compute the missing points case by case (appending to ``rows``), then the tables."""
     total = len(study.ends) * sum(len(study.eta_values(c)) for c in study.cases)
-    for row in rows:
-        _warn_row(row)
-    journal = Journal(output_path(out_dir, JOURNAL_FILE))
+    journal = Journal(output_path(out_dir, JOURNAL_FILE)) if ranks.root else None
     progress, tables_at = console.Progress(total, len(rows)), time.monotonic()
     try:
+        for row in rows if ranks.root else ():
+            _warn_row(row)
         for case in study.cases:
             done = {r["point_id"] for r in rows}
             pending = [(e, float(x)) for e in study.ends for x in study.eta_values(case)
@@ -261,28 +291,37 @@ def _run_points(study: StudySpec, out_dir: Path, rows: list[dict], log, vtk: boo
             prepared = _prepare(study, case, log) if pending else None
             for ends, eta in pending:
                 row = _make_row(study, case, ends, eta, prepared)
-                journal.append(row)
                 rows.append(row)
+                if not ranks.root:
+                    continue
+                journal.append(row)
                 _warn_row(row)
                 progress.step(f"{case.label:<34} {ends:<8} eta={eta:10.4g}  f_cr={_show(row['f_cr'])}  "
                               f"n_cr={row['critical_n'] or 0:<3d} df/f={_show(row['delta_f_over_f_cr'])}")
                 if time.monotonic() - tables_at > TABLE_INTERVAL_S:
                     write_tables(rows, out_dir)
                     tables_at = time.monotonic()
-            if vtk and backends.writes_mode_shapes(case.model) and missing_showcases(case, rows, out_dir):
-                showcase_modes(prepared or _prepare(study, case, log), case, rows, out_dir, log)
+            if vtk and backends.writes_mode_shapes(case.model):
+                missing = ranks.from_root(lambda: missing_showcases(case, rows, out_dir))
+                if missing:
+                    showcase_modes(prepared or _prepare(study, case, log), case, missing, log, ranks.root)
             prepared = None  # free the factorisation before the next case
     except KeyboardInterrupt:
+        if not ranks.root:
+            raise FollowerExit(130) from None
         _save_tables(rows, out_dir)
         interrupted = SweepInterrupted(len(rows), total)
         console.notice(str(interrupted))
         raise interrupted from None
     except BaseException:
-        _save_tables(rows, out_dir)
+        if ranks.root:
+            _save_tables(rows, out_dir)
         raise
     finally:
-        journal.close()
-    write_tables(rows, out_dir)
+        if journal is not None:
+            journal.close()
+    if ranks.root:
+        write_tables(rows, out_dir)
 
 
 def _save_tables(rows: list[dict], out_dir: Path) -> None:

@@ -367,3 +367,46 @@ def test_resume_completes_missing_mode_shapes_preparing_only_cases_that_lack_the
 
 def test_interrupted_message_is_a_keyboard_interrupt():
     assert issubclass(SweepInterrupted, KeyboardInterrupt)
+
+
+def test_sweep_piped_into_a_closed_reader_finishes_every_point(tmp_path):
+    """Issue: progress on stdout made `sweep ... | head` end the sweep early (exit 0)."""
+    proc = subprocess.Popen([sys.executable, "-m", "fem_rodmatrix.cli", "sweep", "--study", "template", "--set",
+                             "eta.points=3", "--out", str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            cwd=REPO)
+    proc.stdout.close()  # `head` has gone away before the first line
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0, err
+    assert len(read_rows(tmp_path)) == 12 and (tmp_path / "report.md").exists()
+    assert "Traceback" not in err
+
+
+def test_sweep_with_stdout_on_a_full_device_is_one_error_line(tmp_path):
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "fem_rodmatrix.cli", "sweep", "--study", "template", "--set",
+                               "eta.points=2", "--out", str(tmp_path)], stdout=full, stderr=subprocess.PIPE,
+                              text=True, cwd=REPO, timeout=120)
+    errors = [line for line in proc.stderr.splitlines() if "error" in line.lower()]
+    assert proc.returncode == 2 and len(errors) == 1 and "standard output" in errors[0], proc.stderr[-1500:]
+    assert "Traceback" not in proc.stderr and len(read_rows(tmp_path)) == 8
+
+
+@pytest.mark.mpi
+def test_mpirun_sweep_writes_each_point_once_from_rank_0_and_returns(tmp_path):
+    """Under mpirun every rank computes; rank 0 alone locks and writes (rank 1 was refused by the lock)."""
+    import shutil
+
+    if shutil.which("mpirun") is None:
+        pytest.fail("mpirun not found (mpi-default-bin is part of make setup)")
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
+    argv = ["mpirun", "-n", "2", sys.executable, "-m", "fem_rodmatrix.cli", "sweep", "--study", "template", "--set",
+            "eta.points=2", "--out", str(tmp_path)]
+    proc = subprocess.run(argv, capture_output=True, text=True, cwd=REPO, env=env, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.splitlines() == [f"report: {tmp_path}/report.md"]
+    assert len((tmp_path / "results.jsonl").read_text().splitlines()) == len(read_rows(tmp_path)) == 8
+    assert proc.stderr.count("[8/8]") == 1  # progress from rank 0 only
+    refused = subprocess.run([*argv, "--set", "matrix.radius_m=0.02"], capture_output=True, text=True, cwd=REPO,
+                             env=env, timeout=240)
+    assert refused.returncode == 2 and refused.stderr.count("error:") == 1, refused.stderr[-2000:]

@@ -8,6 +8,9 @@ outputs into ``OUT/superseded/TIME/`` and starts afresh (see :mod:`fem_rodmatrix
 
 from __future__ import annotations
 
+import os
+import sys
+
 from ..errors import ParameterError
 
 
@@ -63,7 +66,7 @@ def preflight(study) -> None:
             boundary = n_b if (ends != "pinned" or case.matrix_ends != "sliding") else None
             try:
                 check_resolution([1.0 / n_axial], [n_cr], boundary_n=boundary, poisson=matrix.poisson,
-                                 length_m=rod.length_m)
+                                 length_m=rod.length_m, gap_over_l=(matrix.radius_m - rod.radius_m) / rod.length_m)
             except ParameterError as exc:
                 raise ParameterError(f"case.{index}.mesh", case.mesh,
                                      f"a mesh that resolves eta = {eta:.4g} ({case.label}, {ends} rod): {exc.allowed}"
@@ -78,6 +81,7 @@ def run(args) -> int:
 
     from ..rundir import OutputError
     from ..sweep import SweepInterrupted
+    from ..sweep_ranks import FollowerExit, Ranks
 
     study = load_study(args.study, args.set)
     out = args.out or f"runs/{study.name}"
@@ -87,12 +91,15 @@ def run(args) -> int:
         run_sweep(study, out, force=args.force)
     except SweepInterrupted:  # the message is on stderr already
         return 130
-    if not args.no_report:
+    except FollowerExit as exc:  # mpirun: rank 0 said why
+        return int(exc.code)
+    if not args.no_report and Ranks().root:
         report = build_report(out)
         try:
             print(f"report: {report}", flush=True)
         except BrokenPipeError:
             raise
-        except OSError as exc:
+        except OSError as exc:  # stdout on a full device (/dev/full): say so once, no second error at exit
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
             raise OutputError("standard output", exc) from None
     return 0
