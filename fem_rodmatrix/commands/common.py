@@ -13,12 +13,66 @@ _MATRIX_DEFAULTS = MatrixSpec()
 
 def add_rod_matrix_options(parser) -> None:
     """--rod-youngs-modulus-pa, --rod-radius-m, --length-m, --matrix-radius-m, --matrix-poisson."""
-    group = parser.add_argument_group("rod and matrix (defaults: the paper's FE case)")
-    group.add_argument("--rod-youngs-modulus-pa", type=float, default=_ROD_DEFAULTS.youngs_modulus_pa)
-    group.add_argument("--rod-radius-m", type=float, default=_ROD_DEFAULTS.radius_m)
-    group.add_argument("--length-m", type=float, default=_ROD_DEFAULTS.length_m)
-    group.add_argument("--matrix-radius-m", type=float, default=_MATRIX_DEFAULTS.radius_m)
-    group.add_argument("--matrix-poisson", type=float, default=_MATRIX_DEFAULTS.poisson)
+    group = parser.add_argument_group("rod and matrix (defaults: the paper's FE case, a Nitinol wire in "
+                                      "an elastomer cylinder)")
+    group.add_argument("--rod-youngs-modulus-pa", type=float, default=_ROD_DEFAULTS.youngs_modulus_pa,
+                       metavar="PA", help="Young's modulus E_r of the rod, in Pa")
+    group.add_argument("--rod-radius-m", type=float, default=_ROD_DEFAULTS.radius_m, metavar="M",
+                       help="rod radius a, in m (a < matrix radius R, L/a <= 1e6)")
+    group.add_argument("--length-m", type=float, default=_ROD_DEFAULTS.length_m, metavar="M",
+                       help="rod (and matrix) length L, in m")
+    group.add_argument("--matrix-radius-m", type=float, default=_MATRIX_DEFAULTS.radius_m, metavar="M",
+                       help="outer radius R of the matrix cylinder, in m")
+    group.add_argument("--matrix-poisson", type=float, default=_MATRIX_DEFAULTS.poisson, metavar="NU",
+                       help="Poisson ratio nu of the matrix, -1 < nu < 0.5 (its Young's modulus E_m follows "
+                       "from eta, or is given directly where a command offers --matrix-youngs-modulus-pa)")
+
+
+def choice_option(parser, flag: str, choices, text: str, **kwargs):
+    """An option whose value is one of ``choices``, shown in ``--help`` (metavar and text). The value
+    is checked by the command with :func:`fem_rodmatrix.errors.require_choice`, whose one-line message
+    names the parameter (argparse's own ``choices=`` would word it differently)."""
+    choices = tuple(choices)
+    return parser.add_argument(flag, metavar="{" + ",".join(choices) + "}", help=text, **kwargs)
+
+
+def require_count(parameter: str, value, low: int, high: int, why: str = "") -> int:
+    """``value`` as an int in ``low..high`` (one message for both bounds)."""
+    from ..errors import ParameterError
+
+    allowed = f"an integer in {low}..{high}" + (f" ({why})" if why else "")
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParameterError(parameter, value, allowed)
+    if not low <= value <= high:
+        raise ParameterError(parameter, value, allowed)
+    return value
+
+
+def study_keys_help() -> str:
+    """The keys ``sweep --set`` accepts, from the study dataclasses (fields, defaults and choices)."""
+    from dataclasses import MISSING, fields
+
+    from .. import study
+    from ..config import COUPLINGS, MATRIX_ENDS, OUTER_SURFACE, MatrixSpec, RodSpec
+
+    choices = {"model": study.MODELS, "coupling": COUPLINGS, "outer": OUTER_SURFACE, "matrix_ends": MATRIX_ENDS,
+               "mesh": study.MESH_LEVELS, "foundation": study.WINKLER_FOUNDATIONS, "spacing": ("linear", "log")}
+
+    def keys(section: str, cls) -> str:
+        items = []
+        for f in fields(cls):
+            default = f.default if f.default is not MISSING else None
+            text = f.name if default in (None, "") else f"{f.name}={default:g}" if isinstance(
+                default, float) else f"{f.name}={default}"
+            items.append(text + (" {" + ",".join(choices[f.name]) + "}" if f.name in choices else ""))
+        return f"  {section}.KEY: " + ", ".join(items)
+
+    lines = ["--set SECTION.KEY=VALUE accepts these keys (TOML values; the built-in defaults shown, a study "
+             "file sets its own):",
+             "  study.KEY: name, description, ends (a list, e.g. [\"pinned\", \"clamped\"])",
+             keys("rod", RodSpec), keys("matrix", MatrixSpec), keys("eta", study.EtaGrid),
+             keys("case", study.CaseSpec) + "; case.KEY=V sets every [[case]], case.N.KEY=V case N only"]
+    return "\n".join(lines)
 
 
 def rod_matrix_from_args(args) -> tuple[RodSpec, MatrixSpec]:

@@ -9,7 +9,28 @@ from petsc4py import PETSc
 
 def factorize(k_ff: PETSc.Mat, factor: str = "cholesky") -> PETSc.KSP:
     """Direct MUMPS factorisation of a symmetric matrix (``cholesky`` = LDL^T, also for the
-    indefinite mixed u-p matrix; ``lu`` for a general one), wrapped as a preonly KSP."""
+    indefinite mixed u-p matrix; ``lu`` for a general one), wrapped as a preonly KSP.
+
+    MUMPS sizes its workspace from the analysis plus ICNTL(14) percent; the pivoting of the
+    indefinite u-p matrix in parallel can exceed that (INFOG(1) = -9 in about 1 of 4 ``mpirun -n 2``
+    coarse 3D runs): then the factorisation is repeated with the margin doubled (20 -> 40 -> 80 -> 160 %).
+    INFOG is global, so every rank takes the same decision."""
+    margin = None  # MUMPS's own default first
+    for _ in range(4):
+        ksp = _factorize_once(k_ff, factor, margin)
+        info = int(ksp.getPC().getFactorMatrix().getMumpsInfog(1))
+        if info not in (-8, -9) or margin == 160:
+            break
+        ksp.destroy()
+        margin = 40 if margin is None else 2 * margin
+        from .. import console
+
+        console.debug(f"MUMPS workspace too small (INFOG(1) = {info}): factorising again with ICNTL(14) = {margin} %")
+    check_mumps(ksp.getPC().getFactorMatrix())
+    return ksp
+
+
+def _factorize_once(k_ff: PETSc.Mat, factor: str, workspace_margin_percent: int | None) -> PETSc.KSP:
     ksp = PETSc.KSP().create(k_ff.getComm())
     ksp.setOperators(k_ff)
     ksp.setType(PETSc.KSP.Type.PREONLY)
@@ -20,8 +41,10 @@ def factorize(k_ff: PETSc.Mat, factor: str = "cholesky") -> PETSc.KSP:
     else:
         pc.setType(PETSc.PC.Type.LU)
     pc.setFactorSolverType("mumps")
+    if workspace_margin_percent is not None:
+        pc.setFactorSetUpSolverType()
+        pc.getFactorMatrix().setMumpsIcntl(14, int(workspace_margin_percent))
     ksp.setUp()
-    check_mumps(pc.getFactorMatrix())
     return ksp
 
 
