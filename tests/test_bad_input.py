@@ -46,6 +46,11 @@ RUN_DIRS = {
     f"{OUT}-incomplete-rows": {"results.json": '{"rows": [{"label": "a", "ends": "pinned", "eta": 1e5}]}',
                                "study.json": STUDY_JSON},
 }
+#: a result row the report reads, with one field of the wrong type (issue 11): directory -> (field, value)
+_ROW = {"label": "a", "ends": "pinned", "eta": 1e5, "f_cr": 60.0, "modes": [{"f": 60.0}], "winkler_eq7_f_cr": 60.0}
+for _field, _value in (("f_cr", "abc"), ("eta", None), ("modes", "x")):
+    RUN_DIRS[f"{OUT}-row-{_field}-{type(_value).__name__}"] = {
+        "results.json": json.dumps({"rows": [_ROW, {**_ROW, "eta": 2e5, _field: _value}]}), "study.json": STUDY_JSON}
 
 #: (id, argv after ``fem-rodmatrix``, the parameter the message must name, what it is)
 CLI_CASES = [
@@ -223,6 +228,10 @@ CLI_CASES = [
                                   "eta.stop=1.0000000000001e5", "--set", "eta.points=3", "--out", OUT], "eta.points",
      "a grid whose points are equal to 12 digits"),
     # issue 11: report and output files (report / render / VTK / mesh)
+    ("report-row-f-cr-text", ["report", f"{OUT}-row-f_cr-str"], "row 1 has f_cr",
+     "a result row with f_cr = \"abc\" (refused before any plot is rewritten)"),
+    ("report-row-eta-null", ["report", f"{OUT}-row-eta-NoneType"], "row 1 has eta", "a result row with eta = null"),
+    ("report-row-modes-text", ["report", f"{OUT}-row-modes-str"], "row 1 has modes", "a result row with modes = \"x\""),
     # issue 11: command-line options (buckle / winkler / cli)
     # issue 11: derived quantities and resolution (config / resolution)
     ("rod-modulus-overflows-json", ["buckle", "--rod-youngs-modulus-pa", "1e308", "--rod-radius-m", "0.009",

@@ -3,7 +3,6 @@ quality, optionally write it as .msh, .vtu (meshio) and .xdmf (dolfinx, with the
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 from ..errors import ParameterError, require_choice
@@ -22,9 +21,10 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "mesh",
         help="build the matrix mesh (line or surface coupling) and print counts and quality",
-        description="Build the gmsh mesh of the matrix cylinder with the rod on its axis (coordinates "
-        "divided by the rod length L), or reuse it from the cache, and print cell count, node count "
-        "and min/mean element quality. Size options override the chosen --level.",
+        description="Build the gmsh mesh of the matrix cylinder with the rod on its axis (cached with "
+        "coordinates divided by the rod length L), or reuse it from the cache, and print cell count, node "
+        "count and min/mean element quality. Size options override the chosen --level. Files written "
+        "with --out are in metres.",
     )
     p.add_argument("--coupling", default="surface", help="line (axis embedded) or surface (hole of radius a)")
     p.add_argument("--surface-mesh", default="structured", help="surface only: structured or tet")
@@ -40,7 +40,7 @@ def register(subparsers) -> None:
     sizes.add_argument("--elements-per-half-wavelength", type=int, help="minimum per half-wavelength L/n_max")
     sizes.add_argument("--elements-around-hole", type=int, help="surface: elements around the hole (>= 12)")
     sizes.add_argument("--geometry-order", type=int, help="1 (straight cells) or 2 (curved, default)")
-    p.add_argument("--out", help="write OUT.msh, OUT.vtu (meshio) and OUT.xdmf/.h5 (dolfinx, with tags)")
+    p.add_argument("--out", help="write OUT.msh, OUT.vtu (meshio) and OUT.xdmf/.h5 (dolfinx, with tags), in metres")
     p.add_argument("--cache-dir", help="mesh cache directory (default: meshes/ or $FEM_RODMATRIX_MESH_DIR)")
     p.add_argument("--no-cache", action="store_true", help="build in a temporary directory, leave the cache alone")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
@@ -104,24 +104,32 @@ def run(args) -> int:
 
 
 def _write_outputs(data, out: Path) -> list[str]:
-    """OUT.msh (the cached gmsh file), OUT.vtu (meshio) and OUT.xdmf (dolfinx)."""
+    """OUT.msh, OUT.vtu (meshio) and OUT.xdmf/.h5 (dolfinx, with the tags), in metres; each written
+    atomically, the space for the .h5 checked first (a full disk: one-line error, no partial file)."""
     from ..dolfinx_compat import mesh_io
+    from ..post import mesh_files
+    from ..post.atomic import OutputError, make_directory
 
     if out.suffix in (".msh", ".vtu", ".xdmf"):
         out = out.with_suffix("")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    written = []
-    if data.mesh.comm.rank == 0:
-        import meshio
-
-        shutil.copyfile(data.path, out.with_suffix(".msh"))
-        converted = meshio.read(data.path)
-        converted.cell_sets = {}  # the groups are in cell_data "gmsh:physical"; VTU has no cell sets
-        meshio.write(out.with_suffix(".vtu"), converted)
-        written += [str(out.with_suffix(".msh")), str(out.with_suffix(".vtu"))]
-    mesh_io.write_xdmf(out.with_suffix(".xdmf"), data.mesh, data.cell_tags, data.facet_tags)
-    written.append(str(out.with_suffix(".xdmf")))
-    return written
+    comm = data.mesh.comm
+    if comm.rank == 0:
+        make_directory(out.parent, "out")
+    comm.barrier()
+    mesh_io.require_xdmf_space(out.with_suffix(".xdmf"), data.mesh)
+    written, failed = [], None
+    if comm.rank == 0:
+        try:
+            msh = mesh_files.write_msh_in_metres(data.path, out.with_suffix(".msh"), data.length_scale_m)
+            written += [str(msh), str(mesh_files.write_vtu(msh, out.with_suffix(".vtu")))]
+        except OutputError as exc:
+            failed = (exc.parameter, exc.value, exc.reason)
+    failed = comm.bcast(failed, root=0)  # every rank stops, none waits in the collective write below
+    if failed:
+        raise OutputError(*failed)
+    xdmf = mesh_io.write_xdmf(out.with_suffix(".xdmf"), data.mesh, data.cell_tags, data.facet_tags,
+                              scale=data.length_scale_m)
+    return written + [str(p) for p in xdmf]
 
 
 def _print_one(row) -> None:
@@ -134,7 +142,7 @@ def _print_one(row) -> None:
           f"rod nodes {row['rod_nodes']}")
     hit = "reused from cache" if row["cache_hit"] else "built"
     print(f"{hit}: {row['path'] or '(not cached)'} (gmsh {row['build_seconds']:.2f} s, "
-          f"load {row['load_seconds']:.2f} s); coordinates are lengths / L")
+          f"load {row['load_seconds']:.2f} s); the cache holds lengths / L, files written with --out are in metres")
     for path in row.get("written", []):
         print(f"wrote {path}")
 

@@ -112,14 +112,71 @@ def cell_type_name(mesh) -> str:
     return dolfinx.mesh.to_string(mesh.topology.cell_type)
 
 
-def write_xdmf(path, mesh, cell_tags=None, facet_tags=None) -> None:
-    """Mesh (with its curved geometry) and tags to XDMF/HDF5 for ParaView (collective)."""
-    mesh.topology.create_connectivity(mesh.topology.dim - 1, mesh.topology.dim)
-    with dolfinx.io.XDMFFile(mesh.comm, str(path), "w") as xdmf:
-        xdmf.write_mesh(mesh)
-        for tags in (cell_tags, facet_tags):
-            if tags is not None:
-                xdmf.write_meshtags(tags)
+def _write_xdmf_now(path, mesh, cell_tags, facet_tags, scale: float) -> None:
+    x = mesh.geometry.x
+    original = x.copy()
+    x *= scale
+    try:
+        mesh.topology.create_connectivity(mesh.topology.dim - 1, mesh.topology.dim)
+        with dolfinx.io.XDMFFile(mesh.comm, str(path), "w") as xdmf:
+            xdmf.write_mesh(mesh)
+            for tags in (cell_tags, facet_tags):
+                if tags is not None:
+                    xdmf.write_meshtags(tags)
+    finally:
+        x[:] = original
+
+
+def require_xdmf_space(path, mesh) -> None:
+    """Refuse (collectively) when the .h5 will not fit: dolfinx 0.5 segfaults when HDF5 fails."""
+    from mpi4py import MPI
+
+    from ..post.atomic import OutputError, require_space
+
+    local = mesh.geometry.x.nbytes + 8 * mesh.geometry.dofmap.array.size
+    nbytes = int(2 * mesh.comm.allreduce(local, op=MPI.SUM)) + 65536  # tags and HDF5 metadata: twice over
+    reason = None
+    if mesh.comm.rank == 0:
+        try:
+            require_space(path, nbytes, "xdmf")
+        except OutputError as exc:
+            reason = exc.reason
+    reason = mesh.comm.bcast(reason, root=0)
+    if reason is not None:
+        raise OutputError("xdmf", path, reason)
+
+
+def write_xdmf(path, mesh, cell_tags=None, facet_tags=None, scale: float = 1.0) -> list:
+    """Mesh (curved geometry, coordinates times ``scale``) and tags to ``path`` (.xdmf) and its .h5
+    for ParaView (collective). Both are written in a temporary directory beside ``path`` and moved
+    into place (.h5 first; the .xdmf names the .h5 by its file name), so a failure (full disk) leaves
+    neither half-written and raises :class:`~fem_rodmatrix.post.atomic.OutputError` (one line)."""
+    import shutil
+    from pathlib import Path
+
+    from ..post.atomic import OutputError
+
+    path = Path(path)
+    require_xdmf_space(path, mesh)
+    tmp_dir = path.with_name(f".{path.name}.part")
+    error = None
+    try:
+        if mesh.comm.rank == 0:
+            tmp_dir.mkdir(exist_ok=True)
+        mesh.comm.barrier()
+        _write_xdmf_now(tmp_dir / path.name, mesh, cell_tags, facet_tags, scale)
+        mesh.comm.barrier()
+        if mesh.comm.rank == 0:
+            for name in (path.with_suffix(".h5").name, path.name):
+                (tmp_dir / name).replace(path.with_name(name))
+    except (OSError, RuntimeError) as exc:  # dolfinx reports HDF5 write failures as RuntimeError
+        error = OutputError("xdmf", path, exc if isinstance(exc, OSError) else str(exc).strip().splitlines()[0])
+    finally:
+        if mesh.comm.rank == 0:
+            shutil.rmtree(tmp_dir, ignore_errors=True)
+    if error is not None:
+        raise error
+    return [path, path.with_suffix(".h5")]
 
 
 def integrate_one(mesh, facet_tags=None, value=None) -> float:

@@ -21,8 +21,24 @@ class OutputError(ParameterError):
     def __init__(self, parameter: str, path, exc):
         super().__init__(parameter, str(path), "a writable location with free space")
         reason = (exc.strerror or str(exc)) if isinstance(exc, OSError) else str(exc)
+        self.reason = reason
         ValueError.__init__(self, f"cannot write {parameter} file {path}: {reason} (nothing partial was "
                                   "left; free some space or choose another location)")
+
+
+def require_space(path, nbytes: int, parameter: str = "output") -> None:
+    """Refuse before writing when ``nbytes`` will not fit: free space of the file system of ``path``'s
+    directory, and the process's file size limit (``ulimit -f``). For writers that cannot fail
+    cleanly (dolfinx's HDF5 output segfaults on a full disk)."""
+    import resource
+
+    directory = Path(path).parent
+    free = shutil.disk_usage(directory).free
+    soft, _ = resource.getrlimit(resource.RLIMIT_FSIZE)
+    limit = min(free, soft if soft != resource.RLIM_INFINITY else free)
+    if nbytes > limit:
+        what = "free space" if limit == free else "the file size limit (ulimit -f)"
+        raise OutputError(parameter, path, f"needs about {nbytes / 1e6:.3g} MB, {what} is {limit / 1e6:.3g} MB")
 
 
 def temporary_name(path: Path, keep_suffix: bool = False) -> Path:

@@ -92,7 +92,7 @@ def check_rows(rows, refuse) -> None:
         problem = _field_problem(row)
         if problem:
             key, allowed = problem
-            raise refuse(f"whose results.json row {i} has {key} = {allowed} (found {json.dumps(row.get(key))}; "
+            raise refuse(f"whose results.json row {i} has {key}: {allowed} (found {json.dumps(row.get(key))}; "
                          f"{RERUN})")
 
 
