@@ -277,7 +277,8 @@ def test_sigint_to_a_running_cli_sweep_exits_130_with_the_message(tmp_path):
 
 # --------------------------------------------------------------------------------------- outputs
 def test_every_output_path_stays_inside_the_run_directory(tmp_path):
-    assert rundir.output_path(tmp_path, "vtk", "a-b", "pinned_eta1e+05") == tmp_path.resolve() / "vtk/a-b/pinned_eta1e+05"
+    inside = rundir.output_path(tmp_path, "vtk", "a-b", "pinned_eta1e+05")
+    assert inside == tmp_path.resolve() / "vtk" / "a-b" / "pinned_eta1e+05"
     for parts in (("..", "x"), ("/etc", "passwd"), ("vtk", "../../x")):
         with pytest.raises(ParameterError, match="inside the run directory"):
             rundir.output_path(tmp_path, *parts)
@@ -410,3 +411,23 @@ def test_mpirun_sweep_writes_each_point_once_from_rank_0_and_returns(tmp_path):
     refused = subprocess.run([*argv, "--set", "matrix.radius_m=0.02"], capture_output=True, text=True, cwd=REPO,
                              env=env, timeout=240)
     assert refused.returncode == 2 and refused.stderr.count("error:") == 1, refused.stderr[-2000:]
+
+
+@pytest.mark.parametrize("text, parameter", [
+    ('[study]\nname = 1979-05-27T07:32:00Z\n[[case]]\nmodel = "winkler"\n', "study.name"),
+    ('[[case]]\nmodel = "winkler"\nlabel = 1979-05-27\n', "case.0.label"),
+    ('[[case]]\nmodel = "winkler"\nlabel = 5\n', "case.0.label"),
+    ('[[case]]\nmodel = "winkler"\neta_values = [1979-05-27]\n', "case.0.eta_values"),
+    ('[eta]\nstart = 07:32:00\n[[case]]\nmodel = "winkler"\n', "eta.start"),
+    ('[rod]\nlength_m = 1979-05-27\n[[case]]\nmodel = "winkler"\n', "length_m"),
+    ('[[case]]\nmodel = 1979-05-27\n', "case.0.model"),
+    ('[study]\nends = [1979-05-27]\n[[case]]\nmodel = "winkler"\n', "study.ends"),
+    ('[study]\ndescription = 3\n[[case]]\nmodel = "winkler"\n', "study.description"),
+])
+def test_toml_dates_and_wrong_types_in_a_study_file_are_one_line_errors(tmp_path, text, parameter):
+    path = tmp_path / "typed.toml"
+    path.write_text(text)
+    for overrides in ([], ["eta.points=2"]):  # overrides copy the document (a JSON round trip crashed on dates)
+        with pytest.raises(ParameterError) as info:
+            load_study(str(path), overrides)
+        assert info.value.parameter == parameter and "\n" not in str(info.value)
