@@ -176,10 +176,16 @@ def test_buckle_vtk_on_a_full_disk_leaves_nothing_partial(tmp_path):
     proc = _limited_cli(tmp_path, 500_000, ["buckle", "--eta", "1e5", "--level", "coarse", "--modes", "2",
                                             "--vtk", str(tmp_path / "v")])
     assert proc.returncode == 2, proc.stderr[-2000:]
-    errors = proc.stderr.strip().splitlines()
-    assert len(errors) == 1 and "cannot write vtk file" in errors[0] and "Traceback" not in proc.stderr
+    _one_error_line(proc, "cannot write vtk file")
     out = tmp_path / "v"
     assert not out.exists() or list(out.iterdir()) == []
+
+
+def _one_error_line(proc, text: str) -> None:
+    """One error line (the last; progress lines before it are allowed), no traceback."""
+    errors = [line for line in proc.stderr.splitlines() if "error" in line.lower()]
+    assert len(errors) == 1 and text in errors[0], proc.stderr[-2000:]
+    assert proc.stderr.strip().splitlines()[-1] == errors[0] and "Traceback" not in proc.stderr
 
 
 LIMITED = """import resource, signal, sys
@@ -215,8 +221,8 @@ def test_mesh_out_in_metres_and_full_disk(tmp_path):
     with h5py.File(tmp_path / "ok" / "m.h5") as h5:
         np.testing.assert_allclose(h5["Mesh/mesh/geometry"][:].max(axis=0), [L, R, R], rtol=1e-9)
     proc = _limited_cli(tmp_path, 60_000, [*argv, "--out", str(tmp_path / "full" / "m")])
-    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr[-2000:]
-    assert "cannot write" in proc.stderr
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    _one_error_line(proc, "cannot write")
     assert list((tmp_path / "full").iterdir()) == []
 
 

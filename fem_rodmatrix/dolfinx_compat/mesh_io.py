@@ -233,9 +233,10 @@ def function_vtk_piece(function):
         interpolated.interpolate(function)
         function = interpolated
     V = function.function_space
-    n_cells = len(cell_types)
-    nodes = np.asarray(mesh.geometry.dofmap.array).reshape(n_cells, -1)
-    dofs = np.asarray(V.dofmap.list.array).reshape(-1, nodes.shape[1])[:n_cells]
+    n_cells = len(cell_types)  # owned cells; the dofmaps also list the ghost cells after them
+    per_cell = V.dofmap.dof_layout.num_dofs
+    nodes = np.asarray(mesh.geometry.dofmap.array).reshape(-1, per_cell)[:n_cells]
+    dofs = np.asarray(V.dofmap.list.array).reshape(-1, per_cell)[:n_cells]
     bs = V.dofmap.index_map_bs
     values = np.zeros((points.shape[0], bs))
     values[nodes] = np.asarray(function.x.array).reshape(-1, bs)[dofs]

@@ -24,6 +24,7 @@ from .vtk_files import DISPLACEMENT, field_text, matrix_name, rod_name
 
 VISIBLE = 0.02  # the sections show where |u| exceeds this share of the rod's peak deflection
 MM = 1e3
+_KINDS = {"local": "local mode", "global": "global (column) mode"}
 
 
 def _meta(mesh) -> dict:
@@ -111,9 +112,9 @@ def _arrows(ax, s, u_d, u_t, extent_mm: float):
     gx, gy = np.meshgrid(grid, grid)
     uv = LinearNDInterpolator(s[keep], np.column_stack([u_d, u_t])[keep])(gx, gy)
     peak = np.nanmax(np.hypot(uv[..., 0], uv[..., 1]))
-    if np.isfinite(peak) and peak > 0:  # the longest arrow is 1.2 grid spacings
+    if np.isfinite(peak) and peak > 0:  # the longest arrow is 0.9 grid spacings
         ax.quiver(gx, gy, uv[..., 0], uv[..., 1], color="k", angles="xy", scale_units="xy",
-                  scale=peak / (1.2 * (grid[1] - grid[0])), width=0.004)
+                  scale=peak / (0.9 * (grid[1] - grid[0])), width=0.004)
 
 
 def _draw_cross(ax, section, extent, x0, mode, norm):
@@ -137,7 +138,7 @@ def _draw_cross(ax, section, extent, x0, mode, norm):
 def _heading(mode, title: str) -> str:
     m = mode["meta"]
     info = (f"mode {int(m.get('mode_index', 0))}: f = {m['f']:.5g} (F = {m['f_force_n'] * 1e3:.4g} mN), "
-            f"n = {int(m['n'])} half-waves, {m['kind']}, η = {m['eta']:.4g}, {m['ends']} rod ends")
+            f"n = {int(m['n'])} half-wave{'s' if int(m['n']) != 1 else ''}, {_KINDS.get(m['kind'], m['kind'])}, η = {m['eta']:.4g}, {m['ends']} rod ends")
     return f"{title}\n{info}" if title else info
 
 
