@@ -13,7 +13,7 @@ export PIP_CONSTRAINT := $(CURDIR)/constraints.txt
 export OMP_NUM_THREADS ?= 1
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: setup run test test-all bench clean-meshes
+.PHONY: setup run test test-all test-blas bench clean-meshes
 
 setup: $(STAMP_PIP)
 
@@ -40,6 +40,18 @@ test: setup
 
 test-all: setup
 	$(PY) -m pytest -q -m ""
+
+# The fast tier under four BLAS set-ups (OpenBLAS as installed, forced to the SandyBridge and Haswell
+# kernels, and Debian's reference BLAS/LAPACK), recording every tolerance's margin (tools/tolaudit.py);
+# tools/audit_report.py then lists the comparisons whose round-off comes near their tolerance.
+REF_BLAS := /usr/lib/x86_64-linux-gnu/blas:/usr/lib/x86_64-linux-gnu/lapack
+test-blas: setup
+	@mkdir -p audit && rm -f audit/tolaudit_*.jsonl
+	TOLAUDIT_OUT=audit/tolaudit_default.jsonl PYTHONPATH=tools $(PY) -m pytest -q -p tolaudit
+	TOLAUDIT_OUT=audit/tolaudit_SandyBridge.jsonl OPENBLAS_CORETYPE=SandyBridge PYTHONPATH=tools $(PY) -m pytest -q -p tolaudit
+	TOLAUDIT_OUT=audit/tolaudit_Haswell.jsonl OPENBLAS_CORETYPE=Haswell PYTHONPATH=tools $(PY) -m pytest -q -p tolaudit
+	TOLAUDIT_OUT=audit/tolaudit_refblas.jsonl LD_LIBRARY_PATH=$(REF_BLAS) PYTHONPATH=tools $(PY) -m pytest -q -p tolaudit
+	$(PY) tools/audit_report.py default SandyBridge Haswell refblas
 
 bench: setup
 	$(PY) benchmarks/run_all.py

@@ -58,12 +58,19 @@ def test_rigid_motions_cost_zero_energy(formulation):
         u = dfc.interpolate_displacement(model.space, mixed, fn)
         return u @ (k1 @ u)
 
+    def rounding_bound(fn):
+        """What floating point can leave of an energy that is zero: the two sums of u^T K u are
+        off by at most 2 n eps |u|^T |K| |u| (Higham, Accuracy and Stability, sec 3.1)."""
+        u = np.abs(dfc.interpolate_displacement(model.space, mixed, fn))
+        return 2 * u.size * np.finfo(float).eps * (u @ (abs(k1) @ u))
+
     bending = energy(lambda x: np.vstack([0 * x[0], np.sin(np.pi * x[0]), -np.sin(np.pi * x[0])]))
-    translation = energy(lambda x: np.vstack([0 * x[0], 1 + 0 * x[0], -1 + 0 * x[0]]))
-    rotation = energy(lambda x: np.vstack([-x[1], x[0], -x[0]]))
     assert bending > 1e-2
-    assert abs(translation) < 1e-10 * bending
-    assert abs(rotation) < 1e-10 * bending
+    for rigid in (lambda x: np.vstack([0 * x[0], 1 + 0 * x[0], -1 + 0 * x[0]]),  # translation
+                  lambda x: np.vstack([-x[1], x[0], -x[0]])):  # rotation
+        bound = rounding_bound(rigid)
+        assert bound < 1e-4 * bending  # the check below still tells zero from a bending energy
+        assert abs(energy(rigid)) <= bound  # measured 6e-13 against a bound of 1.4e-7 (displacement)
     # wrong signs cost energy: W = +1 is not a translation
     assert energy(lambda x: np.vstack([0 * x[0], 1 + 0 * x[0], 1 + 0 * x[0]])) > 1e-3
 
@@ -79,8 +86,10 @@ def test_tied_rod_rigid_motions_cost_zero_energy(free_free_model):
     rotation[1::2] = 1.0
     sine = m.beam.sine_dofs(1)
     scale = sine @ s1 @ sine
-    assert abs(translation @ s1 @ translation) < 1e-10 * scale
-    assert abs(rotation @ s1 @ rotation) < 1e-10 * scale
+    # S_1 carries the rounding of the K_ff factorisation: measured 1.3e-14 = 3.6e-12 x scale (default,
+    # SandyBridge, Haswell and reference BLAS); 1e-9 x scale leaves ~300x, a wrong tie costs O(scale)
+    assert abs(translation @ s1 @ translation) < 1e-9 * scale
+    assert abs(rotation @ s1 @ rotation) < 1e-9 * scale
     np.testing.assert_allclose(s1, s1.T, atol=1e-12 * abs(s1).max())
 
 

@@ -190,10 +190,12 @@ def test_finite_matches_chebyshev_navier_bvp(qa, qR, nu, outer):
     """Source: independent Chebyshev collocation of the Navier ODEs, energy as volume integral."""
     k_energy, k_traction = _chebyshev_k(qa, qR, nu, outer)
     k = float(stiffness_over_shear_exact_finite(qa, qR, nu, outer))
-    assert k == pytest.approx(k_energy, rel=1e-7), (k, k_energy)
+    # the collocation's dense solve carries rounding that depends on the BLAS: measured up to 5e-9
+    # (here) and 1e-8 (Clapeyron, reference BLAS) over the cases, so 1e-6 leaves >= 100x
+    assert k == pytest.approx(k_energy, rel=1e-6), (k, k_energy)
     # Clapeyron: volume energy == hole-traction work (a check on the reference itself; the
     # traction form cancels when K << 1, as in the free q R -> 0 cases)
-    assert k_traction == pytest.approx(k_energy, rel=1e-7 if k_energy > 0.1 else 1e-3)
+    assert k_traction == pytest.approx(k_energy, rel=1e-6 if k_energy > 0.1 else 1e-3)
 
 
 @pytest.mark.parametrize("nu", [-0.5, 0.3, 0.495])
