@@ -2,7 +2,7 @@
 fitted); derived SI quantities never overflow into the output.
 
 The gap term of :mod:`fem_rodmatrix.solve.resolution` was fitted on the harmonic model against the
-exact sliding-end reference (``benchmarks/bench_resolution_gap.py``, docs/benchmarks.md "Matrix gap").
+exact sliding-end reference (``benchmarks/bench_resolution_gap.py``, docs/resolution.md "Matrix gap").
 FE values here are deterministic to far below the asserted margins (direct solves of small systems).
 """
 

@@ -32,7 +32,7 @@ the exact sliding-end reference):
   .. math:: e_g(x, g) \approx 0.3\, x^{-4.4} / (1 + 2 g^3),\qquad g = (R - a) / h,
 
   added to the estimate (:func:`gap_error`). Fitted on 127 harmonic solves against the exact
-  reference (``benchmarks/bench_resolution_gap.py``; docs/benchmarks.md, "Matrix gap"): pinned,
+  reference (``benchmarks/bench_resolution_gap.py``; docs/resolution.md, "Matrix gap"): pinned,
   sleeve, nu = 0.495, a/L = 1e-4..1e-2, (R - a)/a = 0.01..100, eta = 1e3..1e7, 48 and 96 rod
   elements. Thin gaps: R/a = 1.02, eta = 1e3, 48 elements (x = 3): -0.155 % measured (was estimated
   0.018 %), 0.26 % now; every error > 1e-4 is 1.2x-5.3x below its estimate (errors of 1e-5..1e-4,
@@ -87,7 +87,7 @@ WARN_ERROR = 1e-3
 #: mixed P2/P1: e = C x^-p (x = rod elements per half-wavelength)
 MIXED_ERROR_MODEL = (0.18, 6.3)
 #: thin matrix gap: e_g = C x^-p / (1 + k g^m), g = (R - a) / h the gap in axial elements
-#: (docs/benchmarks.md, "Matrix gap"; fitted on 127 harmonic solves, benchmarks/bench_resolution_gap.py)
+#: (docs/resolution.md, "Matrix gap"; fitted on 127 harmonic solves, benchmarks/bench_resolution_gap.py)
 GAP_ERROR_MODEL = (0.3, 4.4, 2.0, 3.0)
 #: harmonic model, geometric radial mesh: e_r = C (ln rho)^4, rho the size ratio per radial layer
 RADIAL_ERROR_COEFFICIENT = 0.015
