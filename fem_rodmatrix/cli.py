@@ -42,7 +42,7 @@ class HelpFormatter(argparse.HelpFormatter):
         if ("%(default)" in text or not action.option_strings or default is argparse.SUPPRESS
                 or default is None or default is False or default == [] or action.nargs == 0):
             return text
-        return text + " (default: %(default)s)"
+        return text + (" (default: %(default)g)" if isinstance(default, float) else " (default: %(default)s)")
 
     def _fill_text(self, text, width, indent):
         blocks = []
@@ -102,11 +102,12 @@ def _verbosity(args) -> int:
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
-    program = f"{PROG} {args.command}"
-    console.set_program(program)
-    console.reset_warnings()
+    program = PROG
     try:
+        args = build_parser().parse_args(argv)  # --help and --version print (and exit) here
+        program = f"{PROG} {args.command}"
+        console.set_program(program)
+        console.reset_warnings()
         console.set_verbosity(_verbosity(args))
         status = int(args.func(args) or 0)
         sys.stdout.flush()  # a full stdout fails here, inside the handlers below, not at exit
@@ -123,6 +124,8 @@ def main(argv=None) -> int:
         if exc.filename is None:
             _silence_stdout()
         return 1
+    except SystemExit:  # argparse: --help, --version, a malformed option (its message is out already)
+        raise
     except BaseException:
         lifecycle.abort_other_ranks()  # under mpirun the other ranks would wait for ever
         raise

@@ -9,13 +9,13 @@ options from ``args``; every model shares the case, solver, output and JSON code
 from __future__ import annotations
 
 import importlib
-import sys
 
-from ..config import (COUPLINGS, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, eta_from_matrix_modulus,
+from .. import console
+from ..config import (COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, eta_from_matrix_modulus,
                       matrix_youngs_modulus_pa)
 from ..errors import (ParameterError, require_choice, require_integer_at_least, require_nonnegative,
                       require_open_interval)
-from .common import add_rod_matrix_options, print_json, rod_matrix_from_args
+from .common import add_rod_matrix_options, choice_option, print_json, rod_matrix_from_args
 
 #: model name -> "module:function" (the 3D model plugs in here)
 MODEL_RUNNERS = {
@@ -24,48 +24,57 @@ MODEL_RUNNERS = {
 }
 
 
+SOLVERS = ("condensed", "full")
+LEVELS = ("coarse", "default", "fine")
+CELLS = ("triangle", "quadrilateral")
+
+
 def register(subparsers) -> None:
+    from ..fem.axisym import FORMULATIONS
+
     p = subparsers.add_parser(
         "buckle",
         help="FE linear buckling: f_n, f_cr, Delta f/f_cr, K_eff(n) (axisym or 3d model)",
         description="Linear buckling of the rod embedded in the matrix cylinder. f is in units of "
         "pi^2 E_r I_r / L^2 (1 = Euler load of the pinned bare rod); eta = E_m L^4 / (E_r I_r) "
         "(0 = bare rod). Defaults: the paper's FE case, pinned rod, sliding matrix ends, outer "
-        "surface held laterally (sleeve).",
+        "surface held laterally (sleeve). Stage times go to stderr, results to stdout.",
     )
-    p.add_argument("--model", default="axisym", help="axisym (harmonic meridian model, fast, exact 3D "
-                   "physics for this axisymmetric geometry) or 3d")
+    choice_option(p, "--model", MODEL_RUNNERS, "axisym: harmonic meridian model (fast; exact 3D physics for "
+                  "this axisymmetric geometry); 3d: gmsh cylinder, 3D elasticity", default="axisym")
     stiffness = p.add_mutually_exclusive_group(required=True)
-    stiffness.add_argument("--eta", type=float, help="dimensionless matrix stiffness E_m L^4/(E_r I_r)")
-    stiffness.add_argument("--matrix-youngs-modulus-pa", type=float, help="the matrix modulus E_m instead "
-                           "of eta (eta follows from the rod options)")
-    p.add_argument("--ends", default="pinned", help="rod ends: " + ", ".join(ROD_ENDS))
-    p.add_argument("--outer", default="sleeve", help="outer surface r = R: free, sleeve (lateral "
-                   "displacement held, axially free) or fixed")
-    p.add_argument("--matrix-ends", default="sliding", help="matrix end faces: sliding (lateral held, "
-                   "axially free; the exact-reference case), glued or free")
-    p.add_argument("--coupling", default="surface", help="rod-matrix coupling: surface (resolved rod "
-                   "radius) or line (3d only)")
-    p.add_argument("--modes", type=int, default=6, help="number of distinct modes to compute (>= 2)")
-    p.add_argument("--solver", default="condensed", help="condensed (Schur complement on the rod "
-                   "dofs + dense eigensolve) or full (SLEPc shift-and-invert on the whole system)")
+    stiffness.add_argument("--eta", type=float, help="dimensionless matrix stiffness E_m L^4/(E_r I_r), "
+                           f"0 to {ETA_MAX:.0e}".replace("e+", "e"))
+    stiffness.add_argument("--matrix-youngs-modulus-pa", type=float, metavar="PA", help="the matrix "
+                           "Young's modulus E_m in Pa instead of eta (eta follows from the rod options)")
+    choice_option(p, "--ends", ROD_ENDS, "rod ends: pinned (w = 0) or clamped (w = w' = 0)", default="pinned")
+    choice_option(p, "--outer", OUTER_SURFACE, "outer surface r = R: free, sleeve (lateral displacement "
+                  "held, axially free) or fixed", default="sleeve")
+    choice_option(p, "--matrix-ends", MATRIX_ENDS, "matrix end faces: sliding (lateral held, axially free; "
+                  "the exact-reference case), glued or free", default="sliding")
+    choice_option(p, "--coupling", COUPLINGS, "rod-matrix coupling: surface (resolved rod radius) or line "
+                  "(3d only; Abaqus *EMBEDDED style, drifts with the mesh)", default="surface")
+    p.add_argument("--modes", type=int, default=6, help="number of distinct modes to compute (>= 2, at most "
+                   "the rod's free dofs per plane: 96 for the default pinned mesh)")
+    choice_option(p, "--solver", SOLVERS, "condensed (Schur complement on the rod dofs + dense eigensolve) or "
+                  "full (SLEPc shift-and-invert on the whole system)", default="condensed")
     p.add_argument("--global-threshold", type=float, default=0.5, help="participation (outer-surface "
                    "over rod lateral displacement) from which a mode counts as global")
-    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object on stdout")
     p.add_argument("--vtk", metavar="DIR", help="write the lowest modes for ParaView into DIR")
     add_rod_matrix_options(p)
     mesh = p.add_argument_group("discretisation (both models)")
-    mesh.add_argument("--formulation", default="mixed", help="mixed (P2/P1 or Q2/Q1 displacement-pressure, "
-                      "default) or displacement (P2/Q2 only; locks as nu -> 0.5)")
-    mesh.add_argument("--level", default="default", help="refinement level: coarse, default or fine")
-    mesh.add_argument("--rod-element-size-m", type=float, help="element length along the rod (overrides "
-                      "the level's axial count)")
+    choice_option(mesh, "--formulation", FORMULATIONS, "mixed (P2/P1 or Q2/Q1 displacement-pressure) or "
+                  "displacement (P2/Q2 only; locks as nu -> 0.5)", default="mixed")
+    choice_option(mesh, "--level", LEVELS, "refinement level", default="default")
+    mesh.add_argument("--rod-element-size-m", type=float, metavar="M", help="element length along the rod in "
+                      "m (overrides the level's axial count)")
     ax = p.add_argument_group("axisym options")
     ax.add_argument("--refine", type=int, default=0, help="uniform refinements of the meridian mesh (each "
                     "halves both element sizes)")
     ax.add_argument("--n-x", type=int, help="axial elements (overrides the level)")
     ax.add_argument("--n-r", type=int, help="radial elements, geometric in r (overrides the level)")
-    ax.add_argument("--cell", default="triangle", help="triangle or quadrilateral")
+    choice_option(ax, "--cell", CELLS, "meridian cell type", default="triangle")
     p.set_defaults(func=run)
 
 
@@ -77,6 +86,7 @@ def case_from_args(args):
     require_choice("outer", args.outer, OUTER_SURFACE)
     require_choice("matrix_ends", args.matrix_ends, MATRIX_ENDS)
     require_choice("coupling", args.coupling, COUPLINGS)
+    require_choice("solver", args.solver, SOLVERS)
     require_integer_at_least("modes", args.modes, 2)
     require_open_interval("global_threshold", args.global_threshold, 0.0, float("inf"))
     rod, matrix = rod_matrix_from_args(args)
@@ -106,24 +116,52 @@ def run(args) -> int:
         from ..errors import require_writable_directory
 
         require_writable_directory("vtk", args.vtk)
-    if args.model == "3d":
-        from ..fem.solid3d import mesh_spec_3d
-        from .common import check_3d_mesh_budget
+    n_axial, n_r = _axial_and_radial_counts(args, case)
+    _check_mode_count(args.modes, n_axial, case.ends)
+    from .common import precheck_resolution
 
-        require_choice("level", args.level, ("coarse", "default", "fine"))
-        overrides = {} if args.rod_element_size_m is None else {"rod_element_size_m": args.rod_element_size_m}
-        check_3d_mesh_budget(case.rod, case.matrix, mesh_spec_3d(args.level, args.coupling, case.matrix, **overrides))
+    precheck_resolution(case.rod, case.matrix, case.eta, case.ends, case.matrix_ends, n_axial, n_r)
     runner = load_runner(args.model)
     result = runner(args, case, solver)
+    console.info(f"eigensolve: {dict(result.timings_s).get('eigen', 0.0):.2f} s")
     if _rank() != 0:
         return 0
     for w in result.warnings:
-        print(f"fem-rodmatrix buckle: warning: {w}", file=sys.stderr)
+        console.warn(w)
     if args.json:
         print_json(result.to_json())
     else:
         print(format_result(result))
     return 0
+
+
+def _axial_and_radial_counts(args, case) -> tuple[int, int | None]:
+    """Rod elements along the axis and (axisym) radial layers of the mesh the options select, before
+    any mesh is built; checks the 3D mesh budget on the way."""
+    if args.model == "axisym":  # MeridianMeshSpec checks the level (naming it "mesh level")
+        from ..fem.axisym import mesh_spec_from_args
+
+        n_x, n_r = mesh_spec_from_args(args).counts(case.rod.length_m)[:2]
+        return int(n_x), int(n_r)
+    require_choice("level", args.level, LEVELS)
+    from ..fem.solid3d import mesh_spec_3d
+    from ..mesh.spec import resolve_sizes
+    from .common import check_3d_mesh_budget
+
+    overrides = {} if args.rod_element_size_m is None else {"rod_element_size_m": args.rod_element_size_m}
+    spec = mesh_spec_3d(args.level, args.coupling, case.matrix, **overrides)
+    check_3d_mesh_budget(case.rod, case.matrix, spec)
+    return int(resolve_sizes(case.rod, case.matrix, spec, warn=False).axial_layers), None
+
+
+def _check_mode_count(modes: int, n_axial: int, ends: str) -> None:
+    """At most as many distinct modes as the rod has free dofs in one plane (the eigenproblem's size)."""
+    from ..rod.beam import HermiteBeam
+
+    cap = int(HermiteBeam.uniform(n_axial).free_dofs(ends).size)
+    if modes > cap:
+        raise ParameterError("modes", modes, f"an integer in 2..{cap} (the free rod dofs of one plane with "
+                             f"{n_axial} rod elements and {ends} ends; smaller rod elements allow more)")
 
 
 def _rank() -> int:

@@ -110,6 +110,26 @@ def check_3d_mesh_budget(rod, matrix, spec, parameter: str = "rod_element_size_m
                              f"{sizes.axial_layers} axial layers; raise the element sizes)")
 
 
+def precheck_resolution(rod, matrix, eta: float, ends: str, matrix_ends: str, n_axial: int,
+                        n_r: int | None = None) -> None:
+    """Refuse, before any mesh is built, rod elements (and harmonic radial layers ``n_r``) that cannot
+    resolve the critical half-wave count predicted for ``eta``
+    (:func:`fem_rodmatrix.solve.resolution.critical_n_estimate`; for clamped rods or non-sliding
+    matrix ends also the end boundary layer). The a-priori half of the check every FE solve repeats
+    with the computed modes (the same test as ``sweep``'s preflight)."""
+    from ..solve.resolution import check_radial_resolution, check_resolution, critical_n_estimate, winkler_balance_n
+
+    if eta <= 0:
+        return
+    n_cr = critical_n_estimate(eta, rod, matrix)
+    boundary = winkler_balance_n(eta, rod, matrix) if (ends != "pinned" or matrix_ends != "sliding") else None
+    check_resolution([1.0 / n_axial], [n_cr], boundary_n=boundary, poisson=matrix.poisson, length_m=rod.length_m,
+                     gap_over_l=(matrix.radius_m - rod.radius_m) / rod.length_m)
+    if n_r is not None:
+        check_radial_resolution(n_r, matrix.radius_m / rod.radius_m, half_wave_count=n_cr,
+                                a_over_l=rod.radius_m / rod.length_m)
+
+
 def print_json(obj) -> None:
     from ..result import json_safe  # JSON has no NaN/Infinity: null (BucklingResult.to_json names them)
 

@@ -9,8 +9,10 @@ from ..errors import ParameterError, require_writable_directory
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("winkler-plot", help="plot Delta f/f_cr vs k (Winkler, pinned and clamped)",
-                              description=__doc__)
-    p.add_argument("--out", required=True, help="output PNG file")
+                              description="Plot the separation Delta f/f_cr of the two lowest critical forces "
+                              "against the constant Winkler stiffness k = K L^4/(pi^4 E_r I_r), for pinned and "
+                              "clamped rods (paper Figs 4A and 7A). Needs no FE.")
+    p.add_argument("--out", required=True, metavar="FILE.png", help="output PNG file (written atomically)")
     p.add_argument("--k-max", type=float, default=1e4, help="largest k on the axis (at most 1e6)")
     p.set_defaults(func=run)
 
@@ -27,7 +29,11 @@ def run(args) -> int:
     require_writable_directory("out", out.parent)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".part.png")
-    plot_winkler(tmp, k_max=k_max)
-    tmp.replace(out)  # never leave a half-written plot behind
+    try:
+        plot_winkler(tmp, k_max=k_max)
+        tmp.replace(out)  # never leave a half-written plot behind
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     print(f"wrote {out}")
     return 0

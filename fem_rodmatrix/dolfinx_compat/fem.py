@@ -22,6 +22,8 @@ Porting notes for dolfinx >= 0.9 (the only places to change):
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 import dolfinx
@@ -31,6 +33,40 @@ import dolfinx.mesh
 import ufl
 
 DOLFINX_VERSION = dolfinx.__version__
+
+
+class _JitChatter(logging.Filter):
+    """Drops the ``INFO:root: running build_ext`` lines of a form's first JIT compilation: ffcx 0.5
+    calls ``logging.basicConfig()`` and cffi compiles through distutils, which logs on the root
+    logger and lowers its level while it does; shown with ``-v`` instead (console.debug)."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.name == "root" and record.levelno < logging.WARNING:
+            from .. import console
+
+            console.debug(f"JIT: {record.getMessage()}"[:200])
+            return False
+        return True
+
+
+def quiet_jit_logging() -> None:
+    """Keep form-compiler chatter off stderr (idempotent)."""
+    root = logging.getLogger()
+    if not any(isinstance(f, _JitChatter) for f in root.filters):
+        root.addFilter(_JitChatter())
+    logging.getLogger("ffcx").setLevel(logging.WARNING)
+    logging.getLogger("UFL").setLevel(logging.WARNING)
+
+
+quiet_jit_logging()
+
+
+def constant(mesh, value: float):
+    """A real constant of a form on ``mesh``: its value is data, not code, so changing it needs no
+    new JIT compilation (0.5: ``dolfinx.fem.Constant(mesh, PETSc.ScalarType(v))``; unchanged in 0.9)."""
+    from petsc4py import PETSc
+
+    return dolfinx.fem.Constant(mesh, PETSc.ScalarType(float(value)))
 
 def create_mesh_from_arrays(comm, cells: np.ndarray, points: np.ndarray, cell: str):
     """2D mesh of straight-sided (degree-1) ``cell`` ("triangle" or "quadrilateral") from arrays.

@@ -93,11 +93,14 @@ def elasticity_form(space, nu: float, mixed: bool, quadrature_degree: int):
 
     Displacement: ``int 2 mu eps(u):eps(v) + lam div u div v``; mixed (Taylor--Hood):
     ``int 2 mu eps(u):eps(v) + p div v + q div u - p q / lam`` (eliminating p = lam div u gives the
-    displacement form back), with ``mu = 1 / (2 (1 + nu))``, ``lam = nu / ((1 + nu)(1 - 2 nu))``.
+    displacement form back), with ``mu = 1 / (2 (1 + nu))``, ``lam = nu / ((1 + nu)(1 - 2 nu))`` as
+    constants of the form (one JIT-compiled form for every nu).
     """
+    from .fem import constant
+
     mesh = space.mesh
-    mu = 1.0 / (2.0 * (1.0 + nu))
-    lam = nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
+    mu = constant(mesh, 1.0 / (2.0 * (1.0 + nu)))
+    lam = constant(mesh, nu / ((1.0 + nu) * (1.0 - 2.0 * nu)))
     dx = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": int(quadrature_degree)})
     trial, test = ufl.TrialFunction(space), ufl.TestFunction(space)
     if mixed:

@@ -81,7 +81,10 @@ def harmonic_strain(u, r):
 
 
 def harmonic_energy_form(space, nu: float, mixed: bool, quadrature_degree: int):
-    """UFL bilinear form of the matrix at unit Young's modulus (theta integrated: factor pi)."""
+    """UFL bilinear form of the matrix at unit Young's modulus (theta integrated: factor pi).
+
+    mu and lambda enter as constants of the form, not as literals: one JIT-compiled form serves
+    every Poisson ratio (a literal made each new nu a new form, compiled again)."""
     import ufl
 
     from ..dolfinx_compat import fem as dfc
@@ -89,7 +92,7 @@ def harmonic_energy_form(space, nu: float, mixed: bool, quadrature_degree: int):
     mesh = space.mesh
     r = dfc.spatial_coordinate(mesh)[1]
     dx = dfc.measure_dx(mesh, quadrature_degree)
-    mu, lam = lame_parameters(nu)
+    mu, lam = (dfc.constant(mesh, value) for value in lame_parameters(nu))
     trial, test = dfc.trial_test(space)
     u, p = dfc.split_mixed(trial, mixed)
     v, q = dfc.split_mixed(test, mixed)
@@ -99,6 +102,14 @@ def harmonic_energy_form(space, nu: float, mixed: bool, quadrature_degree: int):
     else:
         density = 2 * mu * ufl.inner(eu, ev) + lam * ufl.tr(eu) * ufl.tr(ev)
     return np.pi * density * r * dx
+
+
+def _stage(name: str, seconds: float, detail: str = "") -> None:
+    """A finished preparation stage on stderr (``mesh: 0.2 s (48 x 16 meridian elements)``)."""
+    from .. import console
+
+    shown = f"{seconds:.2f} s" if seconds < 10 else console.format_seconds(seconds)
+    console.info(f"{name}: {shown}" + (f" ({detail})" if detail else ""))
 
 
 @dataclass
@@ -159,6 +170,7 @@ class AxisymModel:
         a, big_r = case.a_over_l, case.r_over_l
         self.mesh, self.facets, self.mesh_info = build_meridian_mesh(a, big_r, self.mesh_spec, case.rod.length_m)
         self.timings["mesh"] = time.perf_counter() - t0
+        _stage("mesh", self.timings["mesh"], f"{self.mesh_info['n_x']} x {self.mesh_info['n_r']} meridian elements")
 
         t0 = time.perf_counter()
         self.space = dfc.vector_space(self.mesh, degree, mixed)
@@ -166,6 +178,7 @@ class AxisymModel:
         k1 = dfc.assemble_csr(form)
         self.n_all = k1.shape[0]
         self.timings["assembly"] = time.perf_counter() - t0
+        _stage("assembly", self.timings["assembly"], f"{self.n_all} dofs")
 
         t0 = time.perf_counter()
         self.beam = HermiteBeam.uniform(self.mesh_info["n_x"])
@@ -182,6 +195,9 @@ class AxisymModel:
             self.condensation = Condensation(self.blocks.k_ff, self.blocks.k_fr, self.blocks.k_rr,
                                              keep_rows=self._outer_free_rows())
             self.timings.update(self.condensation.timings)
+            for name in ("factorisation", "condensation"):
+                if name in self.condensation.timings:
+                    _stage(name, self.condensation.timings[name])
 
     # -- constraints -----------------------------------------------------------------------------
     def _locate_dofs(self, dfc):

@@ -94,6 +94,12 @@ X_, Y_, Z_ = 0, 1, 2
 TWIN_TOL_STRUCTURED = (1e-3, 1e-2)
 TWIN_TOL_UNSTRUCTURED = (5e-2, 0.5)
 _COMPONENTS = {LATERAL: (Y_, Z_), AXIAL: (X_,)}
+#: measured (eta = 1e5, sleeve, pinned): line f_cr 70.50 coarse / 63.18 default against surface 63.36 coarse
+LINE_COUPLING_WARNING = (
+    "line coupling: its loads drift with the element size at the line (a line force in 3D is "
+    "logarithmically singular; f_cr falls ~10 % per halving of the element size and does not converge: at "
+    "eta = 1e5 the coarse level is 11 % above the surface coupling); use coupling surface for converged "
+    "values (README, docs/theory.md section 3.3)")
 
 
 def _comm_default(comm):
@@ -126,6 +132,14 @@ def ritz_basis(beam: HermiteBeam, ends: str, modes_per_plane: int) -> np.ndarray
     b1 = np.zeros((beam.ndofs, pairs.vectors.shape[1]))
     b1[free] = pairs.vectors
     return np.asarray(sp.block_diag([b1, b1]).todense())
+
+
+def _stage(name: str, seconds: float, detail: str = "") -> None:
+    """A finished preparation stage on stderr (``factorisation: 4.1 s``; the slowest rank's time)."""
+    from .. import console
+
+    shown = f"{seconds:.2f} s" if seconds < 10 else console.format_seconds(seconds)
+    console.info(f"{name}: {shown}" + (f" ({detail})" if detail else ""))
 
 
 @dataclass
@@ -209,12 +223,16 @@ class Solid3DModel:
             mesh_data = build_mesh(case.rod, case.matrix, self.mesh_spec, self.comm, use_cache=use_cache)
         self.mesh_data = mesh_data
         self.timings["mesh"] = self._max_time(t0)
+        _stage("mesh", self.timings["mesh"], f"{mesh_data.stats.num_cells} {mesh_data.stats.cell_type} cells, "
+               + ("from the cache" if getattr(mesh_data, "cache_hit", False) else "built"))
 
         t0 = time.perf_counter()
         self.space = dfc.solid_space(mesh_data.mesh, degree, self.mixed)
         form = dfc.elasticity_form(self.space, case.matrix.poisson, self.mixed, 2 * degree)
         self.a1 = dfc.assemble_petsc(form)
         self.timings["assembly"] = self._max_time(t0)
+        _stage("assembly", self.timings["assembly"], f"{dfc.global_dof_count(self.space)} dofs, "
+               f"{self.comm.size} rank(s)")
 
         t0 = time.perf_counter()
         self.beam = HermiteBeam(beam_nodes(mesh_data))
@@ -350,6 +368,9 @@ class Solid3DModel:
         self._pforms = None  # participation forms belong to a condensation
         self.basis_kind = basis
         self.timings.update(self.condensation.timings)
+        for name in ("factorisation", "condensation"):
+            if name in self.condensation.timings:
+                _stage(name, self.condensation.timings[name])
         return self.condensation
 
     # -- sizes -----------------------------------------------------------------------------------
@@ -561,8 +582,9 @@ class Solid3DModel:
             residual_max=float(np.max(residuals)), k_eff=self.k_eff(eta), solver=method,
             rod=self.case.rod, matrix=self.case.matrix, mesh=tuple(sorted(info.items())),
             timings_s=tuple(timings.items()))
-        if resolution.warnings:  # keep the global-mode warnings BucklingResult derives
-            result = replace(result, warnings=tuple(result.warnings) + resolution.warnings)
+        extra = resolution.warnings + ((LINE_COUPLING_WARNING,) if self.coupling == "line" else ())
+        if extra:  # keep the global-mode warnings BucklingResult derives
+            result = replace(result, warnings=tuple(result.warnings) + extra)
         return result
 
     # -- output ----------------------------------------------------------------------------------
