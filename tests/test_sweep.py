@@ -34,10 +34,16 @@ def test_sweep_writes_parsable_outputs_with_units(tmp_path):
     assert len(data["rows"]) == len(rows) and "eta" in data["columns"]
     assert json.loads((tmp_path / "study.json").read_text())["name"] == "template"
     assert "numpy" in json.loads((tmp_path / "versions.json").read_text())
-    # the winkler-eq7 case must equal its own Winkler column (same theory, two code paths)
-    for r in rows:
-        if r["label"] == "winkler-eq7":
-            assert r["f_cr"] == pytest.approx(r["winkler_eq7_f_cr"], rel=1e-12)
+    # pinned winkler-eq7 rows against eq 4 by brute force: f = min_n n^2 + k_n / n^2, k_n from eq 7
+    # (closed form, foundation.k_from_eta); scalar round-off only, so 1e-10 leaves > 1e4 margin
+    from fem_rodmatrix.analytic.foundation import k_from_eta
+
+    pinned = [r for r in rows if r["label"] == "winkler-eq7" and r["ends"] == "pinned"]
+    assert len(pinned) == 4
+    n = np.arange(1, 400)
+    for r in pinned:
+        f = n**2 + np.array([float(k_from_eta(r["eta"], m, study.rod, study.matrix, "eq7")) for m in n]) / n**2
+        assert r["f_cr"] == pytest.approx(f.min(), rel=1e-10) and r["critical_n"] == n[np.argmin(f)]
     assert not list(tmp_path.glob("*.part"))
 
 
