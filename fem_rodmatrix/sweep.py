@@ -210,10 +210,11 @@ def showcase_modes(prepared, case, targets: list[tuple], log=console.info, root:
         backends.restore_sigint()
         if not root:
             continue
-        render_modes_isolated(directory, 2, [f"{case.label}, {ends}, eta = {eta:.4g}: {t}" for t in titles])
+        # the render's own heading gives f, n, kind, eta and the rod ends of each mode: name the case only
+        render_modes_isolated(directory, 2, [case.label] * len(titles))
         names = sorted(p.name for p in directory.iterdir() if not p.name.startswith("."))
         write_atomic(directory / COMPLETE_MARKER, json.dumps({"files": names}) + "\n")
-        log(f"wrote VTK and renders of {case.label} ({ends}, eta = {eta:.4g}) to {directory}")
+        log(f"wrote VTK and renders of {case.label} ({ends}, eta = {eta:.4g}; {'; '.join(titles)}) to {directory}")
 
 
 # ------------------------------------------------------------------------------- run directory
