@@ -175,229 +175,318 @@ def make_plot(ax_rows, solid, path) -> None:
     plt.close(fig)
 
 
-def write_report(process=None) -> Path:
-    DOCS.mkdir(exist_ok=True)
-    lines = ["# Benchmarks", "",
-             "Measured on this machine: 2 cores and 24 GB, **shared with other engineers' jobs**: the load "
-             "average is quoted with every table. Times depend strongly on it: a first full run at load "
-             "averages of 3-5 (other jobs' factorisations on both cores) took 2-8x longer than the tables below "
-             "(3D coarse factorisation 25-43 s instead of 4-5 s, the harmonic 192 x 64 mesh 62 s instead of "
-             "9 s), and the ratios moved with them (the 3D factorisation suffers most: harmonic/3D time to "
-             "accuracy 0.3 % loaded, 1 % quiet). Rebuild everything with `make bench` "
-             "(`.venv/bin/python benchmarks/run_all.py`), or this page alone from the stored JSON in "
-             "`benchmarks/results/` with `.venv/bin/python benchmarks/run_all.py --report-only`. All runs use "
-             "`OMP_NUM_THREADS=1`. Errors are against the exact sliding-end reference "
-             "`winkler_spectrum(eta, ends, rod, matrix, 'exact-finite', outer, 'per-mode')` "
-             "(exact for pinned rods, semi-analytic rod Galerkin + sine-diagonal foundation for clamped ones).", ""]
-    targets = []
+_INTRO = (
+    "Measured on this machine: 2 cores and 24 GB, **shared with other engineers' jobs**: the load "
+    "average is quoted with every table. Times depend strongly on it: a first full run at load "
+    "averages of 3-5 (other jobs' factorisations on both cores) took 2-8x longer than the tables below "
+    "(3D coarse factorisation 25-43 s instead of 4-5 s, the harmonic 192 x 64 mesh 62 s instead of "
+    "9 s), and the ratios moved with them (the 3D factorisation suffers most: harmonic/3D time to "
+    "accuracy 0.3 % loaded, 1 % quiet). Rebuild everything with `make bench` "
+    "(`.venv/bin/python benchmarks/run_all.py`), or this page alone from the stored JSON in "
+    "`benchmarks/results/` with `.venv/bin/python benchmarks/run_all.py --report-only`. All runs use "
+    "`OMP_NUM_THREADS=1`. Errors are against the exact sliding-end reference "
+    "`winkler_spectrum(eta, ends, rod, matrix, 'exact-finite', outer, 'per-mode')` "
+    "(exact for pinned rods, semi-analytic rod Galerkin + sine-diagonal foundation for clamped ones).")
 
-    ax, ax_meta = _load("axisym")
-    ax_rows = ax["rows"] if ax else []
-    if ax:
-        lines += ["## Harmonic (axisym) model: refinement series at eta = 1e5", "", _load_note(ax_meta), "",
-                  "Mixed P2/P1 on the graded meridian mesh, (n_x, n_r) = (24, 8) * 2^k. Stage times in seconds "
-                  "(medians of 3 preparations for k <= 2, one for k = 3); `eigen` = one `solve` (dense "
-                  "eigenproblem on the rod dofs + participation + labels); `total` = preparation + eigen.", ""]
-        rows = []
-        for r in ax_rows:
-            s = r["stages_s"]
-            rows.append([r["case"], r["ends"], f"{r['n_x']} x {r['n_r']}", r["dofs"], _fmt(s["mesh"], ".2f"),
-                         _fmt(s["assembly"], ".2f"), _fmt(s["constraints"], ".2f"), _fmt(s["factorisation"], ".2f"),
-                         _fmt(s["condensation"], ".2f"), _fmt(r["eigen_s"], ".2f"), _fmt(r["total_s"], ".2f"),
-                         _fmt(r["f_cr"], ".6f"), r["critical_n"], _fmt(r["f_ref"], ".6f"),
-                         _fmt(r["f_cr_rel_error"], "+.2e")])
-        lines += _table(["case", "ends", "n_x x n_r", "dofs", "mesh", "assembly", "constraints", "factorisation",
-                         "condensation", "eigen", "total", "f_cr", "n_cr", "f_cr exact", "rel. error"], rows)
-        lines += ["", "Observed order of f_cr in h (slope of log|error| vs log h over the series): "
-                  + ", ".join(f"{k} {_fmt(v, '.2f')}" for k, v in ax["observed_order"].items()) + ".", ""]
 
-    solid = []
-    for name in ("solid3d_surface", "solid3d_line"):
-        data, meta = _load(name)
-        rows_3d = solid_rows(data)
-        solid += rows_3d
-        if not rows_3d:
-            continue
-        coupling = rows_3d[0]["coupling"]
-        lines += [f"## 3D model, `{coupling}` coupling, eta = 1e5", "", _load_note(meta), "",
-                  "From `benchmarks/bench_solid3d.py` (one preparation per mesh serves both rod ends); stage times "
-                  "in seconds (max over ranks), `eigen` = one condensed solve.", ""]
-        rows = []
-        for r in rows_3d:
-            t = r["timings_s"]
-            rows.append([r["case"], r["level"], r["ends"], r["dofs"], r["rod_elements"], _fmt(t.get("mesh"), ".2f"),
-                         _fmt(t.get("assembly"), ".2f"), _fmt(t.get("factorisation"), ".1f"),
-                         _fmt(t.get("condensation"), ".1f"), _fmt(r["solve_s"], ".2f"),
-                         _fmt(r["prepare_s"] + r["solve_s"], ".1f"), _fmt(r["f_cr"], ".4f"), r["critical_n"],
-                         _fmt(r["f_ref"][0], ".4f"), _fmt(r["f_cr_rel_error"], "+.2e")])
-        lines += _table(["case", "level", "ends", "dofs", "rod elements", "mesh", "assembly", "factorisation",
-                         "condensation", "eigen", "total", "f_cr", "n_cr", "f_cr exact", "rel. error"], rows)
-        if coupling == "surface":
-            for case in sorted({r["case"] for r in rows_3d}):
-                for ends in ("pinned", "clamped"):
-                    seq = [r for r in rows_3d if r["case"] == case and r["ends"] == ends]
-                    if len(seq) >= 2:
-                        from _common import observed_order
+def _section_head(title, meta, text) -> list[str]:
+    """``## title``, the command/load note of ``meta`` and one explanatory paragraph."""
+    return [f"## {title}", "", _load_note(meta), "", text, ""]
 
-                        o = observed_order([r["h_rod"] for r in seq], [r["f_cr_rel_error"] for r in seq])
-                        signs = {math.copysign(1, r["f_cr_rel_error"]) for r in seq}
-                        note = ""
-                        if len(signs) > 1:
-                            tail = seq[-2:]
-                            o2 = observed_order([r["h_rod"] for r in tail], [r["f_cr_rel_error"] for r in tail])
-                            note = (" — the error changes sign, so this slope from |error| is not an asymptotic "
-                                    f"order; over the last two levels (same sign) {o2:.2f} (the levels also change "
-                                    "the cross-section mesh, not only the axial size)")
-                        lines.append(f"\nObserved order, {case} {ends}: {o:.2f} (errors "
-                                     + ", ".join(_fmt(r["f_cr_rel_error"], "+.2e") for r in seq) + f"){note}.")
-        else:
-            for case in sorted({r["case"] for r in rows_3d}):
-                for ends in ("pinned", "clamped"):
-                    seq = [r for r in rows_3d if r["case"] == case and r["ends"] == ends]
-                    if len(seq) >= 2:
-                        drift = [(b["f_cr"] - a["f_cr"]) / a["f_cr"] for a, b in zip(seq, seq[1:])]
-                        lines.append(f"\nDrift of f_cr per halving of the element size at the line, {case} {ends}: "
-                                     + ", ".join(f"{d:+.1%}" for d in drift) + " (the line force is log-singular: "
-                                     "no convergence, by design of that coupling).")
-        lines.append("")
 
-    # time to accuracy
-    if ax_rows and solid:
-        lines += ["## Time to accuracy: harmonic model to 0.1 % vs 3D model to 1 %", ""]
-        rows = []
+def _axisym_section(ax, ax_meta) -> list[str]:
+    """Refinement table of the harmonic model and its observed order."""
+    lines = _section_head(
+        "Harmonic (axisym) model: refinement series at eta = 1e5", ax_meta,
+        "Mixed P2/P1 on the graded meridian mesh, (n_x, n_r) = (24, 8) * 2^k. Stage times in seconds "
+        "(medians of 3 preparations for k <= 2, one for k = 3); `eigen` = one `solve` (dense "
+        "eigenproblem on the rod dofs + participation + labels); `total` = preparation + eigen.")
+    rows = []
+    for r in ax["rows"]:
+        s = r["stages_s"]
+        rows.append([r["case"], r["ends"], f"{r['n_x']} x {r['n_r']}", r["dofs"], _fmt(s["mesh"], ".2f"),
+                     _fmt(s["assembly"], ".2f"), _fmt(s["constraints"], ".2f"), _fmt(s["factorisation"], ".2f"),
+                     _fmt(s["condensation"], ".2f"), _fmt(r["eigen_s"], ".2f"), _fmt(r["total_s"], ".2f"),
+                     _fmt(r["f_cr"], ".6f"), r["critical_n"], _fmt(r["f_ref"], ".6f"),
+                     _fmt(r["f_cr_rel_error"], "+.2e")])
+    lines += _table(["case", "ends", "n_x x n_r", "dofs", "mesh", "assembly", "constraints", "factorisation",
+                     "condensation", "eigen", "total", "f_cr", "n_cr", "f_cr exact", "rel. error"], rows)
+    lines += ["", "Observed order of f_cr in h (slope of log|error| vs log h over the series): "
+              + ", ".join(f"{k} {_fmt(v, '.2f')}" for k, v in ax["observed_order"].items()) + ".", ""]
+    return lines
+
+
+def _series(rows_3d):
+    """(case, ends, rows) for every case/ends pair of the 3D rows with at least two mesh levels."""
+    for case in sorted({r["case"] for r in rows_3d}):
         for ends in ("pinned", "clamped"):
-            h = cheapest([r for r in ax_rows if r["case"] == "sleeve" and r["ends"] == ends], 1e-3)
-            s3 = [dict(r, total_s=r["prepare_s"] + r["solve_s"]) for r in solid
-                  if r["coupling"] == "surface" and r["case"] == "sleeve" and r["ends"] == ends]
-            d = cheapest(s3, 1e-2)
-            if h and d:
-                ratio = h["total_s"] / d["total_s"]
-                met = ratio <= 0.05
-                targets.append((f"harmonic 0.1 % in <= 5 % of the 3D time to 1 % ({ends}, sleeve, in-process)",
-                                met, f"{ratio:.1%}"))
-                rows.append([ends, f"{h['n_x']} x {h['n_r']}", _fmt(h["f_cr_rel_error"], "+.1e"),
-                             _fmt(h["total_s"], ".2f"), d["level"], _fmt(d["f_cr_rel_error"], "+.1e"),
-                             _fmt(d["total_s"], ".1f"), f"{ratio:.2%}", "met" if met else "NOT met"])
-        lines += ["In-process wall times (preparation + one solve; mesh from the cache for 3D; form compilation "
-                  "cached): the cheapest mesh of each series that reaches the accuracy (R = 1 cm, sleeve, "
-                  "sliding ends, eta = 1e5).", ""]
-        lines += _table(["ends", "axisym mesh", "axisym error", "axisym s", "3D level", "3D error", "3D s",
-                         "ratio", "target <= 5 %"], rows)
-        lines.append("")
-    if process:
-        lines += ["Whole processes (`fem-rodmatrix buckle ... --json`, pinned, sleeve, eta = 1e5; median of "
-                  f"{len(next(iter(process.values()))['walls_s'])} runs after a warm-up; includes Python start, "
-                  "imports of dolfinx/PETSc/SLEPc, about 1 s of each run):", ""]
-        rows = [[k, f"`{v['command']}`", v["dofs"], _fmt(v["f_cr"], ".5f"), _fmt(v["median_s"], ".2f"),
-                 " / ".join(_fmt(w, ".2f") for w in v["walls_s"]), [round(x, 2) for x in v["loadavg"]]]
-                for k, v in process.items()]
-        lines += _table(["run", "command", "dofs", "f_cr", "median s", "all runs s", "load avg"], rows)
-        a = process.get("axisym 24x8 (0.1 %)")
-        d = process.get("3d surface coarse (1 %)")
-        if a and d:
-            ratio = a["median_s"] / d["median_s"]
-            targets.append(("harmonic 0.1 % in <= 5 % of the 3D time to 1 % (whole processes)", ratio <= 0.05,
-                            f"{ratio:.1%}"))
-            lines += ["", f"Whole-process ratio: {ratio:.1%} (most of the harmonic process is the Python and "
-                      "dolfinx start-up)."]
-        lines.append("")
+            seq = [r for r in rows_3d if r["case"] == case and r["ends"] == ends]
+            if len(seq) >= 2:
+                yield case, ends, seq
 
-    sw, sw_meta = _load("sweep_reuse")
-    if sw:
-        lines += ["## Sweep reuse: naive (full SLEPc per eta) vs condensed (one factorisation)", "",
-                  _load_note(sw_meta), "",
-                  "Pinned rod, R = 1 cm, sleeve, sliding ends, eta from 0.54e5 to 2.69e5. Naive: `method='full'`, "
-                  "5 points (a fresh MUMPS factorisation of the whole pencil per eta). Reuse: `method='condensed'`, "
-                  "50 points. `single solve` = condensed preparation + one eta (what `fem-rodmatrix buckle` "
-                  "does). `core` = the dense eigenproblem of S(eta) alone (`condensed_buckling_modes`), without "
-                  "what `AxisymModel.solve` / `Solid3DModel.solve` add per point (global/local participation "
-                  "from a precomputed rod-dof form, labels, K_eff, resolution check; no matrix field is lifted "
-                  "unless VTK is asked for).", ""]
-        rows = []
-        for r in sw["rows"]:
-            rows.append([r["model"], r["level"], r["dofs"], _fmt(r["naive_prepare_s"], ".2f"),
-                         _fmt(r["naive_per_point_s"], ".3f"), _fmt(r["reuse_prepare_s"], ".2f"),
-                         _fmt(r["reuse_per_point_s"], ".4f"), _fmt(r["reuse_total_s"], ".2f"),
-                         _fmt(r["single_solve_s"], ".2f"), f"{r['speedup_per_point']:.1f}",
-                         f"{r['sweep_over_single']:.2f}", _fmt(r["reuse_core_per_point_s"] * 1e3, ".1f"),
-                         f"{r['core_speedup_per_point']:.0f}", f"{r['core_sweep_over_single']:.2f}",
-                         _fmt(r["naive_vs_reuse_max_rel"], ".1e")])
-            targets.append((f"sweep reuse >= 20x less time per point ({r['model']} {r['level']})",
-                            r["speedup_per_point"] >= 20, f"x{r['speedup_per_point']:.1f} (core alone "
-                            f"x{r['core_speedup_per_point']:.0f})"))
-            targets.append((f"50-point sweep <= 1.5 x one single-eta solve ({r['model']} {r['level']})",
-                            r["sweep_over_single"] <= 1.5, f"{r['sweep_over_single']:.2f} (core alone "
-                            f"{r['core_sweep_over_single']:.2f})"))
-        lines += _table(["model", "mesh", "dofs", "naive prepare s", "naive s/point", "reuse prepare s",
-                         "reuse s/point", "50-pt sweep s", "single solve s", "per-point x", "sweep / single",
-                         "core ms/point", "core x", "core sweep / single", "f_n naive vs reuse"], rows)
-        parts = [r for r in sw["rows"] if r.get("reuse_breakdown_ms")]
-        if parts:
-            keys = list(parts[0]["reuse_breakdown_ms"])
-            lines += ["", "Where a reuse point goes (ms per point, cumulative, cProfile over 20 points; the parts "
-                      "overlap where one calls another):", ""]
-            lines += _table(["model"] + keys, [[r["model"]] + [_fmt(r["reuse_breakdown_ms"][k], ".1f") for k in keys]
-                                               for r in parts])
-            lines += ["", "The dense eigenproblem is most of a point. Until 2026-12-14 the harmonic `solve` lifted "
-                      "every mode's matrix field (one MUMPS back-substitution each, ~28 ms of 42 ms per point) to "
-                      "measure its outer-surface participation and re-assembled the beam mass matrix for K_eff; "
-                      "that gave x13.8 and 4.79 (both targets missed). The participation is now a rod-dof "
-                      "quadratic form (`Condensation.response_form`) built from the outer-surface rows of "
-                      "K_ff^-1 K_fr that the condensation keeps (no extra solve; the same in the 3D model), "
-                      "and fields are lifted only for VTK."]
-        lines.append("")
 
-    mp, mp_meta = _load("mpi")
-    if mp:
-        lines += ["## MPI: 3D model, 1 vs 2 ranks", "", _load_note(mp_meta), "",
-                  "Surface coupling, coarse mesh, R = 1 cm, sleeve, sliding ends, eta = 1e5, pinned and clamped "
-                  "(`mpirun -n N`, one process set per run; times are max over ranks).", ""]
-        rows = []
-        for r in mp["runs"]:
-            st = r["stages_s"]
-            rows.append([r["ranks"], r["dofs"], _fmt(st.get("mesh"), ".2f"), _fmt(st.get("assembly"), ".2f"),
-                         _fmt(st.get("factorisation"), ".1f"), _fmt(st.get("condensation"), ".1f"),
-                         _fmt(r["prepare_s"], ".1f"), _fmt(r["total_s"], ".1f"),
-                         _fmt(r["results"]["pinned"]["f_cr"], ".10f"), _fmt(r["results"]["clamped"]["f_cr"], ".10f")])
-        lines += _table(["ranks", "dofs", "mesh", "assembly", "factorisation", "condensation", "prepare s",
-                         "total s", "f_cr pinned", "f_cr clamped"], rows)
-        for n, d in mp["max_rel_difference"].items():
-            targets.append((f"f_n agree between 1 and {n} ranks to 1e-6", d <= mp["tolerance"], f"{d:.1e}"))
-            lines += ["", f"Largest relative difference of the reported f_n, {n} vs 1 rank: {d:.1e}."]
-        lines.append("")
+def _surface_order_lines(rows_3d) -> list[str]:
+    """Observed order p of |error| ~ h^p per series; a sign change is flagged (p is then not asymptotic)."""
+    from _common import observed_order
 
-    mem, mem_meta = _load("memory")
-    if mem:
-        lines += ["## Peak memory per model and mesh level", "", _load_note(mem_meta), "",
-                  "Peak resident set size of a child process that prepares the model and solves eta = 1e5 once "
-                  "(`os.wait4` rusage, the figure `/usr/bin/time -v` reports); `baseline` only imports dolfinx, "
-                  "PETSc and SLEPc.", ""]
-        rows = []
-        for r in mem["rows"]:
-            rows.append([r["model"], r["level"] if r["model"] != "baseline" else "-", r.get("dofs", "-"),
-                         _fmt(r["peak_rss_gb"], ".2f"), _fmt(r["wall_s"], ".1f"),
-                         "ok" if r["exit"] == 0 else r.get("error", "failed")])
-            if r["model"] == "3d-surface" and r["level"] == "default":
-                targets.append(("default 3D mesh under 8 GB", r["peak_rss_gb"] < mem["target_gb"],
-                                f"{r['peak_rss_gb']:.2f} GB"))
-        lines += _table(["model", "level", "dofs", "peak RSS GB", "wall s", "status"], rows)
-        lines.append("")
+    lines = []
+    for case, ends, seq in _series(rows_3d):
+        o = observed_order([r["h_rod"] for r in seq], [r["f_cr_rel_error"] for r in seq])
+        signs = {math.copysign(1, r["f_cr_rel_error"]) for r in seq}
+        note = ""
+        if len(signs) > 1:
+            tail = seq[-2:]
+            o2 = observed_order([r["h_rod"] for r in tail], [r["f_cr_rel_error"] for r in tail])
+            note = (" — the error changes sign, so this slope from |error| is not an asymptotic "
+                    f"order; over the last two levels (same sign) {o2:.2f} (the levels also change "
+                    "the cross-section mesh, not only the axial size)")
+        lines.append(f"\nObserved order, {case} {ends}: {o:.2f} (errors "
+                     + ", ".join(_fmt(r["f_cr_rel_error"], "+.2e") for r in seq) + f"){note}.")
+    return lines
 
-    if ax_rows or solid:
-        make_plot(ax_rows, solid, DOCS / "error_vs_time.png")
-        lines += ["## Error vs wall time", "", "![error vs wall time](error_vs_time.png)", "",
-                  "Each point is one mesh (preparation + one solve, in-process). The harmonic model converges "
-                  "with order ~4 and reaches 1e-5 in a few seconds; the 3D `surface` model converges slowly in "
-                  "time (its factorisation dominates); the 3D `line` coupling does not converge (log-singular "
-                  "line force).", ""]
 
-    lines += ["## Targets", ""]
+def _line_drift_lines(rows_3d) -> list[str]:
+    """Relative drift (f_{k+1} - f_k) / f_k of f_cr between successive levels (line coupling)."""
+    lines = []
+    for case, ends, seq in _series(rows_3d):
+        drift = [(b["f_cr"] - a["f_cr"]) / a["f_cr"] for a, b in zip(seq, seq[1:])]
+        lines.append(f"\nDrift of f_cr per halving of the element size at the line, {case} {ends}: "
+                     + ", ".join(f"{d:+.1%}" for d in drift) + " (the line force is log-singular: "
+                     "no convergence, by design of that coupling).")
+    return lines
+
+
+def _solid_section(rows_3d, meta) -> list[str]:
+    """Table of one 3D coupling's mesh levels, then its convergence (surface) or drift (line)."""
+    coupling = rows_3d[0]["coupling"]
+    lines = _section_head(
+        f"3D model, `{coupling}` coupling, eta = 1e5", meta,
+        "From `benchmarks/bench_solid3d.py` (one preparation per mesh serves both rod ends); stage times "
+        "in seconds (max over ranks), `eigen` = one condensed solve.")
+    rows = []
+    for r in rows_3d:
+        t = r["timings_s"]
+        rows.append([r["case"], r["level"], r["ends"], r["dofs"], r["rod_elements"], _fmt(t.get("mesh"), ".2f"),
+                     _fmt(t.get("assembly"), ".2f"), _fmt(t.get("factorisation"), ".1f"),
+                     _fmt(t.get("condensation"), ".1f"), _fmt(r["solve_s"], ".2f"),
+                     _fmt(r["prepare_s"] + r["solve_s"], ".1f"), _fmt(r["f_cr"], ".4f"), r["critical_n"],
+                     _fmt(r["f_ref"][0], ".4f"), _fmt(r["f_cr_rel_error"], "+.2e")])
+    lines += _table(["case", "level", "ends", "dofs", "rod elements", "mesh", "assembly", "factorisation",
+                     "condensation", "eigen", "total", "f_cr", "n_cr", "f_cr exact", "rel. error"], rows)
+    lines += _surface_order_lines(rows_3d) if coupling == "surface" else _line_drift_lines(rows_3d)
+    lines.append("")
+    return lines
+
+
+def _time_to_accuracy_section(ax_rows, solid, targets) -> list[str]:
+    """Cheapest harmonic mesh to 0.1 % against the cheapest 3D surface level to 1 % (sleeve, in-process)."""
+    lines = ["## Time to accuracy: harmonic model to 0.1 % vs 3D model to 1 %", ""]
+    rows = []
+    for ends in ("pinned", "clamped"):
+        h = cheapest([r for r in ax_rows if r["case"] == "sleeve" and r["ends"] == ends], 1e-3)
+        s3 = [dict(r, total_s=r["prepare_s"] + r["solve_s"]) for r in solid
+              if r["coupling"] == "surface" and r["case"] == "sleeve" and r["ends"] == ends]
+        d = cheapest(s3, 1e-2)
+        if h and d:
+            ratio = h["total_s"] / d["total_s"]
+            met = ratio <= 0.05
+            targets.append((f"harmonic 0.1 % in <= 5 % of the 3D time to 1 % ({ends}, sleeve, in-process)",
+                            met, f"{ratio:.1%}"))
+            rows.append([ends, f"{h['n_x']} x {h['n_r']}", _fmt(h["f_cr_rel_error"], "+.1e"),
+                         _fmt(h["total_s"], ".2f"), d["level"], _fmt(d["f_cr_rel_error"], "+.1e"),
+                         _fmt(d["total_s"], ".1f"), f"{ratio:.2%}", "met" if met else "NOT met"])
+    lines += ["In-process wall times (preparation + one solve; mesh from the cache for 3D; form compilation "
+              "cached): the cheapest mesh of each series that reaches the accuracy (R = 1 cm, sleeve, "
+              "sliding ends, eta = 1e5).", ""]
+    lines += _table(["ends", "axisym mesh", "axisym error", "axisym s", "3D level", "3D error", "3D s",
+                     "ratio", "target <= 5 %"], rows)
+    lines.append("")
+    return lines
+
+
+def _process_section(process, targets) -> list[str]:
+    """Whole-process ``fem-rodmatrix buckle`` timings and their harmonic/3D ratio."""
+    lines = ["Whole processes (`fem-rodmatrix buckle ... --json`, pinned, sleeve, eta = 1e5; median of "
+             f"{len(next(iter(process.values()))['walls_s'])} runs after a warm-up; includes Python start, "
+             "imports of dolfinx/PETSc/SLEPc, about 1 s of each run):", ""]
+    rows = [[k, f"`{v['command']}`", v["dofs"], _fmt(v["f_cr"], ".5f"), _fmt(v["median_s"], ".2f"),
+             " / ".join(_fmt(w, ".2f") for w in v["walls_s"]), [round(x, 2) for x in v["loadavg"]]]
+            for k, v in process.items()]
+    lines += _table(["run", "command", "dofs", "f_cr", "median s", "all runs s", "load avg"], rows)
+    a = process.get("axisym 24x8 (0.1 %)")
+    d = process.get("3d surface coarse (1 %)")
+    if a and d:
+        ratio = a["median_s"] / d["median_s"]
+        targets.append(("harmonic 0.1 % in <= 5 % of the 3D time to 1 % (whole processes)", ratio <= 0.05,
+                        f"{ratio:.1%}"))
+        lines += ["", f"Whole-process ratio: {ratio:.1%} (most of the harmonic process is the Python and "
+                  "dolfinx start-up)."]
+    lines.append("")
+    return lines
+
+
+def _sweep_row(r, targets) -> list:
+    """One table row of the sweep-reuse benchmark; its two targets go to ``targets``."""
+    targets.append((f"sweep reuse >= 20x less time per point ({r['model']} {r['level']})",
+                    r["speedup_per_point"] >= 20, f"x{r['speedup_per_point']:.1f} (core alone "
+                    f"x{r['core_speedup_per_point']:.0f})"))
+    targets.append((f"50-point sweep <= 1.5 x one single-eta solve ({r['model']} {r['level']})",
+                    r["sweep_over_single"] <= 1.5, f"{r['sweep_over_single']:.2f} (core alone "
+                    f"{r['core_sweep_over_single']:.2f})"))
+    return [r["model"], r["level"], r["dofs"], _fmt(r["naive_prepare_s"], ".2f"),
+            _fmt(r["naive_per_point_s"], ".3f"), _fmt(r["reuse_prepare_s"], ".2f"),
+            _fmt(r["reuse_per_point_s"], ".4f"), _fmt(r["reuse_total_s"], ".2f"),
+            _fmt(r["single_solve_s"], ".2f"), f"{r['speedup_per_point']:.1f}",
+            f"{r['sweep_over_single']:.2f}", _fmt(r["reuse_core_per_point_s"] * 1e3, ".1f"),
+            f"{r['core_speedup_per_point']:.0f}", f"{r['core_sweep_over_single']:.2f}",
+            _fmt(r["naive_vs_reuse_max_rel"], ".1e")]
+
+
+def _sweep_breakdown_lines(sweep_rows) -> list[str]:
+    """Per-point cProfile breakdown of the reuse sweeps (empty if none was recorded)."""
+    parts = [r for r in sweep_rows if r.get("reuse_breakdown_ms")]
+    if not parts:
+        return []
+    keys = list(parts[0]["reuse_breakdown_ms"])
+    lines = ["", "Where a reuse point goes (ms per point, cumulative, cProfile over 20 points; the parts "
+             "overlap where one calls another):", ""]
+    lines += _table(["model"] + keys, [[r["model"]] + [_fmt(r["reuse_breakdown_ms"][k], ".1f") for k in keys]
+                                       for r in parts])
+    lines += ["", "The dense eigenproblem is most of a point. Until 2026-12-14 the harmonic `solve` lifted "
+              "every mode's matrix field (one MUMPS back-substitution each, ~28 ms of 42 ms per point) to "
+              "measure its outer-surface participation and re-assembled the beam mass matrix for K_eff; "
+              "that gave x13.8 and 4.79 (both targets missed). The participation is now a rod-dof "
+              "quadratic form (`Condensation.response_form`) built from the outer-surface rows of "
+              "K_ff^-1 K_fr that the condensation keeps (no extra solve; the same in the 3D model), "
+              "and fields are lifted only for VTK."]
+    return lines
+
+
+def _sweep_section(sw, sw_meta, targets) -> list[str]:
+    """Naive vs condensed-reuse sweep table, its targets and the per-point breakdown."""
+    lines = _section_head(
+        "Sweep reuse: naive (full SLEPc per eta) vs condensed (one factorisation)", sw_meta,
+        "Pinned rod, R = 1 cm, sleeve, sliding ends, eta from 0.54e5 to 2.69e5. Naive: `method='full'`, "
+        "5 points (a fresh MUMPS factorisation of the whole pencil per eta). Reuse: `method='condensed'`, "
+        "50 points. `single solve` = condensed preparation + one eta (what `fem-rodmatrix buckle` "
+        "does). `core` = the dense eigenproblem of S(eta) alone (`condensed_buckling_modes`), without "
+        "what `AxisymModel.solve` / `Solid3DModel.solve` add per point (global/local participation "
+        "from a precomputed rod-dof form, labels, K_eff, resolution check; no matrix field is lifted "
+        "unless VTK is asked for).")
+    rows = [_sweep_row(r, targets) for r in sw["rows"]]
+    lines += _table(["model", "mesh", "dofs", "naive prepare s", "naive s/point", "reuse prepare s",
+                     "reuse s/point", "50-pt sweep s", "single solve s", "per-point x", "sweep / single",
+                     "core ms/point", "core x", "core sweep / single", "f_n naive vs reuse"], rows)
+    lines += _sweep_breakdown_lines(sw["rows"])
+    lines.append("")
+    return lines
+
+
+def _mpi_section(mp, mp_meta, targets) -> list[str]:
+    """3D model on 1 and N ranks: stage times and the largest relative f_n difference."""
+    lines = _section_head(
+        "MPI: 3D model, 1 vs 2 ranks", mp_meta,
+        "Surface coupling, coarse mesh, R = 1 cm, sleeve, sliding ends, eta = 1e5, pinned and clamped "
+        "(`mpirun -n N`, one process set per run; times are max over ranks).")
+    rows = []
+    for r in mp["runs"]:
+        st = r["stages_s"]
+        rows.append([r["ranks"], r["dofs"], _fmt(st.get("mesh"), ".2f"), _fmt(st.get("assembly"), ".2f"),
+                     _fmt(st.get("factorisation"), ".1f"), _fmt(st.get("condensation"), ".1f"),
+                     _fmt(r["prepare_s"], ".1f"), _fmt(r["total_s"], ".1f"),
+                     _fmt(r["results"]["pinned"]["f_cr"], ".10f"), _fmt(r["results"]["clamped"]["f_cr"], ".10f")])
+    lines += _table(["ranks", "dofs", "mesh", "assembly", "factorisation", "condensation", "prepare s",
+                     "total s", "f_cr pinned", "f_cr clamped"], rows)
+    for n, d in mp["max_rel_difference"].items():
+        targets.append((f"f_n agree between 1 and {n} ranks to 1e-6", d <= mp["tolerance"], f"{d:.1e}"))
+        lines += ["", f"Largest relative difference of the reported f_n, {n} vs 1 rank: {d:.1e}."]
+    lines.append("")
+    return lines
+
+
+def _memory_section(mem, mem_meta, targets) -> list[str]:
+    """Peak RSS per model and mesh level; the default 3D mesh must stay under ``target_gb``."""
+    lines = _section_head(
+        "Peak memory per model and mesh level", mem_meta,
+        "Peak resident set size of a child process that prepares the model and solves eta = 1e5 once "
+        "(`os.wait4` rusage, the figure `/usr/bin/time -v` reports); `baseline` only imports dolfinx, "
+        "PETSc and SLEPc.")
+    rows = []
+    for r in mem["rows"]:
+        rows.append([r["model"], r["level"] if r["model"] != "baseline" else "-", r.get("dofs", "-"),
+                     _fmt(r["peak_rss_gb"], ".2f"), _fmt(r["wall_s"], ".1f"),
+                     "ok" if r["exit"] == 0 else r.get("error", "failed")])
+        if r["model"] == "3d-surface" and r["level"] == "default":
+            targets.append(("default 3D mesh under 8 GB", r["peak_rss_gb"] < mem["target_gb"],
+                            f"{r['peak_rss_gb']:.2f} GB"))
+    lines += _table(["model", "level", "dofs", "peak RSS GB", "wall s", "status"], rows)
+    lines.append("")
+    return lines
+
+
+def _plot_section(ax_rows, solid) -> list[str]:
+    """Write ``docs/error_vs_time.png`` and the paragraph that shows it."""
+    make_plot(ax_rows, solid, DOCS / "error_vs_time.png")
+    return ["## Error vs wall time", "", "![error vs wall time](error_vs_time.png)", "",
+            "Each point is one mesh (preparation + one solve, in-process). The harmonic model converges "
+            "with order ~4 and reaches 1e-5 in a few seconds; the 3D `surface` model converges slowly in "
+            "time (its factorisation dominates); the 3D `line` coupling does not converge (log-singular "
+            "line force).", ""]
+
+
+def _targets_and_commands(targets) -> list[str]:
+    """The targets table (met or not) and the commands that rebuild every result."""
+    lines = ["## Targets", ""]
     lines += _table(["target", "met", "measured"], [[t, "yes" if m else "**no**", v] for t, m, v in targets])
     lines += ["", "## Commands", "", "```bash", "make bench                                   # all of the above",
               ".venv/bin/python benchmarks/run_all.py --report-only   # this page from benchmarks/results/"]
     for name, argv in benchmarks(False).items():
         lines.append(f".venv/bin/python {' '.join(argv)} --json benchmarks/results/{name}.json")
     lines += [".venv/bin/python benchmarks/run_all.py --full      # + the 3D unbounded case (R = L)", "```", ""]
+    return lines
+
+
+def _solid_sections():
+    """(lines, rows) of the 3D surface and line benchmarks that have results."""
+    lines, solid = [], []
+    for name in ("solid3d_surface", "solid3d_line"):
+        data, meta = _load(name)
+        rows_3d = solid_rows(data)
+        solid += rows_3d
+        if rows_3d:
+            lines += _solid_section(rows_3d, meta)
+    return lines, solid
+
+
+def _optional_sections(targets) -> list[str]:
+    """Sweep-reuse, MPI and memory sections of the benchmarks that have results."""
+    lines = []
+    for name, section in (("sweep_reuse", _sweep_section), ("mpi", _mpi_section), ("memory", _memory_section)):
+        data, meta = _load(name)
+        if data:
+            lines += section(data, meta, targets)
+    return lines
+
+
+def write_report(process=None) -> Path:
+    """Write ``docs/benchmarks.md`` (and the error-vs-time plot) from ``benchmarks/results/``."""
+    DOCS.mkdir(exist_ok=True)
+    lines = ["# Benchmarks", "", _INTRO, ""]
+    targets = []
+    ax, ax_meta = _load("axisym")
+    ax_rows = ax["rows"] if ax else []
+    if ax:
+        lines += _axisym_section(ax, ax_meta)
+    solid_lines, solid = _solid_sections()
+    lines += solid_lines
+    if ax_rows and solid:
+        lines += _time_to_accuracy_section(ax_rows, solid, targets)
+    if process:
+        lines += _process_section(process, targets)
+    lines += _optional_sections(targets)
+    if ax_rows or solid:
+        lines += _plot_section(ax_rows, solid)
+    lines += _targets_and_commands(targets)
     path = DOCS / "benchmarks.md"
     path.write_text("\n".join(lines))
     return path
