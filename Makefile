@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 APT_PACKAGES := python3-dolfinx-real python3-petsc4py-real python3-slepc4py-real python3-gmsh \
                 python3-meshio python3-venv python3-scipy python3-matplotlib python3-pip \
-                python3-h5py mpi-default-bin libopenblas0-pthread
+                python3-h5py python3-pandas mpi-default-bin libopenblas0-pthread
 STAMP_APT := $(VENV)/.apt-done
 STAMP_PIP := $(VENV)/.pip-done
 export PIP_CONSTRAINT := $(CURDIR)/constraints.txt
@@ -18,7 +18,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 setup: $(STAMP_PIP)
 
 $(STAMP_APT):
-	@if /usr/bin/python3 -c "import dolfinx, petsc4py, slepc4py, gmsh, meshio, scipy, matplotlib" 2>/dev/null \
+	@if /usr/bin/python3 -c "import dolfinx, petsc4py, slepc4py, gmsh, meshio, scipy, matplotlib, pandas" 2>/dev/null \
 	    && command -v mpirun >/dev/null && dpkg -s libopenblas0-pthread >/dev/null 2>&1; then \
 	  echo "Debian packages already present"; \
 	else \
