@@ -253,6 +253,93 @@ def _hole_stiffness(hole: np.ndarray, coef: np.ndarray, qa: np.ndarray) -> np.nd
 
 
 # --------------------------------------------------------------------------------------------
+# finite R: input checks, 6x6 system, the two energy forms
+# --------------------------------------------------------------------------------------------
+def _q_times_R_array(q_times_R) -> np.ndarray:
+    """``q_times_R`` as a non-empty float array (range checks come later)."""
+    try:
+        qr_in = np.asarray(q_times_R, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError("q_times_R", q_times_R, "a real number > q_times_a") from None
+    if qr_in.size == 0:
+        raise ParameterError("q_times_R", "an empty array", "a real number > q_times_a (or inf)")
+    return qr_in
+
+
+def _broadcast_radii(qa: np.ndarray, qr_in: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``q a`` and ``q R`` broadcast against each other, with ``q R > q a`` everywhere."""
+    try:
+        qa_b, qr_b = np.broadcast_arrays(qa, qr_in)
+    except ValueError:
+        raise ParameterError("q_times_R", f"shape {qr_in.shape}", f"an array broadcastable with q_times_a "
+                             f"(shape {qa.shape})") from None
+    if not np.all(qr_b > qa_b):
+        raise ParameterError("q_times_R", float(qr_b[~(qr_b > qa_b)].flat[0]),
+                             "> q_times_a (outer radius beyond the rod)")
+    return qa_b, qr_b
+
+
+def _checked_finite_inputs(q_times_a, q_times_R, nu, outer) -> tuple[np.ndarray, np.ndarray, float]:
+    """Validated, broadcast ``(q a, q R, nu)`` of :func:`stiffness_over_shear_exact_finite`."""
+    qa = _positive_array("q_times_a", q_times_a)
+    _require_range("q_times_a", qa, QA_MIN, Q_MAX, f"in [{QA_MIN:g}, {Q_MAX:g}] (overflow outside)")
+    qr_in = _q_times_R_array(q_times_R)
+    nu = _nu(nu)
+    require_choice("outer", outer, OUTER_CONDITIONS)
+    low = FREE_QR_MIN if outer == "free" else 0.0
+    _require_range("q_times_R", np.where(np.isposinf(qr_in), Q_MAX, qr_in), low, Q_MAX,
+                   f"in [{low:g}, {Q_MAX:g}] or inf (outer {outer}: overflow or lost digits outside)")
+    qa_b, qr_b = _broadcast_radii(qa, qr_in)
+    return qa_b, qr_b, nu
+
+
+def _finite_system(a, b, nu, outer):
+    """6x6 system ``m c = rhs`` and the hole basis values ``(K, I)`` for finite ``q R = b``.
+
+    Rows 0-2: ``V = 1, W = -1, U = -q a`` at ``rho = a``; rows 3-5 at ``rho = b``:
+    ``S_rr = S_rtheta = S_rx = 0`` (free) or ``V = W = S_rx = 0`` (sleeve).
+    Columns: K families normalised by ``e^{-a}``, I families by ``e^{b}``.
+    """
+    k_in = _basis_fields(a, nu, "K", a)
+    i_in = _basis_fields(a, nu, "I", b)
+    k_out = _basis_fields(b, nu, "K", a)
+    i_out = _basis_fields(b, nu, "I", b)
+    out_rows = [3, 4, 5] if outer == "free" else [0, 1, 5]
+    m = np.zeros((a.size, 6, 6))
+    m[:, 0:3, 0:3] = k_in[:, 0:3, :]
+    m[:, 0:3, 3:6] = i_in[:, 0:3, :]
+    m[:, 3:6, 0:3] = k_out[:, out_rows, :]
+    m[:, 3:6, 3:6] = i_out[:, out_rows, :]
+    rhs = np.zeros((a.size, 6))
+    rhs[:, 0] = 1.0
+    rhs[:, 1] = -1.0
+    rhs[:, 2] = -a
+    return m, rhs, k_in, i_in
+
+
+def _volume_stiffness(a, b, nu, coef) -> np.ndarray:
+    """Free outer surface: ``K/G = pi int_a^b rho^2 S_xx d rho`` (no cancellation as ``qR -> 0``)."""
+    prim = np.concatenate(
+        [
+            _beam_work_primitive(b, nu, "K", a) - _beam_work_primitive(a, nu, "K", a),
+            _beam_work_primitive(b, nu, "I", b) - _beam_work_primitive(a, nu, "I", b),
+        ],
+        axis=-1,
+    )
+    return np.pi * np.einsum("nj,nj->n", prim, coef)
+
+
+def _finite_stiffness(a, b, nu, outer, force_hole_traction: bool) -> np.ndarray:
+    """K/G for flat arrays ``q a = a < q R = b < inf``: volume form (free) or hole-traction work."""
+    m, rhs, k_in, i_in = _finite_system(a, b, nu, outer)
+    coef = _solve_equilibrated(m, rhs)
+    if outer == "free" and not force_hole_traction:
+        return _volume_stiffness(a, b, nu, coef)
+    hole = np.concatenate([k_in, i_in], axis=-1)  # (N, 6, 6)
+    return _hole_stiffness(hole, coef, a)
+
+
+# --------------------------------------------------------------------------------------------
 # public API
 # --------------------------------------------------------------------------------------------
 def stiffness_over_shear_exact_infinite(q_times_a, nu) -> np.ndarray:
@@ -303,7 +390,9 @@ def stiffness_over_shear_exact_finite(
     rows ``V = 1, W = -1, U = -q a`` at ``q r = q a`` and, at ``q r = q R``,
     ``S_rr = S_rtheta = S_rx = 0`` (``outer="free"``) or ``V = W = S_rx = 0``
     (``outer="sleeve"``: held laterally, axially free). ``K = 2 <E_len> / <w^2>`` as in
-    :func:`stiffness_over_shear_exact_infinite`.
+    :func:`stiffness_over_shear_exact_infinite`. ``free`` uses the volume identity
+    ``K/G = pi int rho^2 S_xx d rho`` (accurate as ``qR -> 0``), ``sleeve`` the hole-traction work;
+    ``_force_hole_traction`` (tests only) selects the traction form for ``free`` too.
 
     Parameters
     ----------
@@ -324,16 +413,9 @@ def stiffness_over_shear_exact_finite(
 
     Notes
     -----
-    For a free outer surface K -> 0 as q -> 0 (rigid translation of the column; to leading order
-    ``K/G = (1 + nu) pi/2 ((qR)^4 - (qa)^4)``, Euler--Bernoulli bending of the matrix tube); with
-    a sleeve K tends to the plane-strain stiffness of a rigid disc in a clamped annulus. Sleeve
-    >= free always (more constraint, higher minimum energy). Large ``q (R - a)`` needs no
-    special treatment (see module docstring).
-
-    ``free`` is evaluated with the volume identity ``K/G = pi int rho^2 S_xx d rho`` (accurate
-    as ``qR -> 0``), ``sleeve`` with the hole-traction work; the private keyword
-    ``_force_hole_traction`` selects the traction form for ``free`` too (used by the tests to
-    check the identity).
+    Free outer surface: K -> 0 as q -> 0, ``K/G ~ (1 + nu) pi/2 ((qR)^4 - (qa)^4)`` (Euler--Bernoulli
+    bending of the matrix tube); sleeve: K -> plane-strain stiffness of a rigid disc in a clamped
+    annulus. Sleeve >= free always (more constraint, higher minimum energy).
 
     Raises
     ------
@@ -341,64 +423,15 @@ def stiffness_over_shear_exact_finite(
         Invalid ``q_times_a`` (outside [QA_MIN, Q_MAX]), ``q_times_R`` (must exceed ``q_times_a``, be
         <= Q_MAX or inf, and >= FREE_QR_MIN for ``free``), ``nu`` or ``outer``.
     """
-    qa = _positive_array("q_times_a", q_times_a)
-    _require_range("q_times_a", qa, QA_MIN, Q_MAX, f"in [{QA_MIN:g}, {Q_MAX:g}] (overflow outside)")
-    try:
-        qr_in = np.asarray(q_times_R, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError("q_times_R", q_times_R, "a real number > q_times_a") from None
-    if qr_in.size == 0:
-        raise ParameterError("q_times_R", "an empty array", "a real number > q_times_a (or inf)")
-    nu = _nu(nu)
-    require_choice("outer", outer, OUTER_CONDITIONS)
-    low = FREE_QR_MIN if outer == "free" else 0.0
-    _require_range("q_times_R", np.where(np.isposinf(qr_in), Q_MAX, qr_in), low, Q_MAX,
-                   f"in [{low:g}, {Q_MAX:g}] or inf (outer {outer}: overflow or lost digits outside)")
-    try:
-        qa_b, qr_b = np.broadcast_arrays(qa, qr_in)
-    except ValueError:
-        raise ParameterError("q_times_R", f"shape {qr_in.shape}", f"an array broadcastable with q_times_a "
-                             f"(shape {qa.shape})") from None
-    if not np.all(qr_b > qa_b):
-        raise ParameterError("q_times_R", float(qr_b[~(qr_b > qa_b)].flat[0]),
-                             "> q_times_a (outer radius beyond the rod)")
+    qa_b, qr_b, nu = _checked_finite_inputs(q_times_a, q_times_R, nu, outer)
     shape = qa_b.shape
     A = qa_b.ravel().astype(float)
     B = qr_b.ravel().astype(float)
     result = np.empty(A.shape)
-
     inf = ~np.isfinite(B)
     if np.any(inf):
         result[inf] = stiffness_over_shear_exact_infinite(A[inf], nu)
     fin = ~inf
     if np.any(fin):
-        a, b = A[fin], B[fin]
-        k_in = _basis_fields(a, nu, "K", a)
-        i_in = _basis_fields(a, nu, "I", b)
-        k_out = _basis_fields(b, nu, "K", a)
-        i_out = _basis_fields(b, nu, "I", b)
-        out_rows = [3, 4, 5] if outer == "free" else [0, 1, 5]
-        m = np.zeros((a.size, 6, 6))
-        m[:, 0:3, 0:3] = k_in[:, 0:3, :]
-        m[:, 0:3, 3:6] = i_in[:, 0:3, :]
-        m[:, 3:6, 0:3] = k_out[:, out_rows, :]
-        m[:, 3:6, 3:6] = i_out[:, out_rows, :]
-        rhs = np.zeros((a.size, 6))
-        rhs[:, 0] = 1.0
-        rhs[:, 1] = -1.0
-        rhs[:, 2] = -a
-        coef = _solve_equilibrated(m, rhs)
-        if outer == "free" and not _force_hole_traction:
-            # volume identity K/G = pi int rho^2 S_xx (module docstring): no cancellation as qR -> 0
-            prim = np.concatenate(
-                [
-                    _beam_work_primitive(b, nu, "K", a) - _beam_work_primitive(a, nu, "K", a),
-                    _beam_work_primitive(b, nu, "I", b) - _beam_work_primitive(a, nu, "I", b),
-                ],
-                axis=-1,
-            )
-            result[fin] = np.pi * np.einsum("nj,nj->n", prim, coef)
-        else:
-            hole = np.concatenate([k_in, i_in], axis=-1)  # (N, 6, 6)
-            result[fin] = _hole_stiffness(hole, coef, a)
+        result[fin] = _finite_stiffness(A[fin], B[fin], nu, outer, _force_hole_traction)
     return result.reshape(shape)
