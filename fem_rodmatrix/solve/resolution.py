@@ -231,6 +231,73 @@ class Resolution:
     warnings: tuple = ()
 
 
+def _half_wave_to_check(critical_n, prior_n, boundary_n) -> tuple[int, int, bool, str]:
+    """``(n_check, n_modes, found, source)``: the largest of the mode labels (``n_modes``), ``prior_n`` and
+    the boundary-layer count; ``source`` is ``"boundary"`` when the latter wins (``found`` its flag)."""
+    counts = [int(n) for n in np.atleast_1d(critical_n) if int(n) > 0] or [1]
+    n_modes = max(counts)
+    n_check, source = n_modes, "mode"
+    if prior_n is not None and int(prior_n) > n_check:
+        n_check = int(prior_n)
+    found = True
+    if boundary_n is not None and int(boundary_n[0]) > n_check:
+        n_check, found, source = int(boundary_n[0]), bool(boundary_n[1]), "boundary"
+    return n_check, n_modes, found, source
+
+
+def _gap_half_waves(gap_over_l, n):
+    """The gap (R - a) / L in half-wavelengths of ``n`` half-waves (None without a gap)."""
+    return None if gap_over_l is None else float(gap_over_l) * n
+
+
+def _size_text(v: float, length_m) -> str:
+    """A length ``v`` (units of L) in metres when ``length_m`` is given, else in L."""
+    return f"{v * length_m:.3g} m" if length_m else f"{v:.3g} L"
+
+
+def _scale_text(n_check: int, n_modes: int, found: bool, source: str, x: float, length_m) -> str:
+    """What spans ``x`` rod elements: the critical mode's half-wave or the end boundary layer."""
+    size = functools.partial(_size_text, length_m=length_m)
+    if source == "mode":
+        return (f"the critical mode (n {'=' if n_check == n_modes else '>='} {n_check}, half-wavelength "
+                f"L/{n_check} = {size(1.0 / n_check)}) spans {x:.2f} rod elements")
+    what = (f"the end boundary layer (Winkler balance n^4 = k_n at n {'=' if found else '>'} {n_check}, "
+            f"length L/{n_check} = {size(1.0 / n_check)}; the modes are not pure sines with these "
+            f"end conditions) spans {x:.2f} rod elements")
+    if not found:
+        what += (" (the foundation stiffens as fast as the rod bends: a rod softer than the matrix at "
+                 "its own scale, whose clamped-end corner singularity converges slowly)")
+    return what
+
+
+def _gap_text(gap_over_l: float, h: float, length_m) -> str:
+    """Note appended when the thin-gap term is most of the estimate."""
+    return (f" (a thin matrix gap: R - a = {_size_text(float(gap_over_l), length_m)} = "
+            f"{float(gap_over_l) / h:.2g} rod element lengths, where the error falls only like x^-4.4)")
+
+
+def _fix_text(need: float, h_req: float, n_req: int, warn: float, length_m) -> str:
+    """The element size (and count) that brings the estimate to ``warn``, or the mixed formulation."""
+    if math.isfinite(need):
+        return f"<= {_size_text(h_req, length_m)} (>= {n_req} rod elements along the rod) for ~{warn:.1%}"
+    return f"the mixed formulation (the displacement form cannot reach {warn:.1%} here)"
+
+
+def _higher_modes_warnings(other_n, n_check: int, h: float, formulation: str, poisson, gap_over_l,
+                           safety: float, warn: float) -> list[str]:
+    """A warning when the highest further reported mode above ``n_check`` is estimated above ``warn``."""
+    extra = [int(n) for n in np.atleast_1d(other_n) if int(n) > n_check]
+    if not extra:
+        return []
+    n_hi = max(extra)
+    e_hi = safety * estimated_error(1.0 / (n_hi * h), formulation, poisson, _gap_half_waves(gap_over_l, n_hi))
+    if e_hi <= warn:
+        return []
+    return [f"higher reported modes are under-resolved: n = {n_hi} spans {1.0 / (n_hi * h):.2f} "
+            f"rod elements per half-wave, estimated f error {_percent(e_hi)} (these modes do not "
+            "define the critical load checked above)"]
+
+
 def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mixed",
                      poisson: float | None = None, length_m: float | None = None,
                      boundary_n: tuple[int, bool] | None = None, prior_n: int | None = None, other_n=(),
@@ -238,31 +305,26 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
                      safety: float = 1.0, refuse: float = REFUSE_ERROR, warn: float = WARN_ERROR) -> Resolution:
     """Check that the rod elements resolve the modes that define f_cr and Delta f/f_cr.
 
+    The scale checked is the largest of the ``critical_n`` labels, ``prior_n`` (a-priori critical
+    count, :func:`critical_n_estimate`: labels of badly under-resolved modes saturate near the element
+    count) and ``boundary_n`` (:func:`winkler_balance_n`, where the modes are not pure sines). With
+    ``x = 1 / (n h)`` elements per half-wave (``h`` the largest of ``rod_element_lengths``, units of
+    L) the estimate is ``e = safety * estimated_error(x, formulation, poisson, (R - a) n / L)``.
+
     Parameters
     ----------
     rod_element_lengths : array_like
-        Rod (axial) element lengths in units of L (the largest one counts).
+        Rod (axial) element lengths in units of L.
     critical_n : int or sequence of int
         Half-wave counts of the modes that define f_cr and Delta f/f_cr.
-    formulation, poisson
-        Matrix formulation (``mixed`` / ``displacement``) and Poisson ratio (error model above).
     length_m : float, optional
         Rod length, to state element sizes in metres in the messages.
-    boundary_n : (int, bool), optional
-        :func:`winkler_balance_n` where the modes are not pure sines (clamped ends or non-sliding
-        matrix ends); it is checked like a half-wave count.
-    prior_n : int, optional
-        An a-priori estimate of the critical half-wave count (:func:`critical_n_estimate`): the labels
-        of badly under-resolved modes saturate near the number of rod elements, so they alone would
-        understate the scale to resolve.
     other_n : sequence of int
         Half-wave counts of further reported modes: a warning only, never a refusal.
     gap_over_l : float, optional
-        Matrix gap (R - a) / L: adds the thin-gap term (:func:`gap_error`) to the estimate.
-    safety : float
-        Factor on the estimate (:data:`OUTSIDE_FIT_FACTOR` outside the fitted material range).
-    refuse, warn : float
-        Estimated-error thresholds (defaults :data:`REFUSE_ERROR`, :data:`WARN_ERROR`).
+        Matrix gap (R - a) / L: adds the thin-gap term (:func:`gap_error`).
+    safety, refuse, warn : float
+        Factor on the estimate (:data:`OUTSIDE_FIT_FACTOR` outside the fitted range); thresholds.
 
     Returns
     -------
@@ -272,66 +334,29 @@ def check_resolution(rod_element_lengths, critical_n, *, formulation: str = "mix
     Raises
     ------
     ParameterError
-        Naming ``parameter`` (the rod element size) when the estimate exceeds ``refuse``; the message
-        gives the element size (and count) that brings the estimate to ``warn``.
+        Naming ``parameter`` above ``refuse``, with the element size (and count) that gives ``warn``.
     """
     h = float(np.max(np.asarray(rod_element_lengths, dtype=float)))
     if not h > 0:
         raise ParameterError(parameter, h, "> 0")
-    counts = [int(n) for n in np.atleast_1d(critical_n) if int(n) > 0] or [1]
-    n_modes = max(counts)
-    n_check, source = n_modes, "mode"
-    if prior_n is not None and int(prior_n) > n_check:
-        n_check = int(prior_n)
-    found = True
-    if boundary_n is not None and int(boundary_n[0]) > n_check:
-        n_check, found, source = int(boundary_n[0]), bool(boundary_n[1]), "boundary"
+    n_check, n_modes, found, source = _half_wave_to_check(critical_n, prior_n, boundary_n)
     x = 1.0 / (n_check * h)
-
-    def t_of(n):  # the gap in half-wavelengths of n half-waves
-        return None if gap_over_l is None else float(gap_over_l) * n
-
-    err = safety * estimated_error(x, formulation, poisson, t_of(n_check))
-    need = elements_needed(warn / safety, formulation, poisson, t_of(n_check))
+    gap_t = _gap_half_waves(gap_over_l, n_check)
+    err = safety * estimated_error(x, formulation, poisson, gap_t)
+    need = elements_needed(warn / safety, formulation, poisson, gap_t)
     h_req = 1.0 / (need * n_check) if math.isfinite(need) else 0.0
     n_req = math.ceil(need * n_check) if math.isfinite(need) else 0
-    res = Resolution(n_check, h, x, err, h_req, n_req)
-
-    def size(v):
-        return f"{v * length_m:.3g} m" if length_m else f"{v:.3g} L"
-
-    if source == "mode":
-        what = (f"the critical mode (n {'=' if n_check == n_modes else '>='} {n_check}, half-wavelength L/{n_check} = {size(1.0 / n_check)}) "
-                f"spans {x:.2f} rod elements")
-    else:
-        what = (f"the end boundary layer (Winkler balance n^4 = k_n at n {'=' if found else '>'} {n_check}, "
-                f"length L/{n_check} = {size(1.0 / n_check)}; the modes are not pure sines with these "
-                f"end conditions) spans {x:.2f} rod elements")
-        if not found:
-            what += (" (the foundation stiffens as fast as the rod bends: a rod softer than the matrix at "
-                     "its own scale, whose clamped-end corner singularity converges slowly)")
-    shown = _percent(err)
-    if math.isfinite(need):
-        fix = f"<= {size(h_req)} (>= {n_req} rod elements along the rod) for ~{warn:.1%}"
-    else:
-        fix = f"the mixed formulation (the displacement form cannot reach {warn:.1%} here)"
-    if gap_over_l is not None and safety * gap_error(x, t_of(n_check)) > 0.5 * err:
-        what += (f" (a thin matrix gap: R - a = {size(float(gap_over_l))} = {float(gap_over_l) / h:.2g} rod "
-                 "element lengths, where the error falls only like x^-4.4)")
+    what = _scale_text(n_check, n_modes, found, source, x, length_m)
+    fix = _fix_text(need, h_req, n_req, warn, length_m)
+    if gap_over_l is not None and safety * gap_error(x, gap_t) > 0.5 * err:
+        what += _gap_text(gap_over_l, h, length_m)
     if err > refuse:
         raise ParameterError(parameter, float(f"{h * length_m:.4g}") if length_m else float(f"{h:.4g}"),
-                             f"{fix}: {what}, estimated f error {shown} > {refuse:.0%}")
+                             f"{fix}: {what}, estimated f error {_percent(err)} > {refuse:.0%}")
     warnings = []
     if err > warn:
-        warnings.append(f"under-resolved: {what}, estimated f error {shown}; use {parameter} {fix}")
-    extra = [int(n) for n in np.atleast_1d(other_n) if int(n) > n_check]
-    if extra:
-        n_hi = max(extra)
-        e_hi = safety * estimated_error(1.0 / (n_hi * h), formulation, poisson, t_of(n_hi))
-        if e_hi > warn:
-            warnings.append(f"higher reported modes are under-resolved: n = {n_hi} spans {1.0 / (n_hi * h):.2f} "
-                            f"rod elements per half-wave, estimated f error {_percent(e_hi)} (these modes do not "
-                            "define the critical load checked above)")
+        warnings.append(f"under-resolved: {what}, estimated f error {_percent(err)}; use {parameter} {fix}")
+    warnings += _higher_modes_warnings(other_n, n_check, h, formulation, poisson, gap_over_l, safety, warn)
     return Resolution(n_check, h, x, err, h_req, n_req, tuple(warnings))
 
 
