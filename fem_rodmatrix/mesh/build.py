@@ -150,13 +150,33 @@ def build_mesh(rod: RodSpec | None = None, matrix: MatrixSpec | None = None, spe
     """
     from mpi4py import MPI
 
-    from ..dolfinx_compat import mesh_io
-
     comm = MPI.COMM_WORLD if comm is None else comm
     rod = RodSpec() if rod is None else rod
     matrix = MatrixSpec() if matrix is None else matrix
     spec = MeshSpec() if spec is None else spec
     sizes = resolve_sizes(rod, matrix, spec, warn=comm.rank == rank)  # warnings from one rank only
+
+    mesh, cell_tags, facet_tags, info, load_seconds = _distribute_from_rank(
+        rod, matrix, spec, sizes, comm, rank, cache_dir, use_cache)
+    record = info["record"]
+    stats = _mesh_stats(mesh, record, load_seconds)
+    rod_vertices, rod_x, rod_owned, rod_edges, rod_node_x, hole_facets = _rod_entities(
+        mesh, facet_tags, spec, sizes, info, comm)
+    path = Path(info["path"]) if info["path"] else None
+    return MeshData(mesh, cell_tags, facet_tags, rod, matrix, spec, sizes, stats, rod_vertices, rod_x,
+                    rod_owned, rod_edges, rod_node_x, hole_facets, record["key"], path, info["cache_hit"])
+
+
+def _distribute_from_rank(rod, matrix, spec, sizes, comm, rank: int, cache_dir, use_cache: bool):
+    """gmsh session on ``rank`` (load or build), then dolfinx distribution (collective).
+
+    Returns ``(mesh, cell_tags, facet_tags, info, load_seconds)``: ``info`` from
+    :func:`_load_or_build_on_this_rank` (broadcast), ``load_seconds`` = max over ranks of the
+    distribution time + the gmsh merge time. A gmsh failure on ``rank`` is a RuntimeError elsewhere.
+    """
+    from mpi4py import MPI
+
+    from ..dolfinx_compat import mesh_io
 
     status, info = None, None
     if comm.rank == rank:
@@ -184,12 +204,23 @@ def build_mesh(rod: RodSpec | None = None, matrix: MatrixSpec | None = None, spe
             gmsh.finalize()
     info = comm.bcast(info, root=rank)
     load_seconds = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX) + info["merge_seconds"]
+    return mesh, cell_tags, facet_tags, info, load_seconds
 
-    record = info["record"]
+
+def _mesh_stats(mesh, record: dict, load_seconds: float) -> MeshStats:
+    """The cached stats plus ``p2_vector_dofs = 3 x`` (vertices + edges, + faces + cells for hexes)."""
+    from ..dolfinx_compat import mesh_io
+
     p2_nodes = mesh_io.global_entity_count(mesh, 0) + mesh_io.global_entity_count(mesh, 1)
     if mesh_io.cell_type_name(mesh) == "hexahedron":
         p2_nodes += mesh_io.global_entity_count(mesh, 2) + mesh_io.global_entity_count(mesh, 3)
-    stats = MeshStats(**record["stats"], p2_vector_dofs=3 * p2_nodes, load_seconds=load_seconds)
+    return MeshStats(**record["stats"], p2_vector_dofs=3 * p2_nodes, load_seconds=load_seconds)
+
+
+def _rod_entities(mesh, facet_tags, spec: MeshSpec, sizes: ResolvedSizes, info: dict, comm):
+    """``(rod_vertices, rod_vertex_x, rod_vertex_owned, rod_edges, rod_node_x, hole_facets)`` of
+    :class:`MeshData`: the axis entities for ``line``, the hole facets for ``surface``."""
+    from ..dolfinx_compat import mesh_io
 
     empty_i = np.empty(0, dtype=np.int32)
     rod_vertices, rod_x, rod_owned, rod_edges = empty_i, np.empty(0), np.empty(0, dtype=bool), empty_i
@@ -201,9 +232,7 @@ def build_mesh(rod: RodSpec | None = None, matrix: MatrixSpec | None = None, spe
         hole_facets = mesh_io.tagged_entities(facet_tags, Group.ROD_SURFACE)
         rod_node_x = (np.linspace(0.0, 1.0, sizes.axial_layers + 1) if spec.surface_mesh == "structured"
                       else np.empty(0))
-    path = Path(info["path"]) if info["path"] else None
-    return MeshData(mesh, cell_tags, facet_tags, rod, matrix, spec, sizes, stats, rod_vertices, rod_x,
-                    rod_owned, rod_edges, rod_node_x, hole_facets, record["key"], path, info["cache_hit"])
+    return rod_vertices, rod_x, rod_owned, rod_edges, rod_node_x, hole_facets
 
 
 def _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache) -> dict:
@@ -211,7 +240,6 @@ def _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache) 
     import gmsh
 
     from . import geometry
-    from .quality import cell_quality
 
     params = cache_parameters(rod, matrix, spec, sizes)
     key = cache_key(params)
@@ -246,18 +274,7 @@ def _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache) 
         gmsh.merge(str(msh_path))
         merge_seconds = time.perf_counter() - t0
         if not cache_hit:
-            _, conn, points = geometry.volume_cells()
-            quality = cell_quality(conn, points)
-            cell_type = {4: "tetrahedron", 8: "hexahedron"}[conn.shape[1]]
-            stats = dict(variant=spec.variant, cell_type=cell_type, geometry_order=spec.geometry_order,
-                         num_cells=int(conn.shape[0]), num_vertices=int(np.unique(conn).size),
-                         num_nodes=geometry.node_count(), quality_measure=quality.measure,
-                         quality_min=quality.min, quality_mean=quality.mean,
-                         max_edge_ratio=quality.max_edge_ratio, build_seconds=build_seconds)
-            record = {"key": key, "format": MESH_FORMAT_VERSION, "parameters": params,
-                      "spec": spec.as_dict(), "rod_radius_m": rod.radius_m, "length_m": rod.length_m,
-                      "matrix_radius_m": matrix.radius_m, "stats": stats,
-                      "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+            record = _new_record(rod, matrix, spec, key, params, build_seconds)
             write_json_atomic(json_path, record)
         rod_indices, rod_x = (geometry.rod_line_vertices() if spec.coupling == "line"
                               else (np.empty(0, dtype=np.int64), np.empty(0)))
@@ -266,6 +283,25 @@ def _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache) 
             tmpdir.cleanup()
     return {"record": record, "cache_hit": cache_hit, "path": str(msh_path) if use_cache else None,
             "merge_seconds": merge_seconds, "rod_indices": rod_indices, "rod_x": rod_x}
+
+
+def _new_record(rod, matrix, spec, key: str, params: dict, build_seconds: float) -> dict:
+    """Cache record of the mesh just merged into gmsh: parameters, geometry and cell stats/quality."""
+    from . import geometry
+    from .quality import cell_quality
+
+    _, conn, points = geometry.volume_cells()
+    quality = cell_quality(conn, points)
+    cell_type = {4: "tetrahedron", 8: "hexahedron"}[conn.shape[1]]
+    stats = dict(variant=spec.variant, cell_type=cell_type, geometry_order=spec.geometry_order,
+                 num_cells=int(conn.shape[0]), num_vertices=int(np.unique(conn).size),
+                 num_nodes=geometry.node_count(), quality_measure=quality.measure,
+                 quality_min=quality.min, quality_mean=quality.mean,
+                 max_edge_ratio=quality.max_edge_ratio, build_seconds=build_seconds)
+    return {"key": key, "format": MESH_FORMAT_VERSION, "parameters": params,
+            "spec": spec.as_dict(), "rod_radius_m": rod.radius_m, "length_m": rod.length_m,
+            "matrix_radius_m": matrix.radius_m, "stats": stats,
+            "created": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
 
 
 def _recover_rod(mesh, rod_indices: np.ndarray, comm):
