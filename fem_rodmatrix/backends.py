@@ -1,10 +1,10 @@
 """Model back ends for sweeps: ``prepare(study, case)`` pays the one-off cost (mesh, assembly,
-factorisation, condensation) and returns an object whose ``solve(eta, ends)`` gives one result row.
+factorisation, condensation) and returns an object whose ``solve(eta, ends)`` gives one
+:class:`~fem_rodmatrix.result.BucklingResult` (the sweep makes it a row).
 The condensed matrix does not depend on the rod end conditions (they act on rod dofs only), so one
 preparation serves both end conditions and every eta.
 
-Rows are flat dicts with the columns of ``results.csv`` (see ``sweep.ROW_DOC``). The ``winkler``
-model is the analytic one (``fem_rodmatrix.analytic``); the FE models plug in here.
+The ``winkler`` model is the analytic one (``fem_rodmatrix.analytic``); the FE models plug in here.
 
 Importing gmsh (4.8) resets SIGINT to the default action, which kills the process on Ctrl-C without
 letting the sweep save its tables: the FE back ends are loaded with gmsh imported first and Python's
@@ -39,15 +39,21 @@ class WinklerPrepared:
         self.study, self.case = study, case
         self.prepare_time_s = 0.0
 
-    def solve(self, eta: float, ends: str) -> dict:
+    def solve(self, eta: float, ends: str):
+        """The analytic spectrum as a :class:`~fem_rodmatrix.result.BucklingResult` (every mode
+        local, in any lateral plane; no dofs, exact to round-off)."""
+        from .result import BucklingResult, ModeRecord
+
         t0 = time.perf_counter()
         spectrum = winkler_case_spectrum(self.study, self.case, eta, ends)
-        modes = [{"n": m["n"], "f": m["f"], "plane": "any", "kind": "local"} for m in spectrum.modes()]
-        return {
-            "f_cr": spectrum.f_cr, "delta_f_over_f_cr": spectrum.delta_f_over_f_cr,
-            "critical_n": spectrum.critical_n, "modes": modes, "global_modes": [],
-            "dofs": 0, "residual_max": 0.0, "solve_time_s": time.perf_counter() - t0,
-        }
+        exact = self.case.foundation == "exact-finite"
+        return BucklingResult(
+            model="winkler", coupling=None, eta=eta, ends=ends,
+            outer=self.case.outer if exact else None, matrix_ends=self.case.matrix_ends if exact else None,
+            modes=tuple(ModeRecord(float(m["f"]), int(m["n"]), "any", "local") for m in spectrum.modes()),
+            dofs=0, wall_time_s=time.perf_counter() - t0, residual_max=0.0, solver="analytic",
+            rod=self.study.rod, matrix=self.study.matrix_for(self.case),
+            mesh=(("foundation", self.case.foundation),))
 
 
 _BACKENDS = {"winkler": WinklerPrepared}

@@ -1,7 +1,7 @@
 """FE back ends of the sweep (imports dolfinx): the harmonic (``axisym``) and the ``3d`` model.
 
-Each wraps a prepared model (mesh, assembly, one factorisation, condensation S_1) and turns its
-``BucklingResult`` into a sweep row. Importing this module registers both with ``backends``.
+Each wraps a prepared model (mesh, assembly, one factorisation, condensation S_1) whose
+``solve(eta, ends)`` gives a ``BucklingResult``. Importing this module registers both with ``backends``.
 """
 
 from __future__ import annotations
@@ -25,20 +25,9 @@ class _PreparedFE:
         self.dofs = self.model.dofs
         self.prepare_time_s = time.perf_counter() - t0
 
-    def solve(self, eta: float, ends: str) -> dict:
-        t0 = time.perf_counter()
-        result = self.model.solve(eta, ends, n_modes=self.case.modes)
-        local = [m.to_json() for m in result.local_modes]
-        return {
-            "f_cr": result.f_cr, "delta_f_over_f_cr": result.delta_f_over_f_cr,
-            "critical_n": result.critical_n, "modes": local,
-            "global_modes": [m.to_json() for m in result.global_modes],
-            "global_critical": result.global_critical, "dofs": result.dofs,
-            "residual_max": result.residual_max, "solve_time_s": time.perf_counter() - t0,
-            "k_eff_over_shear": [k.K_over_G for k in sorted(result.k_eff, key=lambda k: k.n)],
-            "mesh_info": dict(result.mesh), "warnings": list(result.warnings),
-        }
-
+    def solve(self, eta: float, ends: str):
+        """The model's :class:`~fem_rodmatrix.result.BucklingResult` at (eta, ends)."""
+        return self.model.solve(eta, ends, n_modes=self.case.modes)
 
     def write_vtk(self, directory, eta: float, ends: str, n_modes: int = 2) -> list:
         """Solve at (eta, ends) and write the lowest modes as VTK (matrix field + rod polyline)."""

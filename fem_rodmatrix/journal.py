@@ -1,8 +1,9 @@
 """The sweep journal ``results.jsonl``: one JSON row per finished point, each with a ``checksum``
 (sha256 of the row's canonical JSON without that field), appended, flushed and fsynced as it goes.
 
-On resume :func:`read_journal` keeps the rows that are intact and belong to the study; every other
-line (garbage, ``123``, ``{"foo": 1}``, a hand-edited value, a repeated point) is reported by line
+On resume :func:`read_journal` keeps the rows that are intact, of this result schema
+(:data:`~fem_rodmatrix.result.SCHEMA_VERSION`) and of the study; every other line (garbage, ``123``,
+``{"foo": 1}``, a hand-edited value, a repeated point, a row of an older schema) is reported by line
 number, moved to ``results.rejected.jsonl`` and its point recomputed. A last line without its newline
 (a run killed while writing it) is dropped quietly.
 """
@@ -15,6 +16,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .result import SCHEMA_VERSION
 from .rundir import JOURNAL_FILE, OutputError, atomic_open, canonical, output_path
 
 REJECTED_FILE = "results.rejected.jsonl"
@@ -46,6 +48,8 @@ def _problem(line: str, point_ids) -> tuple[str | None, dict | None]:
         ok = False
     if not ok:
         return "checksum mismatch (edited or damaged)", None
+    if row.get("schema_version") != SCHEMA_VERSION:
+        return f"result schema {row.get('schema_version', 1)}, this version writes {SCHEMA_VERSION}", None
     if point_ids is not None and row["point_id"] not in point_ids:
         return "a point of another study", None
     return None, {k: v for k, v in row.items() if k != "checksum"}

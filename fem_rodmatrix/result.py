@@ -1,14 +1,15 @@
-"""The result of one FE buckling computation, shared by every model (``axisym``, ``3d``).
+"""The result of one buckling computation, shared by every model (``winkler``, ``axisym``, ``3d``).
 
-JSON fields (issue 4): ``eta, ends, model, coupling, f_cr, delta_f_over_f_cr, critical_n, modes
-[{n, f, plane, kind, ...}], global_modes, dofs, wall_time_s, residual_max``, plus ``k_eff`` (the
-foundation stiffness each sine mode feels), the boundary conditions, mesh and solver metadata, stage
-timings, warnings and software versions.
+One schema (``docs/results.md``, version :data:`SCHEMA_VERSION`): :meth:`BucklingResult.point_fields`
+are the per-point fields that ``buckle --json``, every sweep row (``results.jsonl/json/csv``) and the
+Python API share; ``buckle --json`` adds the rod, the matrix and the software versions, a sweep row
+adds its study context (``sweep.py``).
 
-Units: ``f`` in ``pi^2 E_r I_r / L^2`` (paper 001, eq 3); ``k`` in ``pi^4 E_r I_r / L^4``; ``K/G_m``
-dimensionless; SI quantities carry their unit in the key. ``modes`` lists all distinct mode shapes
-(twins in the two lateral planes merged) sorted by f; ``global_modes`` repeats the global ones.
-``f_cr`` and ``delta_f_over_f_cr`` are over local modes only (DESIGN.md section 3, "Global modes").
+Units: ``f`` in ``pi^2 E_r I_r / L^2`` (Su et al. 2014, eq 3; docs/theory.md section 1); ``k`` in
+``pi^4 E_r I_r / L^4``; ``K/G_m`` dimensionless; SI quantities carry their unit in the key.
+``modes`` lists all distinct mode shapes (twins in the two lateral planes merged), local and global,
+each with its ``kind``, sorted by f; ``global_modes`` repeats the global ones. ``f_cr`` and
+``delta_f_over_f_cr`` are over local modes only (docs/theory.md section 3, "Global modes").
 """
 
 from __future__ import annotations
@@ -22,6 +23,13 @@ import numpy as np
 from .config import MatrixSpec, RodSpec, matrix_youngs_modulus_pa
 from .post.modes import (GLOBAL, LOCAL, PLANE_BOTH, classify_kind, label_modes, merge_plane_twins,
                          plane_of, spectrum_summary)
+
+
+#: version of the result schema (docs/results.md). 2: ``modes`` lists every distinct mode (local and
+#: global, each with its ``kind``) in ``buckle --json``, sweep rows and the API alike (sweep rows had
+#: only the local ones), ``k_eff`` is a list of objects everywhere, sweep rows name the mesh level
+#: ``mesh_level`` (``mesh`` is the mesh description)
+SCHEMA_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -130,40 +138,37 @@ class BucklingResult:
 
     # -- output --------------------------------------------------------------------------------
     def to_json(self) -> dict:
-        """The JSON object (module docstring); any non-finite number becomes null and is named in
-        ``warnings`` (JSON has no NaN or Infinity)."""
-        out, replaced = json_safe(self._json_fields())
-        if replaced:
-            out["warnings"] = out["warnings"] + [f"non-finite values written as null: {', '.join(replaced[:8])}"
-                                                 + (f" and {len(replaced) - 8} more" if len(replaced) > 8 else "")]
-        return out
+        """The ``buckle --json`` object: :meth:`point_fields` with the schema version, the rod, the
+        matrix and the software versions."""
+        return with_null_warning({"schema_version": SCHEMA_VERSION, **self.point_fields(),
+                                  "rod": asdict(self.rod), "matrix": asdict(self.matrix),
+                                  "versions": software_versions()})
 
-    def _json_fields(self) -> dict:
+    def point_fields(self) -> dict:
+        """The per-point fields of the result schema (docs/results.md), as plain JSON data."""
         return {
             "eta": self.eta,
             "ends": self.ends,
             "model": self.model,
             "coupling": self.coupling,
-            "f_cr": _num(self.f_cr),
-            "delta_f_over_f_cr": _num(self.delta_f_over_f_cr),
-            "critical_n": self.critical_n,
-            "modes": [m.to_json() for m in self.modes],
-            "global_modes": [m.to_json() for m in self.global_modes],
-            "dofs": self.dofs,
-            "wall_time_s": self.wall_time_s,
-            "residual_max": _num(self.residual_max),
             "outer": self.outer,
             "matrix_ends": self.matrix_ends,
             "solver": self.solver,
-            "k_eff": [k.to_json(self.rod, self.eta) for k in self.k_eff],
-            "rod": asdict(self.rod),
-            "matrix": asdict(self.matrix),
-            "matrix_youngs_modulus_pa": matrix_youngs_modulus_pa(self.eta, self.rod),
+            "f_cr": _num(self.f_cr),
             "f_cr_force_n": _num(self.f_cr * self.rod.euler_load_n),
+            "delta_f_over_f_cr": _num(self.delta_f_over_f_cr),
+            "critical_n": self.critical_n,
+            "global_critical": self.global_critical,
+            "modes": [m.to_json() for m in self.modes],
+            "global_modes": [m.to_json() for m in self.global_modes],
+            "k_eff": [k.to_json(self.rod, self.eta) for k in self.k_eff],
+            "matrix_youngs_modulus_pa": matrix_youngs_modulus_pa(self.eta, self.rod),
+            "dofs": self.dofs,
+            "residual_max": _num(self.residual_max),
+            "wall_time_s": self.wall_time_s,
             "mesh": dict(self.mesh),
             "timings_s": dict(self.timings_s),
             "warnings": list(self.warnings),
-            "versions": software_versions(),
         }
 
     def dumps(self) -> str:
@@ -261,6 +266,17 @@ def json_safe(obj, path: str = "") -> tuple:
         return x
 
     return walk(obj, path), replaced
+
+
+def with_null_warning(fields: dict) -> dict:
+    """``fields`` as JSON data: every non-finite number becomes null and is named in ``warnings``
+    (JSON has no NaN or Infinity)."""
+    out, replaced = json_safe(fields)
+    if replaced:
+        out["warnings"] = list(out.get("warnings") or []) + [
+            f"non-finite values written as null: {', '.join(replaced[:8])}"
+            + (f" and {len(replaced) - 8} more" if len(replaced) > 8 else "")]
+    return out
 
 
 def _global_warnings(modes) -> list[str]:

@@ -26,7 +26,6 @@ the tables and says how to resume (:class:`SweepInterrupted`).
 from __future__ import annotations
 
 import json
-import math
 import re
 import time
 from contextlib import ExitStack
@@ -37,6 +36,7 @@ from .analytic.foundation import k_from_eta
 from .analytic.reference import winkler_spectrum
 from .errors import ParameterError
 from .journal import REJECTED_FILE, Journal, describe_bad, read_journal, repair
+from .result import SCHEMA_VERSION, with_null_warning
 from .rundir import JOURNAL_FILE, STUDY_FILE, check_same_study, locked, output_path, set_aside, write_atomic
 from .study import StudySpec, point_id
 from .sweep_ranks import FollowerExit, Ranks
@@ -88,17 +88,6 @@ def read_rows(out_dir) -> list[dict]:
     return read_journal(Path(out_dir) / JOURNAL_FILE).rows
 
 
-def _finite_or_none(value):
-    """NaN/inf never reach an output file: undefined values are stored as null (CSV: empty)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_finite_or_none(v) for v in value]
-    return value
-
-
 def _show(value) -> str:
     return "   (none)" if value is None else f"{value:9.5g}"
 
@@ -141,30 +130,30 @@ def _settings_columns(case) -> dict:
     return {"model": case.model, "coupling": None if winkler else case.coupling,
             "outer": case.outer if (exact or not winkler) else None,
             "matrix_ends": case.matrix_ends if (exact or not winkler) else None,
-            "mesh": None if winkler else case.mesh}
+            "mesh_level": None if winkler else case.mesh}
 
 
 def _make_row(study: StudySpec, case, ends: str, eta: float, prepared) -> dict:
-    from .config import matrix_youngs_modulus_pa
-
+    """One sweep row: the result schema's per-point fields (``BucklingResult.point_fields``) with
+    the study context, the analytic reference columns, and the wall time of this point alone (the
+    preparation it shares with the case's other points is ``prepare_time_s``)."""
     t0 = time.perf_counter()
     result = prepared.solve(eta, ends)
-    n_cr = int(result["critical_n"] or 0)
+    fields = result.point_fields()
+    n_cr = int(fields["critical_n"] or 0)
     matrix = study.matrix_for(case)
     row = {
-        "point_id": point_id(study, case, ends, eta), "study": study.name, "label": case.label, "eta": eta,
-        "ends": ends, **_settings_columns(case),
-        "matrix_youngs_modulus_pa": float(matrix_youngs_modulus_pa(eta, study.rod)),
+        "schema_version": SCHEMA_VERSION, "point_id": point_id(study, case, ends, eta), "study": study.name,
+        "label": case.label, **fields, **_settings_columns(case), "eta": eta,
         "matrix_radius_m": matrix.radius_m,
         "k_eq7": float(k_from_eta(eta, n_cr, study.rod, matrix, "eq7")) if n_cr else None,
-        **result,
         **_winkler_columns(study, ends, eta, case),
         "wall_time_s": time.perf_counter() - t0,
         "prepare_time_s": float(getattr(prepared, "prepare_time_s", 0.0)),
     }
-    if row["delta_f_over_f_cr"] is None or not math.isfinite(row["delta_f_over_f_cr"]):
-        row.setdefault("warnings", []).append("fewer than two local modes found: Delta f/f_cr undefined")
-    return _finite_or_none(row)
+    if row["delta_f_over_f_cr"] is None:
+        row["warnings"] = row["warnings"] + ["fewer than two local modes found: Delta f/f_cr undefined"]
+    return with_null_warning(row)
 
 
 def _warn_row(row: dict) -> None:

@@ -15,6 +15,7 @@ import csv
 import json
 from pathlib import Path
 
+from .result import SCHEMA_VERSION
 from .rundir import atomic_open, output_path
 
 CSV_MODES = 4  # lowest modes spelled out as columns in results.csv
@@ -26,16 +27,20 @@ ROW_DOC = {
     "delta_f_over_f_cr": "(f_2 - f_cr)/f_cr over local modes of one lateral plane",
     "winkler_eq7_*": "Winkler with eq 7, each mode its own K_n",
     "exact_sliding_*": "exact reference (exact-finite foundation, sliding matrix ends; outer free/sleeve)",
-    "coupling, mesh, outer, matrix_ends": "null where the model has no such setting (winkler: no coupling or "
-                                          "mesh; outer and matrix_ends only for the exact-finite foundation)",
+    "modes": "every distinct mode (local and global, each with its kind), ascending f (docs/results.md)",
+    "coupling, mesh_level, outer, matrix_ends": "null where the model has no such setting (winkler: no "
+                                                "coupling or mesh; outer and matrix_ends only for the "
+                                                "exact-finite foundation)",
 }
-#: leading columns of modes.csv; ``mode_set`` is local or global, ``mode_index`` counts from 1 in its set
-MODE_COLUMNS = ("point_id", "label", "model", "ends", "eta", "matrix_youngs_modulus_pa", "mode_set",
-                "mode_index", "f", "n", "plane", "kind")
+#: leading columns of modes.csv; ``mode_index`` counts the point's modes from 1 by ascending f,
+#: ``kind`` says local or global
+MODE_COLUMNS = ("point_id", "label", "model", "ends", "eta", "matrix_youngs_modulus_pa", "mode_index", "f",
+                "n", "plane", "kind")
 
 
 def _flat(row: dict) -> dict:
-    """One CSV row: scalars as they are, the lowest modes spelled out, other lists/dicts as JSON."""
+    """One CSV row: scalars as they are, the lowest modes (local and global, as in ``modes``)
+    spelled out, other lists/dicts as JSON."""
     flat = {k: (json.dumps(v) if isinstance(v, (list, dict)) else v)
             for k, v in row.items() if k not in ("modes", "global_modes")}
     for i in range(CSV_MODES):
@@ -47,14 +52,13 @@ def _flat(row: dict) -> dict:
 
 
 def mode_rows(rows: list[dict]) -> list[dict]:
-    """One dict per (point, mode), local modes first."""
+    """One dict per (point, mode), in the order of ``modes`` (ascending f, local and global)."""
     out = []
     for row in rows:
         head = {k: row.get(k) for k in MODE_COLUMNS[:6]}
-        for mode_set, key in (("local", "modes"), ("global", "global_modes")):
-            for index, mode in enumerate(row.get(key) or [], 1):
-                extra = {k: (json.dumps(v) if isinstance(v, (list, dict)) else v) for k, v in mode.items()}
-                out.append({**head, "mode_set": mode_set, "mode_index": index, **extra})
+        for index, mode in enumerate(row.get("modes") or [], 1):
+            extra = {k: (json.dumps(v) if isinstance(v, (list, dict)) else v) for k, v in mode.items()}
+            out.append({**head, "mode_index": index, **extra})
     return out
 
 
@@ -69,7 +73,7 @@ def _write_csv(path: Path, records: list[dict], leading=()) -> None:
 def write_tables(rows: list[dict], out_dir) -> None:
     """results.json, results.csv and modes.csv of ``rows`` (the CSVs only once there is a row)."""
     with atomic_open(output_path(out_dir, "results.json"), encoding="utf-8") as handle:
-        json.dump({"columns": ROW_DOC, "rows": rows}, handle, indent=1)
+        json.dump({"schema_version": SCHEMA_VERSION, "columns": ROW_DOC, "rows": rows}, handle, indent=1)
     if not rows:
         return
     _write_csv(output_path(out_dir, "results.csv"), [_flat(r) for r in rows])

@@ -44,7 +44,7 @@ def _edit_rows(directory, edit):
 @pytest.mark.parametrize("field, value", [
     ("f_cr", "abc"), ("eta", None), ("modes", "x"), ("modes", [{"f": "1"}]), ("label", 5), ("ends", "free"),
     ("winkler_eq7_f_cr", 0.0), ("delta_f_over_f_cr", [1]), ("critical_n", 2.5), ("global_modes", {}),
-    ("global_critical", "yes"), ("k_eff_over_shear", ["a"]), ("warnings", "text"), ("eta", True),
+    ("global_critical", "yes"), ("k_eff", ["a"]), ("warnings", "text"), ("eta", True),
 ])
 def test_wrong_typed_field_is_refused_naming_row_and_field_before_any_output(copy, field, value):
     rows = _edit_rows(copy, lambda rows: rows[-1].update({field: value}))

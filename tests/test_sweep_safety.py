@@ -3,6 +3,7 @@ time, checksummed journal rows, atomic outputs and a clean error on a full disk,
 paths inside the run directory, outputs that pandas reads. All on the analytic ``winkler`` model."""
 
 import csv
+import dataclasses
 import errno
 import json
 import os
@@ -152,11 +153,21 @@ def test_a_hand_edited_value_is_not_carried_into_the_results(tmp_path, capsys):
 
 
 def test_checksum_covers_every_field():
-    row = {"point_id": "abc", "f_cr": 1.5, "modes": [{"n": 1, "f": 2.0}]}
+    from fem_rodmatrix.result import SCHEMA_VERSION
+
+    row = {"schema_version": SCHEMA_VERSION, "point_id": "abc", "f_cr": 1.5, "modes": [{"n": 1, "f": 2.0}]}
     line = journal.seal(row)
     assert journal._problem(line, None) == (None, row)
     for edited in (line.replace("1.5", "1.6"), line.replace('"n": 1', '"n": 2'), line.replace("abc", "abd")):
         assert journal._problem(edited, None)[0].startswith("checksum mismatch")
+
+
+def test_rows_of_an_older_result_schema_are_named_and_recomputed():
+    """Schema 1 rows listed only the local modes under ``modes``: mixing them with schema 2 rows
+    would change what the column means within one table."""
+    old = {"point_id": "abc", "f_cr": 1.5, "modes": [{"n": 1, "f": 2.0}]}  # no schema_version: 1
+    reason, row = journal._problem(journal.seal(old), None)
+    assert reason.startswith("result schema 1") and row is None
 
 
 # ------------------------------------------------------------------------------ atomic / full disk
@@ -302,17 +313,17 @@ def test_modes_csv_is_one_row_per_point_and_mode_and_settings_columns_say_not_ap
     study = load_study("template", [*TINY, "case.outer=free", "case.modes=5"])
     rows = run_sweep(study, tmp_path, log=quiet)
     table = list(csv.DictReader(open(tmp_path / "modes.csv", newline="")))
-    assert list(table[0])[:12] == list(sweep_tables.MODE_COLUMNS)
+    assert list(table[0])[:len(sweep_tables.MODE_COLUMNS)] == list(sweep_tables.MODE_COLUMNS)
     assert len(table) == sum(len(r["modes"]) for r in rows) == 12 * 5
     first = [t for t in table if t["point_id"] == rows[0]["point_id"]]
     assert [float(t["f"]) for t in first] == [m["f"] for m in rows[0]["modes"]]
     assert [int(t["mode_index"]) for t in first] == [1, 2, 3, 4, 5]
     eq7 = [r for r in rows if r["label"] == "winkler-eq7"]
     exact = [r for r in rows if r["label"] == "winkler-exact-finite"]
-    assert all(r["mesh"] is None and r["coupling"] is None and r["outer"] is None for r in eq7)
-    assert all(r["outer"] == "free" and r["mesh"] is None for r in exact)  # exact-finite: outer matters
+    assert all(r["mesh_level"] is None and r["coupling"] is None and r["outer"] is None for r in eq7)
+    assert all(r["outer"] == "free" and r["mesh_level"] is None for r in exact)  # exact-finite: outer matters
     flat = list(csv.DictReader(open(tmp_path / "results.csv", newline="")))
-    assert {r["mesh"] for r in flat} == {""} and {r["outer"] for r in flat} == {"", "free"}
+    assert {r["mesh_level"] for r in flat} == {""} and {r["outer"] for r in flat} == {"", "free"}
 
 
 def test_modes_csv_reads_with_pandas(tmp_path):
@@ -326,7 +337,8 @@ def test_row_warnings_reach_stderr_once_per_case_and_the_log_file(tmp_path, monk
     original = backends.WinklerPrepared.solve
 
     def warned(self, eta, ends):
-        return {**original(self, eta, ends), "warnings": [f"under-resolved: estimated f error {eta / 1e7:.3g}%"]}
+        return dataclasses.replace(original(self, eta, ends),
+                                   warnings=(f"under-resolved: estimated f error {eta / 1e7:.3g}%",))
 
     monkeypatch.setattr(backends.WinklerPrepared, "solve", warned)
     console.reset_warnings()

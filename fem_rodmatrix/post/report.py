@@ -195,7 +195,7 @@ def build_report(run_dir) -> Path:
     ends_list = [e for e in ("pinned", "clamped") if any(r["ends"] == e for r in rows)]
     expected = expected_points(study)
     short, full, shared = describe_cases(study, labels)
-    has_fe_k = any(r.get("k_eff_over_shear") for r in rows)
+    has_fe_k = any(r.get("k_eff") for r in rows)
     lines = [*_header(study, rows, expected), *_cases(labels, full, rows, expected), *_figures(has_fe_k),
              *_minima(rows, labels, ends_list), *_critical_n(rows, labels, ends_list), *_global(rows),
              *_agreement(rows, labels, ends_list), *warnings_section(rows, labels), *_mode_shapes(run_dir)]

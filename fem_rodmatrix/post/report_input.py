@@ -73,9 +73,10 @@ def _field_problem(row: dict):
         value = row.get(key)
         ok = value is None or (_is_number(value) and float(value).is_integer() and value >= 1)
         checks.append((key, ok, "an integer >= 1 or null"))
-    k_eff = row.get("k_eff_over_shear")
-    checks.append(("k_eff_over_shear", k_eff is None or (isinstance(k_eff, list) and all(map(_is_number, k_eff))),
-                   "a list of numbers or null"))
+    k_eff = row.get("k_eff")
+    checks.append(("k_eff", k_eff is None or (isinstance(k_eff, list) and all(
+        isinstance(k, dict) and _is_number(k.get("n")) and _is_number(k.get("K_over_G")) for k in k_eff)),
+        "a list of {n, K_over_G, ...} objects or null"))
     return next(((key, allowed) for key, ok, allowed in checks if not ok), None)
 
 

@@ -78,7 +78,9 @@ def plot_delta(rows, labels, names, ends_list, path, subtitle=""):
 
 
 def _mode_force(row, j):
-    return row["modes"][j]["f"] if len(row["modes"]) > j else np.nan
+    """f of the row's j-th local mode (``modes`` lists local and global ones, each with its kind)."""
+    local = [m for m in row["modes"] if m.get("kind", "local") == "local"]
+    return local[j]["f"] if len(local) > j else np.nan
 
 
 def plot_forces(rows, labels, names, ends_list, path, subtitle=""):
@@ -104,7 +106,7 @@ def plot_forces(rows, labels, names, ends_list, path, subtitle=""):
 
 
 def plot_k_eff(rows, labels, names, rod, matrix, path, subtitle="") -> bool:
-    """K_eff(n)/G from FE rows that carry ``k_eff_over_shear`` against eq 7 and exact finite-R."""
+    """K_eff(n)/G from FE rows that carry ``k_eff`` against eq 7 and exact finite-R."""
     from ..analytic.foundation import stiffness_over_shear
 
     n = np.arange(1, 13)
@@ -115,10 +117,10 @@ def plot_k_eff(rows, labels, names, rod, matrix, path, subtitle="") -> bool:
                 label=f"exact, R = {matrix.radius_m * 1e3:g} mm, outer {outer}")
     seen = {}
     for r in rows:
-        if r.get("k_eff_over_shear") and r["label"] not in seen:
-            seen[r["label"]] = r["k_eff_over_shear"]
+        if r.get("k_eff") and r["label"] not in seen:
+            seen[r["label"]] = sorted((k["n"], k["K_over_G"]) for k in r["k_eff"])
     for label, values in seen.items():  # the colour of the case in the other figures
-        ax.plot(np.arange(1, len(values) + 1), values, "o", color=f"C{labels.index(label)}", label=names[label])
+        ax.plot(*zip(*values), "o", color=f"C{labels.index(label)}", label=names[label])
     ax.set_title(f"Foundation stiffness felt by an n-half-wave rod deflection (a = {rod.radius_m * 1e3:.4g} mm, "
                  f"ν = {matrix.poisson:g})" + subtitle, fontsize=9)
     ax.set_xlabel("half-wave count n (q = n π / L)")

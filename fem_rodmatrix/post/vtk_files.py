@@ -19,7 +19,6 @@ text is stored as a UInt8 array of its UTF-8 bytes: ``bytes(array).decode()`` (:
 from __future__ import annotations
 
 import base64
-import math
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -51,9 +50,8 @@ def field_text(value) -> str:
 def mode_field_data(result, mode, index: int) -> dict:
     """Field data of mode ``index`` (a ``ModeRecord`` of the ``BucklingResult``)."""
     rod, matrix = result.rod, result.matrix
-    ei = rod.youngs_modulus_pa * math.pi * rod.radius_m**4 / 4.0
     return {"model": result.model, "mode_index": int(index), "f": float(mode.f),
-            "f_force_n": float(mode.f * math.pi**2 * ei / rod.length_m**2), "n": int(mode.n),
+            "f_force_n": float(mode.f * rod.euler_load_n), "n": int(mode.n),
             "plane": mode.plane, "kind": mode.kind, "eta": float(result.eta), "ends": result.ends,
             "outer": result.outer, "matrix_ends": result.matrix_ends, "length_m": rod.length_m,
             "rod_radius_m": rod.radius_m, "matrix_radius_m": matrix.radius_m, "normalisation": NORMALISATION}
