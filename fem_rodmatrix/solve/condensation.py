@@ -39,6 +39,14 @@ def _as_petsc(a, comm=None) -> PETSc.Mat:
     return scipy_to_petsc(a, comm)
 
 
+def _local_rows(k_fr, k_ff: PETSc.Mat) -> sp.csr_matrix:
+    """This rank's rows of ``k_fr`` (in the layout of ``k_ff``) as scipy CSR."""
+    if isinstance(k_fr, PETSc.Mat):
+        return petsc_local_csr(k_fr)
+    r0, r1 = k_ff.getOwnershipRange()
+    return sp.csr_matrix(k_fr)[r0:r1]
+
+
 class Condensation:
     r"""Schur complement ``S_1 = K_rr - K_rf K_ff^{-1} K_fr`` of the matrix at eta = 1.
 
@@ -77,11 +85,7 @@ class Condensation:
         self.k_ff = _as_petsc(k_ff, comm)
         comm = self.k_ff.getComm()
         mpi = comm.tompi4py()
-        if isinstance(k_fr, PETSc.Mat):
-            kfr_local = petsc_local_csr(k_fr)
-        else:
-            r0, r1 = self.k_ff.getOwnershipRange()
-            kfr_local = sp.csr_matrix(k_fr)[r0:r1]
+        kfr_local = _local_rows(k_fr, self.k_ff)
         k_rr = np.asarray(k_rr, dtype=float)
         if basis is not None:
             basis = np.asarray(basis, dtype=float)
@@ -208,8 +212,86 @@ def condensed_buckling_modes(s1, k_rod, k_g, eta: float, free_dofs, n_modes: int
     return EigenPairs(pairs.values, vec, pairs.residuals)
 
 
+def _rod_blocks(k_rod, k_g, k_rr, eta: float, constrained: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Dense rod blocks ``K_rod + eta K_rr`` and ``K_G`` with Dirichlet rows on ``constrained``
+    (1 on K's diagonal, zero row and column elsewhere and in K_G)."""
+    k_rod = np.asarray(k_rod.todense() if sp.issparse(k_rod) else k_rod, dtype=float)
+    k_g = np.asarray(k_g.todense() if sp.issparse(k_g) else k_g, dtype=float).copy()
+    a_rr = k_rod + eta * np.asarray(k_rr, dtype=float)
+    a_rr[constrained, :] = 0.0
+    a_rr[:, constrained] = 0.0
+    a_rr[constrained, constrained] = 1.0
+    k_g[constrained, :] = 0.0
+    k_g[:, constrained] = 0.0
+    return a_rr, k_g
+
+
+def _scaled_coupling(k_fr, k_ff: PETSc.Mat, n_r: int, constrained: np.ndarray, eta: float) -> sp.csr_matrix:
+    """This rank's rows of ``eta K_fr`` with the constrained rod columns removed (explicit zeros dropped)."""
+    keep = np.ones(n_r)
+    keep[constrained] = 0.0
+    kfr_local = sp.csr_matrix(_local_rows(k_fr, k_ff) @ sp.diags(keep * eta))
+    kfr_local.eliminate_zeros()
+    return kfr_local
+
+
+def _serial_pencil(k_ff: PETSc.Mat, a_rr, k_g, kfr_local, eta: float):
+    """One rank: ``[[A_rr, eta K_rf], [eta K_fr, eta K_ff]]`` and ``[[K_G, 0], [0, 0]]`` assembled in scipy
+    (identity for the matrix block at eta = 0)."""
+    comm = k_ff.getComm()
+    kff = sp.csr_matrix(petsc_local_csr(k_ff) * eta)
+    if eta == 0.0:
+        kff = sp.identity(kff.shape[0], format="csr")
+    big = sp.bmat([[sp.csr_matrix(a_rr), kfr_local.T], [kfr_local, kff]], format="csr")
+    kgbig = sp.bmat([[sp.csr_matrix(k_g), None], [None, sp.csr_matrix(kff.shape)]], format="csr")
+    return scipy_to_petsc(big, comm), scipy_to_petsc(kgbig, comm)
+
+
+def _coupling_aij(kfr_local, k_ff: PETSc.Mat, rod_lay) -> PETSc.Mat:
+    """Distributed AIJ of the (already scaled) coupling block, rows laid out like ``k_ff``, columns ``rod_lay``."""
+    comm = k_ff.getComm()
+    n_loc, n_f = k_ff.getLocalSize()[0], k_ff.getSize()[0]
+    fr = PETSc.Mat().createAIJ(size=((n_loc, n_f), rod_lay), comm=comm)
+    fr.setPreallocationNNZ((0, 0))
+    fr.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+    r0 = k_ff.getOwnershipRange()[0]
+    coo = kfr_local.tocoo()
+    for i, j, v in zip(coo.row, coo.col, coo.data):
+        fr.setValue(r0 + i, j, v)
+    fr.assemble()
+    return fr
+
+
+def _parallel_pencil(k_ff: PETSc.Mat, a_rr, k_g, kfr_local, eta: float):
+    """Several ranks: the same block pencil as :func:`_serial_pencil` through MatNest, converted to AIJ
+    (rod block owned by rank 0)."""
+    from .linalg import dense_rod_matrix
+
+    comm = k_ff.getComm()
+    lay = rod_layout(comm.tompi4py(), a_rr.shape[0])
+    rr = dense_rod_matrix(a_rr, comm)
+    gg = dense_rod_matrix(k_g, comm)
+    fr = _coupling_aij(kfr_local, k_ff, lay)
+    rf = fr.copy()
+    rf = rf.transpose()
+    ff = k_ff.copy()
+    if eta == 0.0:
+        ff.zeroEntries()
+        ff.shift(1.0)
+    else:
+        ff.scale(eta)
+    zero_ff = k_ff.duplicate()
+    zero_ff.zeroEntries()
+    k = PETSc.Mat().createNest([[rr, rf], [fr, ff]], comm=comm).convert("aij")
+    kg = PETSc.Mat().createNest([[gg, None], [None, zero_ff]], comm=comm).convert("aij")
+    return k, kg
+
+
 def full_system(k_ff, k_fr, k_rr, k_rod, k_g, eta: float, rod_constrained):
     r"""Full coupled pencil (K(eta), K_G) as PETSc AIJ, dofs ordered ``[rod dofs, free matrix dofs]``.
+
+    .. math:: K = \begin{pmatrix} K_{rod} + \eta K_{rr} & \eta K_{rf} \\ \eta K_{fr} & \eta K_{ff}
+              \end{pmatrix},\qquad K_G = \begin{pmatrix} K_G^{rod} & 0 \\ 0 & 0 \end{pmatrix}.
 
     The rod block (rows and columns) is owned by rank 0; the matrix block keeps the layout of
     ``k_ff``. Rod end conditions are Dirichlet rows: 1 on K's diagonal, zero row/column in K_G.
@@ -222,68 +304,15 @@ def full_system(k_ff, k_fr, k_rr, k_rod, k_g, eta: float, rod_constrained):
         In the global numbering rod dof i is row i and free matrix dof j is row ``n_rod + j``.
     """
     k_ff = _as_petsc(k_ff)
-    comm = k_ff.getComm()
-    mpi = comm.tompi4py()
-    k_rod = np.asarray(k_rod.todense() if sp.issparse(k_rod) else k_rod, dtype=float)
-    k_g = np.asarray(k_g.todense() if sp.issparse(k_g) else k_g, dtype=float).copy()
-    n_r = k_rod.shape[0]
-    a_rr = k_rod + eta * np.asarray(k_rr, dtype=float)
     constrained = np.asarray(rod_constrained, dtype=int)
-    a_rr[constrained, :] = 0.0
-    a_rr[:, constrained] = 0.0
-    a_rr[constrained, constrained] = 1.0
-    k_g[constrained, :] = 0.0
-    k_g[:, constrained] = 0.0
-
-    if isinstance(k_fr, PETSc.Mat):
-        kfr_local = petsc_local_csr(k_fr)
+    a_rr, k_g = _rod_blocks(k_rod, k_g, k_rr, eta, constrained)
+    n_r = a_rr.shape[0]
+    kfr_local = _scaled_coupling(k_fr, k_ff, n_r, constrained, eta)
+    if k_ff.getComm().tompi4py().size == 1:
+        k, kg = _serial_pencil(k_ff, a_rr, k_g, kfr_local, eta)
     else:
-        r0, r1 = k_ff.getOwnershipRange()
-        kfr_local = sp.csr_matrix(k_fr)[r0:r1]
-    keep = np.ones(n_r)
-    keep[constrained] = 0.0
-    kfr_local = sp.csr_matrix(kfr_local @ sp.diags(keep * eta))
-    kfr_local.eliminate_zeros()
-    bare = eta == 0.0  # matrix decoupled: identity block, only infinite eigenvalues
-
-    if mpi.size == 1:
-        kff = sp.csr_matrix(petsc_local_csr(k_ff) * eta)
-        if bare:
-            kff = sp.identity(kff.shape[0], format="csr")
-        big = sp.bmat([[sp.csr_matrix(a_rr), kfr_local.T], [kfr_local, kff]], format="csr")
-        kgbig = sp.bmat([[sp.csr_matrix(k_g), None], [None, sp.csr_matrix(kff.shape)]], format="csr")
-        return scipy_to_petsc(big, comm), scipy_to_petsc(kgbig, comm), n_r
-
-    # Parallel: block matrix through MatNest, then converted to AIJ.
-    from .linalg import dense_rod_matrix
-
-    lay = rod_layout(mpi, n_r)
-    n_loc, n_f = k_ff.getLocalSize()[0], k_ff.getSize()[0]
-    rr = dense_rod_matrix(a_rr, comm)
-    gg = dense_rod_matrix(k_g, comm)
-    fr = PETSc.Mat().createAIJ(size=((n_loc, n_f), lay), comm=comm)
-    fr.setPreallocationNNZ((0, 0))
-    fr.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
-    r0 = k_ff.getOwnershipRange()[0]
-    coo = kfr_local.tocoo()
-    for i, j, v in zip(coo.row, coo.col, coo.data):
-        fr.setValue(r0 + i, j, v)
-    fr.assemble()
-    rf = fr.copy()
-    rf = rf.transpose()
-    ff = k_ff.copy()
-    if bare:
-        ff.zeroEntries()
-        ff.shift(1.0)
-    else:
-        ff.scale(eta)
-    zero_ff = k_ff.duplicate()
-    zero_ff.zeroEntries()
-    k = PETSc.Mat().createNest([[rr, rf], [fr, ff]], comm=comm).convert("aij")
-    kg = PETSc.Mat().createNest([[gg, None], [None, zero_ff]], comm=comm).convert("aij")
+        k, kg = _parallel_pencil(k_ff, a_rr, k_g, kfr_local, eta)
     return k, kg, n_r
-
-
 
 
 def sine_foundation_k_over_eta(s1, beam, n_values) -> np.ndarray:

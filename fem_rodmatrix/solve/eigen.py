@@ -99,6 +99,57 @@ def dense_buckling_modes(a, b, n_modes: int) -> EigenPairs:
     return EigenPairs(values, vectors, relative_residuals(a, b, values, vectors))
 
 
+def _shift_invert_eps(k: PETSc.Mat, kg: PETSc.Mat, n_modes: int, tol: float, max_it: int, symmetric: bool):
+    """Krylov--Schur EPS for ``K x = lambda K_G x`` with shift-and-invert at 0 (MUMPS LU); returns
+    ``(eps, pc)``, ``pc`` the preconditioner holding the factorisation."""
+    from slepc4py import SLEPc
+
+    eps = SLEPc.EPS().create(k.getComm())
+    eps.setOperators(k, kg)
+    eps.setProblemType(SLEPc.EPS.ProblemType.GHEP if symmetric else SLEPc.EPS.ProblemType.GNHEP)
+    eps.setType(SLEPc.EPS.Type.KRYLOVSCHUR)
+    eps.setDimensions(nev=n_modes, ncv=max(2 * n_modes + 10, 30))
+    eps.setTarget(0.0)
+    eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+    eps.setTolerances(tol=tol, max_it=max_it)
+    st = eps.getST()
+    st.setType(SLEPc.ST.Type.SINVERT)
+    st.setShift(0.0)
+    ksp = st.getKSP()
+    ksp.setType(PETSc.KSP.Type.PREONLY)
+    pc = ksp.getPC()
+    pc.setType(PETSc.PC.Type.LU)
+    pc.setFactorSolverType("mumps")
+    return eps, pc
+
+
+def _converged_pairs(eps, k: PETSc.Mat) -> tuple[list, list]:
+    """Real parts of the converged eigenvalues and their eigenvectors (as Vecs), in SLEPc's order."""
+    values, vectors = [], []
+    for i in range(eps.getConverged()):
+        xr = k.createVecRight()
+        lam = eps.getEigenpair(i, xr)
+        values.append(lam.real)
+        vectors.append(xr)
+    return values, vectors
+
+
+def _backward_errors(k: PETSc.Mat, kg: PETSc.Mat, values, vectors) -> np.ndarray:
+    """``||K x - lam K_G x|| / ((||K||_inf + |lam| ||K_G||_inf) ||x||)`` for each pair."""
+    residuals = np.empty(len(vectors))
+    norm_k = k.norm(PETSc.NormType.INFINITY)
+    norm_kg = kg.norm(PETSc.NormType.INFINITY)
+    for i, (lam, x) in enumerate(zip(values, vectors)):
+        kx = k.createVecLeft()
+        bx = kg.createVecLeft()
+        k.mult(x, kx)
+        kg.mult(x, bx)
+        kx.axpy(-lam, bx)
+        scale = (norm_k + abs(lam) * norm_kg) * x.norm()
+        residuals[i] = kx.norm() / max(scale, np.finfo(float).tiny)
+    return residuals
+
+
 def slepc_buckling_modes(k: PETSc.Mat, kg: PETSc.Mat, n_modes: int, *, tol: float = 1e-12,
                          max_it: int = 500, symmetric: bool = True) -> EigenPairs:
     r"""Smallest finite eigenvalues of ``K x = lambda K_G x`` by SLEPc shift-and-invert (target 0).
@@ -122,49 +173,15 @@ def slepc_buckling_modes(k: PETSc.Mat, kg: PETSc.Mat, n_modes: int, *, tol: floa
         ``values`` ascending (lambda), ``vectors`` a list of PETSc Vecs, ``residuals`` the relative
         backward error of each pair (:func:`relative_residuals`, computed here from K and K_G).
     """
-    from slepc4py import SLEPc
-
     n_modes = require_integer_at_least("modes", n_modes, 1)
-    eps = SLEPc.EPS().create(k.getComm())
-    eps.setOperators(k, kg)
-    eps.setProblemType(SLEPc.EPS.ProblemType.GHEP if symmetric else SLEPc.EPS.ProblemType.GNHEP)
-    eps.setType(SLEPc.EPS.Type.KRYLOVSCHUR)
-    eps.setDimensions(nev=n_modes, ncv=max(2 * n_modes + 10, 30))
-    eps.setTarget(0.0)
-    eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
-    eps.setTolerances(tol=tol, max_it=max_it)
-    st = eps.getST()
-    st.setType(SLEPc.ST.Type.SINVERT)
-    st.setShift(0.0)
-    ksp = st.getKSP()
-    ksp.setType(PETSc.KSP.Type.PREONLY)
-    pc = ksp.getPC()
-    pc.setType(PETSc.PC.Type.LU)
-    pc.setFactorSolverType("mumps")
+    eps, pc = _shift_invert_eps(k, kg, n_modes, tol, max_it, symmetric)
     eps.solve()
     from .factorize import check_mumps
 
     check_mumps(pc.getFactorMatrix())  # a failed factorisation would otherwise pass silently
-    nconv = eps.getConverged()
-    values, vectors = [], []
-    for i in range(nconv):
-        xr = k.createVecRight()
-        lam = eps.getEigenpair(i, xr)
-        values.append(lam.real)
-        vectors.append(xr)
+    values, vectors = _converged_pairs(eps, k)
     eps.destroy()
     order = np.argsort(values)
     values = np.asarray(values, dtype=float)[order][:n_modes]
     vectors = [vectors[i] for i in order][:n_modes]
-    residuals = np.empty(len(vectors))
-    norm_k = k.norm(PETSc.NormType.INFINITY)
-    norm_kg = kg.norm(PETSc.NormType.INFINITY)
-    for i, (lam, x) in enumerate(zip(values, vectors)):
-        kx = k.createVecLeft()
-        bx = kg.createVecLeft()
-        k.mult(x, kx)
-        kg.mult(x, bx)
-        kx.axpy(-lam, bx)
-        scale = (norm_k + abs(lam) * norm_kg) * x.norm()
-        residuals[i] = kx.norm() / max(scale, np.finfo(float).tiny)
-    return EigenPairs(values, vectors, residuals)
+    return EigenPairs(values, vectors, _backward_errors(k, kg, values, vectors))
