@@ -49,12 +49,9 @@ def _model(name, method, level):
     return Solid3DModel(case, mesh_spec_3d(level, "surface", case.matrix), method=method)
 
 
-def run(name, level, points, naive_points):
-    etas = np.linspace(*ETA_RANGE, points)
-    naive_etas = etas[np.linspace(0, points - 1, naive_points).round().astype(int)]
-    out = {"model": name, "level": level, "points": points, "naive_points": naive_points}
-
-    # naive: full preparation, one SLEPc solve per eta
+def _naive_sweep(name, level, naive_etas, out) -> list:
+    """Full preparation and one SLEPc solve per eta; stores the naive timings in ``out`` and returns
+    the first four f_n of each point (the model is released on return)."""
     t0 = time.perf_counter()
     naive = _model(name, "full", level)
     out["naive_prepare_s"] = time.perf_counter() - t0
@@ -69,21 +66,24 @@ def run(name, level, points, naive_points):
     out["naive_per_point_s"] = float(np.mean(naive_t))
     out["naive_total_s"] = out["naive_prepare_s"] + float(np.sum(naive_t))
     out["naive_single_s"] = out["naive_prepare_s"] + naive_t[0]
-    del naive
+    return naive_f
 
-    # reuse: one condensation, a dense eigenproblem per eta
-    t0 = time.perf_counter()
-    model = _model(name, "condensed", level)
-    out["reuse_prepare_s"] = time.perf_counter() - t0
-    out["reuse_stages_s"] = dict(model.timings)
+
+def _reuse_points(model, etas) -> tuple[list, dict]:
+    """Wall time of ``model.solve`` per eta and the first four f_n, keyed by eta."""
     reuse_t, reuse_f = [], {}
     for eta in etas:
         t1 = time.perf_counter()
         res = model.solve(eta, "pinned", n_modes=4)
         reuse_t.append(time.perf_counter() - t1)
         reuse_f[float(eta)] = res.f[:4]
-    # the reuse core alone: the dense eigenproblem of S(eta) on the free rod dofs (what every point of a
-    # sweep needs at least; model.solve adds the participation, labels, K_eff and the resolution check)
+    return reuse_t, reuse_f
+
+
+def _core_points(model, name, etas) -> list:
+    """Wall time per eta of the reuse core alone: the dense eigenproblem of S(eta) on the free rod dofs
+    (what every sweep point needs at least; ``model.solve`` adds participation, labels, K_eff and the
+    resolution check)."""
     from fem_rodmatrix.solve.condensation import condensed_buckling_modes
 
     free = model.beam.free_dofs("pinned") if name == "axisym" else model._free_rod_dofs("pinned")
@@ -92,6 +92,40 @@ def run(name, level, points, naive_points):
         t1 = time.perf_counter()
         condensed_buckling_modes(model.s1, model.k_rod, model.k_g, eta, free, 8 if name == "3d" else 4)
         core_t.append(time.perf_counter() - t1)
+    return core_t
+
+
+def _max_rel_difference(naive_etas, naive_f, reuse_f) -> float:
+    """``max |f_reuse - f_naive| / |f_naive|`` over the naive points and their modes."""
+    diff = [float(np.max(np.abs(np.asarray(reuse_f[float(e)][:len(f)]) - f) / np.abs(f)))
+            for e, f in zip(naive_etas, naive_f)]
+    return max(diff)
+
+
+def _ratios_and_targets(out, points) -> None:
+    """Speed-ups, sweep/single ratios and the two targets (per point >= 20, sweep <= 1.5 x single)."""
+    out["speedup_per_point"] = out["naive_per_point_s"] / out["reuse_per_point_s"]
+    out["sweep_over_single"] = out["reuse_total_s"] / out["single_solve_s"]
+    out["sweep_over_naive_single"] = out["reuse_total_s"] / out["naive_single_s"]
+    out["naive_sweep_over_reuse_sweep_same_points"] = (
+        (out["naive_prepare_s"] + points * out["naive_per_point_s"]) / out["reuse_total_s"])
+    out["target_per_point_met"] = out["speedup_per_point"] >= 20
+    out["target_sweep_met"] = out["sweep_over_single"] <= 1.5
+
+
+def run(name, level, points, naive_points):
+    etas = np.linspace(*ETA_RANGE, points)
+    naive_etas = etas[np.linspace(0, points - 1, naive_points).round().astype(int)]
+    out = {"model": name, "level": level, "points": points, "naive_points": naive_points}
+    naive_f = _naive_sweep(name, level, naive_etas, out)
+
+    # reuse: one condensation, a dense eigenproblem per eta
+    t0 = time.perf_counter()
+    model = _model(name, "condensed", level)
+    out["reuse_prepare_s"] = time.perf_counter() - t0
+    out["reuse_stages_s"] = dict(model.timings)
+    reuse_t, reuse_f = _reuse_points(model, etas)
+    core_t = _core_points(model, name, etas)
     out["reuse_core_per_point_s"] = float(np.mean(core_t))
     if name == "axisym":  # where the harmonic model's per-point time goes (the 3D one meets the targets)
         out["reuse_breakdown_ms"] = breakdown(model, etas[:20])
@@ -102,16 +136,8 @@ def run(name, level, points, naive_points):
     out["reuse_per_point_s"] = float(np.mean(reuse_t))
     out["reuse_total_s"] = out["reuse_prepare_s"] + float(np.sum(reuse_t))
     out["single_solve_s"] = out["reuse_prepare_s"] + reuse_t[0]
-    diff = [float(np.max(np.abs(np.asarray(reuse_f[float(e)][:len(f)]) - f) / np.abs(f)))
-            for e, f in zip(naive_etas, naive_f)]
-    out["naive_vs_reuse_max_rel"] = max(diff)
-    out["speedup_per_point"] = out["naive_per_point_s"] / out["reuse_per_point_s"]
-    out["sweep_over_single"] = out["reuse_total_s"] / out["single_solve_s"]
-    out["sweep_over_naive_single"] = out["reuse_total_s"] / out["naive_single_s"]
-    out["naive_sweep_over_reuse_sweep_same_points"] = (
-        (out["naive_prepare_s"] + points * out["naive_per_point_s"]) / out["reuse_total_s"])
-    out["target_per_point_met"] = out["speedup_per_point"] >= 20
-    out["target_sweep_met"] = out["sweep_over_single"] <= 1.5
+    out["naive_vs_reuse_max_rel"] = _max_rel_difference(naive_etas, naive_f, reuse_f)
+    _ratios_and_targets(out, points)
     return out
 
 
