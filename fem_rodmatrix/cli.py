@@ -16,6 +16,7 @@ import sys
 import textwrap
 
 from . import __version__, console, lifecycle
+from .atomic import OutputError
 from .errors import ParameterError
 
 PROG = "fem-rodmatrix"
@@ -28,7 +29,8 @@ DESCRIPTION = (
     "Forces f are in units of pi^2 E_r I_r / L^2 (the Euler load of the pinned bare rod); lengths "
     "in metres, moduli in pascals. Run 'fem-rodmatrix COMMAND --help' for a command's options."
 )
-EPILOG = "Under mpirun the FE commands run in parallel (only rank 0 prints). Invalid input: exit 2."
+EPILOG = ("Under mpirun the FE commands run in parallel (only rank 0 prints). Invalid input: exit 2; an "
+          "output that cannot be written: exit 1.")
 COMMAND_MODULES = ("winkler", "winkler_plot", "mesh", "buckle", "sweep", "report")
 
 
@@ -116,6 +118,10 @@ def main(argv=None) -> int:
         if lifecycle.launched_rank() == 0:
             _error(program, str(exc))
         return 2
+    except OutputError as exc:  # the input was fine, an output could not be written (names the file)
+        if lifecycle.launched_rank() == 0:
+            _error(program, str(exc))
+        return 1
     except BrokenPipeError:  # output piped into e.g. `head`, which closed early: not an error of ours
         _silence_stdout()
         return 0

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .result import SCHEMA_VERSION
-from .rundir import JOURNAL_FILE, OutputError, atomic_open, canonical, output_path
+from .atomic import OutputError, atomic_open
+from .rundir import JOURNAL_FILE, RESUME_HINT, canonical, output_path
 
 REJECTED_FILE = "results.rejected.jsonl"
 
@@ -100,8 +101,8 @@ def repair(run_dir, state: JournalState) -> None:
             with open(rejected, "a", encoding="utf-8") as handle:
                 handle.writelines(f"{text}\n" for _, _, text in state.bad)
         except OSError as exc:
-            raise OutputError(rejected, exc) from None
-    with atomic_open(output_path(run_dir, JOURNAL_FILE), encoding="utf-8") as handle:
+            raise OutputError(rejected, exc, hint=RESUME_HINT) from None
+    with atomic_open(output_path(run_dir, JOURNAL_FILE), hint=RESUME_HINT, encoding="utf-8") as handle:
         handle.writelines(seal(row) for row in state.rows)
 
 
@@ -120,7 +121,7 @@ class Journal:
         try:
             self.handle = open(self.path, "ab")
         except OSError as exc:
-            raise OutputError(self.path, exc) from None
+            raise OutputError(self.path, exc, hint=RESUME_HINT) from None
 
     def append(self, row: dict) -> None:
         line = seal(row).encode()
@@ -132,7 +133,7 @@ class Journal:
         except BaseException as exc:
             self._cut(start)
             if isinstance(exc, OSError):
-                raise OutputError(self.path, exc) from None
+                raise OutputError(self.path, exc, hint=RESUME_HINT) from None
             raise
 
     def _cut(self, size: int) -> None:

@@ -4,8 +4,8 @@ time (a lock) and one study per directory (the stored ``study.json`` must match 
 * :func:`safe_name` refuses names that cannot be one path component (``/``, ``..``, control
   characters, ...): case labels and study names become directory names.
 * :func:`output_path` builds every path a sweep writes and refuses one that leaves the directory.
-* :func:`atomic_open` / :func:`write_atomic` write ``X.part`` and replace ``X``; any ``OSError`` (a
-  full disk: ENOSPC) removes the part file and becomes :class:`OutputError`, one line naming the file.
+* :func:`write_atomic`: :mod:`fem_rodmatrix.atomic` with the sweep's hint (finished points are kept,
+  run the same command to resume).
 * :func:`locked` holds ``fcntl.flock`` on ``DIR/.lock`` (non-blocking; the file holds the PID and is
   removed when the sweep ends); a second sweep on the directory is refused naming the PID.
 * :func:`check_same_study` compares the stored resolved study with this one; :func:`set_aside` moves
@@ -15,7 +15,6 @@ time (a lock) and one study per directory (the stored ``study.json`` must match 
 
 from __future__ import annotations
 
-import errno
 import fcntl
 import hashlib
 import json
@@ -25,6 +24,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from .atomic import OutputError, write_text
 from .errors import ParameterError
 
 STUDY_FILE = "study.json"
@@ -34,25 +34,12 @@ SUPERSEDED_DIR = "superseded"
 #: what a sweep and its report write at the top of a run directory (set aside by --force)
 OUTPUT_NAMES = (STUDY_FILE, JOURNAL_FILE, "results.json", "results.csv", "modes.csv", "versions.json",
                 "results.rejected.jsonl", "sweep.log", "report.md", "vtk")
+#: what a failed sweep write tells the user (the journal keeps every finished point)
+RESUME_HINT = f"nothing partial left; finished points stay in {JOURNAL_FILE}, run the same command to resume"
 NAME_MAX = 100
 _SAFE_NAME = re.compile(r"[A-Za-z0-9_+=,][A-Za-z0-9._+=,-]*")
 SAFE_NAME_RULE = (f"1 to {NAME_MAX} letters, digits and . _ - + = , (not starting with . or -): "
                   "it becomes a file name")
-
-
-class OutputError(ParameterError):
-    """An output file could not be written (full disk, permissions): one line naming the file."""
-
-    def __init__(self, path, exc: OSError):
-        reason = exc.strerror or str(exc)
-        if exc.errno == errno.ENOSPC:
-            reason = "no space left on the device"
-        super().__init__("output file", str(path), "a writable file system")
-        self.message = (f"cannot write {path}: {reason} (nothing partial left; finished points stay in "
-                        f"{JOURNAL_FILE}, run the same command to resume)")
-
-    def __str__(self) -> str:
-        return self.message
 
 
 def safe_name(parameter: str, value) -> str:
@@ -74,31 +61,9 @@ def output_path(run_dir, *parts) -> Path:
     return path
 
 
-@contextmanager
-def atomic_open(path, mode: str = "w", **kwargs):
-    """Open ``path.part`` for writing; on success it replaces ``path``, on any error it is removed
-    (an ``OSError`` becomes :class:`OutputError` naming ``path``)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".part")
-    try:
-        with open(tmp, mode, **kwargs) as handle:
-            yield handle
-            handle.flush()
-            os.fsync(handle.fileno())
-        tmp.replace(path)
-    except BaseException as exc:
-        try:
-            tmp.unlink()
-        except OSError:
-            pass
-        if isinstance(exc, OSError):
-            raise OutputError(path, exc) from None
-        raise
-
-
 def write_atomic(path, text: str) -> None:
-    with atomic_open(path, encoding="utf-8") as handle:
-        handle.write(text)
+    """``text`` to ``path`` atomically (:mod:`fem_rodmatrix.atomic`), a failure naming how to resume."""
+    write_text(path, text, hint=RESUME_HINT)
 
 
 # ------------------------------------------------------------------------------------------- lock
@@ -119,7 +84,7 @@ def locked(run_dir):
         try:
             fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
-            raise OutputError(path, exc) from None
+            raise OutputError(path, exc, hint=RESUME_HINT) from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -237,5 +202,5 @@ def set_aside(run_dir) -> Path | None:
         for item in present:
             item.rename(target / item.name)
     except OSError as exc:
-        raise OutputError(target, exc) from None
+        raise OutputError(target, exc, hint=RESUME_HINT) from None
     return target

@@ -34,6 +34,7 @@ from pathlib import Path
 from . import backends, console
 from .analytic.foundation import k_from_eta
 from .analytic.reference import winkler_spectrum
+from .atomic import OutputError
 from .errors import ParameterError
 from .journal import REJECTED_FILE, Journal, describe_bad, read_journal, repair
 from .result import SCHEMA_VERSION, with_null_warning
@@ -318,7 +319,7 @@ def _save_tables(rows: list[dict], out_dir: Path) -> None:
     """The tables of what is saved, on the way out of a failed sweep (a second failure is dropped)."""
     try:
         write_tables(rows, out_dir)
-    except (OSError, ParameterError, KeyboardInterrupt):
+    except (OSError, OutputError, KeyboardInterrupt):
         pass
 
 

@@ -16,7 +16,8 @@ import json
 from pathlib import Path
 
 from .result import SCHEMA_VERSION
-from .rundir import atomic_open, output_path
+from .atomic import atomic_open
+from .rundir import RESUME_HINT, output_path
 
 CSV_MODES = 4  # lowest modes spelled out as columns in results.csv
 ROW_DOC = {
@@ -64,7 +65,7 @@ def mode_rows(rows: list[dict]) -> list[dict]:
 
 def _write_csv(path: Path, records: list[dict], leading=()) -> None:
     columns = list(dict.fromkeys([*leading, *(k for r in records for k in r)]))
-    with atomic_open(path, newline="", encoding="utf-8") as handle:
+    with atomic_open(path, hint=RESUME_HINT, newline="", encoding="utf-8") as handle:
         writer = csv.DictWriter(handle, fieldnames=columns, restval="")
         writer.writeheader()
         writer.writerows({k: ("" if v is None else v) for k, v in r.items()} for r in records)
@@ -72,7 +73,7 @@ def _write_csv(path: Path, records: list[dict], leading=()) -> None:
 
 def write_tables(rows: list[dict], out_dir) -> None:
     """results.json, results.csv and modes.csv of ``rows`` (the CSVs only once there is a row)."""
-    with atomic_open(output_path(out_dir, "results.json"), encoding="utf-8") as handle:
+    with atomic_open(output_path(out_dir, "results.json"), hint=RESUME_HINT, encoding="utf-8") as handle:
         json.dump({"schema_version": SCHEMA_VERSION, "columns": ROW_DOC, "rows": rows}, handle, indent=1)
     if not rows:
         return

@@ -127,7 +127,9 @@ def test_a_full_disk_names_the_file_and_leaves_nothing(tmp_path, monkeypatch, ca
     out = tmp_path / "dfk.png"
     assert main(["winkler-plot", "--out", str(out)]) == 1
     err = capsys.readouterr().err.strip()
-    assert err == f"fem-rodmatrix winkler-plot: error: cannot write {out}.part.png: No space left on device"
+    # the message names the file the user asked for, not the temporary one the writer was filling
+    assert err.startswith(f"fem-rodmatrix winkler-plot: error: cannot write plot file {out}: no space left")
+    assert "\n" not in err
     assert list(tmp_path.iterdir()) == []
 
 

@@ -171,11 +171,11 @@ def test_sections_zoom_to_the_visible_field():
 
 
 def test_buckle_vtk_on_a_full_disk_leaves_nothing_partial(tmp_path):
-    """A full disk (simulated by a file size limit of 500 kB; a mode file is ~2 MB) is one line, exit 2,
+    """A full disk (simulated by a file size limit of 500 kB; a mode file is ~2 MB) is one line, exit 1,
     no truncated mode_00.vtu and no .part file."""
     proc = _limited_cli(tmp_path, 500_000, ["buckle", "--eta", "1e5", "--level", "coarse", "--modes", "2",
                                             "--vtk", str(tmp_path / "v")])
-    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert proc.returncode == 1, proc.stderr[-2000:]
     _one_error_line(proc, "cannot write vtk file")
     out = tmp_path / "v"
     assert not out.exists() or list(out.iterdir()) == []
@@ -221,7 +221,7 @@ def test_mesh_out_in_metres_and_full_disk(tmp_path):
     with h5py.File(tmp_path / "ok" / "m.h5") as h5:
         np.testing.assert_allclose(h5["Mesh/mesh/geometry"][:].max(axis=0), [L, R, R], rtol=1e-9)
     proc = _limited_cli(tmp_path, 60_000, [*argv, "--out", str(tmp_path / "full" / "m")])
-    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert proc.returncode == 1, proc.stderr[-2000:]
     _one_error_line(proc, "cannot write")
     assert list((tmp_path / "full").iterdir()) == []
 
@@ -239,7 +239,7 @@ def test_msh_writer_refuses_a_truncated_file(tmp_path):
     out.mkdir()
     code = (LIMITED.format(limit=20_000).split("from fem_rodmatrix.cli")[0]
             + "from pathlib import Path\nfrom fem_rodmatrix.post.mesh_files import write_msh_in_metres\n"
-            + "from fem_rodmatrix.post.atomic import OutputError\n"
+            + "from fem_rodmatrix.atomic import OutputError\n"
             + f"try:\n    write_msh_in_metres({str(data.path)!r}, Path({str(out / 'm.msh')!r}), 0.097)\n"
             + "except OutputError as exc:\n    print(exc)\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=out)

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import pytest
 
-from fem_rodmatrix import backends, console, journal, rundir, sweep_tables
+from fem_rodmatrix import atomic, backends, console, journal, rundir, sweep_tables
+from fem_rodmatrix.atomic import OutputError
 from fem_rodmatrix.cli import main
 from fem_rodmatrix.errors import ParameterError
-from fem_rodmatrix.rundir import OutputError
 from fem_rodmatrix.study import load_study
 from fem_rodmatrix.sweep import SweepInterrupted, read_rows, run_sweep
 
@@ -210,7 +210,8 @@ def test_full_disk_while_appending_to_the_journal_leaves_no_partial_line(tmp_pat
 
 def test_cli_full_disk_is_one_line(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(sweep_tables.json, "dump", lambda *a, **k: (_ for _ in ()).throw(OSError(errno.ENOSPC, "x")))
-    assert main(["sweep", "--study", "template", "--set", "eta.points=2", "--out", str(tmp_path)]) == 2
+    # exit 1: the input was fine, an output could not be written (2 is for invalid input)
+    assert main(["sweep", "--study", "template", "--set", "eta.points=2", "--out", str(tmp_path)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1].startswith("fem-rodmatrix sweep: error: cannot write ") and "results.json" in err[-1]
 
@@ -219,7 +220,7 @@ def test_atomic_write_replaces_whole_files_only(tmp_path):
     target = tmp_path / "x.json"
     target.write_text("old")
     with pytest.raises(RuntimeError):
-        with rundir.atomic_open(target) as handle:
+        with atomic.atomic_open(target) as handle:
             handle.write("new, half")
             raise RuntimeError("killed")
     assert target.read_text() == "old" and not (tmp_path / "x.json.part").exists()
@@ -400,7 +401,7 @@ def test_sweep_with_stdout_on_a_full_device_is_one_error_line(tmp_path):
                                "eta.points=2", "--out", str(tmp_path)], stdout=full, stderr=subprocess.PIPE,
                               text=True, cwd=REPO, timeout=120)
     errors = [line for line in proc.stderr.splitlines() if "error" in line.lower()]
-    assert proc.returncode == 2 and len(errors) == 1 and "standard output" in errors[0], proc.stderr[-1500:]
+    assert proc.returncode == 1 and len(errors) == 1 and "standard output" in errors[0], proc.stderr[-1500:]
     assert "Traceback" not in proc.stderr and len(read_rows(tmp_path)) == 8
 
 

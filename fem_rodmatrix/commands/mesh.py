@@ -108,7 +108,7 @@ def _write_outputs(data, out: Path) -> list[str]:
     atomically, the space for the .h5 checked first (a full disk: one-line error, no partial file)."""
     from ..dolfinx_compat import mesh_io
     from ..post import mesh_files
-    from ..post.atomic import OutputError, make_directory
+    from ..atomic import OutputError, make_directory
 
     if out.suffix in (".msh", ".vtu", ".xdmf"):
         out = out.with_suffix("")
@@ -123,7 +123,7 @@ def _write_outputs(data, out: Path) -> list[str]:
             msh = mesh_files.write_msh_in_metres(data.path, out.with_suffix(".msh"), data.length_scale_m)
             written += [str(msh), str(mesh_files.write_vtu(msh, out.with_suffix(".vtu")))]
         except OutputError as exc:
-            failed = (exc.parameter, exc.value, exc.reason)
+            failed = (exc.path, exc.reason, exc.what)
     failed = comm.bcast(failed, root=0)  # every rank stops, none waits in the collective write below
     if failed:
         raise OutputError(*failed)

@@ -79,7 +79,7 @@ def run(args) -> int:
     from ..study import load_study
     from ..sweep import run_sweep
 
-    from ..rundir import OutputError
+    from ..atomic import OutputError
     from ..sweep import SweepInterrupted
     from ..sweep_ranks import FollowerExit, Ranks
 

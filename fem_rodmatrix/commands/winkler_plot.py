@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..atomic import atomic_path, make_directory
 from ..errors import ParameterError, require_writable_directory
 
 
@@ -27,13 +28,8 @@ def run(args) -> int:
     if out.is_dir():
         raise ParameterError("out", args.out, "a file path (this is a directory)")
     require_writable_directory("out", out.parent)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".part.png")
-    try:
+    make_directory(out.parent, "plot")
+    with atomic_path(out, "plot", keep_suffix=True) as tmp:  # never a half-written plot
         plot_winkler(tmp, k_max=k_max)
-        tmp.replace(out)  # never leave a half-written plot behind
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     print(f"wrote {out}")
     return 0

@@ -131,7 +131,7 @@ def require_xdmf_space(path, mesh) -> None:
     """Refuse (collectively) when the .h5 will not fit: dolfinx 0.5 segfaults when HDF5 fails."""
     from mpi4py import MPI
 
-    from ..post.atomic import OutputError, require_space
+    from ..atomic import OutputError, require_space
 
     local = mesh.geometry.x.nbytes + 8 * mesh.geometry.dofmap.array.size
     nbytes = int(2 * mesh.comm.allreduce(local, op=MPI.SUM)) + 65536  # tags and HDF5 metadata: twice over
@@ -143,18 +143,18 @@ def require_xdmf_space(path, mesh) -> None:
             reason = exc.reason
     reason = mesh.comm.bcast(reason, root=0)
     if reason is not None:
-        raise OutputError("xdmf", path, reason)
+        raise OutputError(path, reason, "xdmf")
 
 
 def write_xdmf(path, mesh, cell_tags=None, facet_tags=None, scale: float = 1.0) -> list:
     """Mesh (curved geometry, coordinates times ``scale``) and tags to ``path`` (.xdmf) and its .h5
     for ParaView (collective). Both are written in a temporary directory beside ``path`` and moved
     into place (.h5 first; the .xdmf names the .h5 by its file name), so a failure (full disk) leaves
-    neither half-written and raises :class:`~fem_rodmatrix.post.atomic.OutputError` (one line)."""
+    neither half-written and raises :class:`~fem_rodmatrix.atomic.OutputError` (one line)."""
     import shutil
     from pathlib import Path
 
-    from ..post.atomic import OutputError
+    from ..atomic import OutputError
 
     path = Path(path)
     require_xdmf_space(path, mesh)
@@ -170,7 +170,7 @@ def write_xdmf(path, mesh, cell_tags=None, facet_tags=None, scale: float = 1.0) 
             for name in (path.with_suffix(".h5").name, path.name):
                 (tmp_dir / name).replace(path.with_name(name))
     except (OSError, RuntimeError) as exc:  # dolfinx reports HDF5 write failures as RuntimeError
-        error = OutputError("xdmf", path, exc if isinstance(exc, OSError) else str(exc).strip().splitlines()[0])
+        error = OutputError(path, exc if isinstance(exc, OSError) else str(exc).strip().splitlines()[0], "xdmf")
     finally:
         if mesh.comm.rank == 0:
             shutil.rmtree(tmp_dir, ignore_errors=True)

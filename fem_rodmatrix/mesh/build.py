@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from ..config import MatrixSpec, RodSpec
-from .cache import (MESH_FORMAT_VERSION, cache_key, commit_file, default_cache_dir, entry_paths,
-                    load_entry, temporary_sibling, write_json_atomic)
+from ..atomic import atomic_path
+from .cache import MESH_FORMAT_VERSION, cache_key, default_cache_dir, entry_paths, load_entry, write_json_atomic
 from .groups import Group
 from .spec import MeshSpec, ResolvedSizes, resolve_sizes
 
@@ -262,12 +262,8 @@ def _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache) 
             build_seconds = time.perf_counter() - t0
             gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
             gmsh.option.setNumber("Mesh.Binary", 1)
-            tmp = temporary_sibling(msh_path)
-            try:
+            with atomic_path(msh_path, "mesh cache", keep_suffix=True, unique=True) as tmp:
                 gmsh.write(str(tmp))
-                commit_file(tmp, msh_path)
-            finally:
-                tmp.unlink(missing_ok=True)
             gmsh.clear()
         # fresh or cached, the mesh is always read back from the file, so both paths are identical
         t0 = time.perf_counter()

@@ -12,8 +12,9 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import uuid
 from pathlib import Path
+
+from ..atomic import atomic_path
 
 #: bump when the builders change in a way that changes the meshes for the same parameters
 MESH_FORMAT_VERSION = 1
@@ -54,22 +55,7 @@ def load_entry(cache_dir: Path, variant: str, key: str):
     return record if record.get("key") == key else None
 
 
-def temporary_sibling(path: Path) -> Path:
-    """A unique name beside ``path`` with the same suffix (gmsh picks the format from the suffix)."""
-    return path.with_name(f".{path.stem}.part-{os.getpid()}-{uuid.uuid4().hex[:8]}{path.suffix}")
-
-
-def commit_file(tmp: Path, final: Path) -> None:
-    """Atomically move a fully written ``tmp`` to ``final`` (same directory, so same filesystem)."""
-    with open(tmp, "rb") as f:
-        os.fsync(f.fileno())
-    os.replace(tmp, final)
-
-
 def write_json_atomic(path: Path, record: dict) -> None:
-    tmp = temporary_sibling(path)
-    try:
+    """The cache record, under a name no concurrent process uses (:mod:`fem_rodmatrix.atomic`)."""
+    with atomic_path(path, "mesh cache", unique=True) as tmp:
         tmp.write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
-        commit_file(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)

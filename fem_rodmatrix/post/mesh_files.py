@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .atomic import atomic_path
+from ..atomic import atomic_path
 
 
 def _check_complete(msh: Path) -> None:

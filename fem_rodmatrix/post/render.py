@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import OutputError, atomic_path
 from ..errors import ParameterError
-from .atomic import OutputError, atomic_path
 from .vtk_files import DISPLACEMENT, field_text, matrix_name, rod_name
 
 VISIBLE = 0.02  # the sections show where |u| exceeds this share of the rod's peak deflection
@@ -193,7 +193,7 @@ def render_modes_isolated(directory, n_modes: int, titles=()) -> list[Path]:
     proc = subprocess.run([sys.executable, "-I", "-m", "fem_rodmatrix.post.render", str(directory), str(n_modes),
                            json.dumps(list(titles))], capture_output=True, text=True)
     if proc.returncode == 2:  # a refused output (e.g. a full disk): its one line
-        raise OutputError("render", directory, proc.stderr.strip().splitlines()[-1])
+        raise OutputError(directory, proc.stderr.strip().splitlines()[-1], "render")
     if proc.returncode != 0:
         raise RuntimeError(f"rendering {directory} failed: {proc.stderr.strip()[-500:]}")
     return [Path(p) for p in json.loads(proc.stdout.strip().splitlines()[-1])]
@@ -204,7 +204,7 @@ def main(argv) -> int:
     directory, n_modes, titles = argv[0], int(argv[1]), json.loads(argv[2]) if len(argv) > 2 else []
     try:
         paths = render_modes(directory, n_modes, titles)
-    except ParameterError as exc:
+    except (ParameterError, OutputError) as exc:
         print(exc, file=sys.stderr)
         return 2
     print(json.dumps([str(p) for p in paths]))

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import require_writable_directory
 from . import report_plots as plots
-from .atomic import write_text
+from ..atomic import write_text
 from .case_labels import describe_cases
 from .report_input import expected_points, load_run
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .atomic import atomic_path
+from ..atomic import atomic_path
 
 SPARSE_POINTS = 8  # fewer points per case are drawn as markers only
 REFERENCES = (("winkler_eq7", "Winkler eq 7 (per mode)", "k--"), ("exact_sliding", "exact, sliding ends", "k:"))

@@ -24,7 +24,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .atomic import make_directory, write_text
+from ..atomic import make_directory, write_text
 
 VTK_LINE, VTK_HEXAHEDRON = 3, 12
 DISPLACEMENT = "displacement"
