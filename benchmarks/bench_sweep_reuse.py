@@ -35,6 +35,12 @@ from _common import machine, write_json
 ETA_RANGE = (0.54e5, 2.69e5)
 
 
+#: rod element length of the 3D sweep (m): the coarse level's 13 rod elements leave the n = 8 mode at
+#: eta = 2.69e5 on 1.6 elements, which the resolution check refuses (estimated 1.5 %, measured -0.59 %
+#: already at eta = 2.2e5); 22 elements resolve the whole range
+ROD_ELEMENT_3D_M = 0.0045
+
+
 def _model(name, method, level):
     from fem_rodmatrix.solve.case import BucklingCase
 
@@ -46,7 +52,8 @@ def _model(name, method, level):
         return AxisymModel(case, MeridianMeshSpec(level=level), method=method)
     from fem_rodmatrix.fem.solid3d import Solid3DModel, mesh_spec_3d
 
-    return Solid3DModel(case, mesh_spec_3d(level, "surface", case.matrix), method=method)
+    return Solid3DModel(case, mesh_spec_3d(level, "surface", case.matrix, rod_element_size_m=ROD_ELEMENT_3D_M),
+                        method=method)
 
 
 def _naive_sweep(name, level, naive_etas, out) -> list:
