@@ -1,8 +1,8 @@
 """Frozen, validated specifications of the rod and the matrix (SI units in the field names).
 
-Defaults are the paper's FE case (paper 001, section 4.2): E_r = 59 GPa, a = 101.5 um, L = 9.7 cm,
+Defaults are the paper's FE case (Su et al. 2014, section 4.2): E_r = 59 GPa, a = 101.5 um, L = 9.7 cm,
 matrix diameter 2 cm, nu_m = 0.495. The matrix Young's modulus is not stored: it follows from the
-dimensionless stiffness ``eta = E_m L^4 / (E_r I_r)`` (paper 001, eq 1).
+dimensionless stiffness ``eta = E_m L^4 / (E_r I_r)`` (Su et al. 2014, eq 1).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ class RodSpec:
 
     @property
     def modulus_unit_pa(self) -> float:
-        """E_r I_r / L^4: E_m of eta = 1 (paper 001, eq 1)."""
+        """E_r I_r / L^4: E_m of eta = 1 (Su et al. 2014, eq 1)."""
         return self.bending_stiffness_nm2 / self.length_m**4
 
     @property
@@ -121,7 +121,7 @@ class MatrixSpec:
 
 
 def matrix_youngs_modulus_pa(eta, rod: RodSpec):
-    """E_m = eta E_r I_r / L^4 (inverse of paper 001, eq 1). Refuses (naming eta) an E_m that is not
+    """E_m = eta E_r I_r / L^4 (inverse of Su et al. 2014, eq 1). Refuses (naming eta) an E_m that is not
     finite, or that underflows to zero or a subnormal number while eta > 0 (arrays: checked as a whole)."""
     e_m = eta * rod.modulus_unit_pa
     values = np.atleast_1d(np.asarray(e_m, dtype=float))
@@ -136,7 +136,7 @@ def matrix_youngs_modulus_pa(eta, rod: RodSpec):
 
 
 def eta_from_matrix_modulus(matrix_youngs_modulus_pa, rod: RodSpec):
-    """eta = E_m L^4 / (E_r I_r) (paper 001, eq 1). Refuses (naming matrix_youngs_modulus_pa) an E_m
+    """eta = E_m L^4 / (E_r I_r) (Su et al. 2014, eq 1). Refuses (naming matrix_youngs_modulus_pa) an E_m
     that is subnormal, or whose eta overflows, underflows to zero or a subnormal number, or exceeds
     :data:`ETA_MAX`."""
     e_m = float(matrix_youngs_modulus_pa)

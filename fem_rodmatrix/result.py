@@ -60,7 +60,7 @@ class ModeRecord:
 class FoundationStiffness:
     """K_eff(n): condensed matrix energy of the unit deflection sin(n pi x/L) over int sin^2.
 
-    ``k`` in paper-001 units (``K L^4 / (pi^4 E_r I_r)``, at this eta), ``k_over_eta`` the same per
+    ``k`` in Su et al. (2014) units (``K L^4 / (pi^4 E_r I_r)``, at this eta), ``k_over_eta`` the same per
     unit eta, ``K_over_G`` = K / G_m (independent of eta and the rod's stiffness).
     """
 

@@ -1,4 +1,4 @@
-"""Axisymmetric-harmonic model (issue 5; DESIGN.md sections 4 and 6).
+"""Axisymmetric-harmonic model (issue 5; docs/theory.md sections 4 and 6).
 
 References:
 * zero-energy rigid motions of the harmonic (translation V = 1, W = -1; rotation V = x, W = -x,
@@ -258,7 +258,7 @@ def test_cli_json_fields():
 
 
 def test_cli_matrix_modulus_instead_of_eta_and_force_in_newtons():
-    """--matrix-youngs-modulus-pa E_m is eta = E_m L^4 / (E_r I_r) (paper 001, eq 1); the critical force
+    """--matrix-youngs-modulus-pa E_m is eta = E_m L^4 / (E_r I_r) (Su et al. 2014, eq 1); the critical force
     in newtons is f_cr pi^2 E_r I_r / L^2 (paper units), both from the paper rod's own numbers."""
     e_r, a, length = 59e9, 101.5e-6, 0.097
     ei = e_r * np.pi * a**4 / 4

@@ -17,7 +17,7 @@ def test_json_fields_and_values(capsys):
     assert main(["winkler", "--ends", "pinned", "--k", "144", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert set(out) >= {"ends", "k", "eta", "f_cr", "delta_f_over_f_cr", "critical_n", "modes"}
-    # k = 144 = 3^2 4^2: modes 3 and 4 degenerate at f = 25 (paper 001 eq 6)
+    # k = 144 = 3^2 4^2: modes 3 and 4 degenerate at f = 25 (Su et al. 2014 eq 6)
     assert out["f_cr"] == pytest.approx(25.0) and out["delta_f_over_f_cr"] == pytest.approx(0.0, abs=1e-14)
     forces = [m["f"] for m in out["modes"]]
     assert forces == sorted(forces) and {m["n"] for m in out["modes"][:2]} == {3, 4}

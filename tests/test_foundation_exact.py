@@ -9,7 +9,7 @@ References used below, each independent of the Papkovich--Neuber solution under 
   ``K = E I q^4``, ``I = pi (R^4 - a^4) / 4``.
 * Plane-strain annulus (sleeve, q -> 0): rigid disc in an annulus with clamped outer boundary,
   from the 2D Kelvin, dipole, translation and r^2 Michell-type fields.
-* Paper eq 7 (DESIGN.md section 2): ``K/G = 16 pi (1-nu) / (2 (3-4nu) K0(qa) + qa K1(qa))``,
+* Paper eq 7 (docs/theory.md section 2): ``K/G = 16 pi (1-nu) / (2 (3-4nu) K0(qa) + qa K1(qa))``,
   the small-qa limit.
 * Variational bounds: sleeve >= free; free(R) <= free(R') <= infinite for R < R'.
 """
@@ -254,7 +254,7 @@ def test_infinite_over_eq7_tends_to_one():
     assert np.all(np.diff(dev) > 0.0)
     assert dev[0] < 1e-10
     assert dev[2] < 2e-5
-    assert 1e-3 < dev[3] < 2e-3  # DESIGN.md: within 0.5 % for qa < 0.1 -- holds (0.13 %)
+    assert 1e-3 < dev[3] < 2e-3  # docs/theory.md section 2.4: within 0.5 % for qa < 0.1 -- holds (0.13 %)
     assert 1e-2 < dev[4] < 3e-2
     # order (qa)^2 between qa = 1e-3 and 1e-2 (slope of log dev vs log qa ~ 2)
     slope = np.log(dev[2] / dev[1]) / np.log(10.0)

@@ -1,7 +1,7 @@
-"""Hermite beam (DESIGN.md section 6, steps 2-3): bare rod and rod on springs = Winkler.
+"""Hermite beam (docs/theory.md section 6, steps 2-3): bare rod and rod on springs = Winkler.
 
 References: pinned Euler loads f = n^2, clamped f = 4 and 8.183 (tan(q/2) = q/2); Winkler pinned
-f_n = n^2 + k/n^2 (paper 001, eq 4); clamped Winkler from the 4x4 determinant of the general
+f_n = n^2 + k/n^2 (Su et al. 2014, eq 4); clamped Winkler from the 4x4 determinant of the general
 solution (supplement S13-S18), implemented independently below.
 """
 

@@ -1,4 +1,4 @@
-"""3D solid model (issue 4): the verification ladder of DESIGN.md section 6 on small meshes.
+"""3D solid model (issue 4): the verification ladder of docs/theory.md section 6 on small meshes.
 
 Default tier (~2-3 min on 2 cores): bare rod, K_eff(n) of the ``surface`` coupling against the exact
 finite-R foundation, f_cr against the exact reference, condensed = full SLEPc path, no mode on

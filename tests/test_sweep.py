@@ -216,7 +216,7 @@ def test_unwritable_output_directory_is_refused(tmp_path):
 def test_local_minima_refines_a_v_shaped_crossing():
     from fem_rodmatrix.post.report import local_minima
 
-    # pinned Winkler Delta f/f_cr on a coarse k grid around the degeneracy k = 36 (paper 001, eq 6)
+    # pinned Winkler Delta f/f_cr on a coarse k grid around the degeneracy k = 36 (Su et al. 2014, eq 6)
     from fem_rodmatrix.analytic.winkler import pinned_delta_f_over_f_cr
 
     k = np.linspace(20.0, 50.0, 11)

@@ -1,4 +1,4 @@
-"""Winkler theory (verification ladder step 1, DESIGN section 6). Sources in each test."""
+"""Winkler theory (verification ladder step 1, docs/theory.md section 6). Sources in each test."""
 
 import warnings
 
@@ -13,7 +13,7 @@ from fem_rodmatrix.errors import ParameterError
 
 
 def test_pinned_closed_form():
-    # paper 001 eq 4: f_n = n^2 + k/n^2; at k = 100: 101, 29, 20.111.., 22.25, 29
+    # Su et al. 2014 eq 4: f_n = n^2 + k/n^2; at k = 100: 101, 29, 20.111.., 22.25, 29
     f = winkler.pinned_forces(100.0, 5)
     np.testing.assert_allclose(f, [101.0, 29.0, 9 + 100 / 9, 16 + 100 / 16, 29.0], rtol=1e-15)
     s = winkler.pinned_spectrum(100.0)
@@ -23,7 +23,7 @@ def test_pinned_closed_form():
 
 @pytest.mark.parametrize("m", [1, 2, 3, 6, 10])
 def test_pinned_degeneracies(m):
-    # paper 001 eq 6: Delta f = 0 at k = m^2 (m+1)^2, where f_m = f_{m+1} = 2 m (m + 1) + 1
+    # Su et al. 2014 eq 6: Delta f = 0 at k = m^2 (m+1)^2, where f_m = f_{m+1} = 2 m (m + 1) + 1
     k = winkler.pinned_degeneracy_k(m)
     s = winkler.pinned_spectrum(float(k), n_modes=2)
     assert s.delta_f_over_f_cr == pytest.approx(0.0, abs=1e-14)
@@ -60,7 +60,7 @@ def test_clamped_determinant_matches_galerkin(k, family):
 
 def test_clamped_degeneracies_are_m2_minus_1_squared():
     # y = cos((m-1) pi s) - cos((m+1) pi s) solves the clamped problem iff k = (m^2-1)^2,
-    # f = 2 m^2 + 2, and there the two families cross (DESIGN section 6, item 6)
+    # f = 2 m^2 + 2, and there the two families cross (docs/theory.md section 6, item 6)
     k = winkler.clamped_degeneracy_k(4)
     np.testing.assert_allclose(k, [9.0, 64.0, 225.0, 576.0], rtol=1e-9)
     s = winkler.clamped_spectrum(576.0, n_modes=2)
@@ -88,7 +88,7 @@ def test_eq8_is_eq7_with_the_log_limit():
     a_over_l = 1e-7
     assert np.log(2 / a_over_l) - special.k0(np.pi * a_over_l) == pytest.approx(np.log(np.pi) + np.euler_gamma, abs=1e-6)
     assert np.log(np.pi) + np.euler_gamma == pytest.approx(1.72195, abs=1e-5)
-    # for the paper's rod eq 8 is 15-27 % softer than eq 7 for n = 1..8 (DESIGN section 2)
+    # for the paper's rod eq 8 is 15-27 % softer than eq 7 for n = 1..8 (docs/theory.md section 2)
     rod, matrix = RodSpec(), MatrixSpec()
     n = np.arange(1, 9)
     ratio = foundation.stiffness_over_shear(n, rod, matrix, "eq8") / foundation.stiffness_over_shear(n, rod, matrix, "eq7")
@@ -111,7 +111,7 @@ def test_eta_k_round_trip_and_linearity():
 
 
 def test_alpha_at_lambda_over_a_240():
-    # paper 001 section 3: lambda/r_r = 240 gives alpha = 6.88; 134.4..432.8 gives 6.71..7.04
+    # Su et al. 2014 section 3: lambda/r_r = 240 gives alpha = 6.88; 134.4..432.8 gives 6.71..7.04
     assert wavelength.alpha_eq10(240.0) == pytest.approx(6.88, abs=0.005)
     assert wavelength.alpha_eq10(134.4) == pytest.approx(6.71, abs=0.01)
     assert wavelength.alpha_eq10(432.8) == pytest.approx(7.04, abs=0.01)

@@ -2,7 +2,7 @@
 
 All models return K / G_m (dimensionless; G_m = E_m / (2 (1 + nu))):
 
-* ``eq7``: paper 001 eq 7 / S28, ``16 pi (1 - nu) / (2 (3 - 4 nu) K0(qa) + qa K1(qa))``: the inverse
+* ``eq7``: Su et al. 2014 eq 7 / S28, ``16 pi (1 - nu) / (2 (3 - 4 nu) K0(qa) + qa K1(qa))``: the inverse
   circumference-averaged compliance of a sinusoidal line of point forces in an infinite medium.
 * ``eq8``: the printed slender limit S34, K0(qa) replaced by ln(2 L / (n a)) (off by ln(pi) + gamma
   = 1.722, supplement S33; 15-27 % too soft for the paper's rod). For comparison only. At nu = 1/2
@@ -10,7 +10,7 @@ All models return K / G_m (dimensionless; G_m = E_m / (2 (1 + nu))):
 * ``exact-infinite``: bonded rigid rod section (translation + rotation w') in an unbounded matrix.
 * ``exact-finite``: the same in a matrix cylinder of radius R, outer surface ``free`` or ``sleeve``.
 
-k = K L^4 / (pi^4 E_r I_r) (paper 001, eq 3) = eta (K / G) / (2 pi^4 (1 + nu)).
+k = K L^4 / (pi^4 E_r I_r) (Su et al. 2014, eq 3) = eta (K / G) / (2 pi^4 (1 + nu)).
 """
 
 from __future__ import annotations
@@ -27,14 +27,14 @@ DEFAULT_FOUNDATION = "exact-finite"
 
 
 def stiffness_over_shear_eq7(q_times_a, nu):
-    """K/G = 16 pi (1 - nu) / (2 (3 - 4 nu) K0(qa) + qa K1(qa)) (paper 001, eq 7)."""
+    """K/G = 16 pi (1 - nu) / (2 (3 - 4 nu) K0(qa) + qa K1(qa)) (Su et al. 2014, eq 7)."""
     qa = np.asarray(q_times_a, dtype=float)
     with np.errstate(divide="ignore", over="ignore"):  # inf where K0, K1 underflow (qa >~ 700): the caller refuses
         return 16 * np.pi * (1 - nu) / (2 * (3 - 4 * nu) * special.k0(qa) + qa * special.k1(qa))
 
 
 def stiffness_over_shear_eq8(n, a_over_l, nu):
-    """K/G = 16 pi (1 - nu) / (2 (3 - 4 nu) ln(2 L / (n a))) (paper 001, S34; eq 8 at nu = 1/2)."""
+    """K/G = 16 pi (1 - nu) / (2 (3 - 4 nu) ln(2 L / (n a))) (Su et al. 2014, S34; eq 8 at nu = 1/2)."""
     n = np.asarray(n, dtype=float)
     return 16 * np.pi * (1 - nu) / (2 * (3 - 4 * nu) * np.log(2.0 / (n * a_over_l)))
 

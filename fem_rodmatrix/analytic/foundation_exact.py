@@ -1,6 +1,6 @@
 r"""Exact foundation stiffness of a bonded rigid rod section in an elastic matrix cylinder.
 
-Problem (DESIGN.md section 2, refinements (a) and (b)). An isotropic linear elastic matrix (shear
+Problem (docs/theory.md section 2, refinements (a) and (b)). An isotropic linear elastic matrix (shear
 modulus ``G``, Poisson ratio ``nu``, ``-1 < nu < 1/2``) fills ``a <= r <= R`` around the x axis
 (``R = inf`` for the unbounded medium). A rod of radius ``a`` is perfectly bonded to the hole
 surface and each of its cross-sections moves rigidly as an Euler--Bernoulli section: lateral

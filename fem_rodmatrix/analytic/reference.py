@@ -3,7 +3,7 @@
 With pinned rod ends and axially sliding matrix end faces (u_y = u_z = 0, sigma_xx = 0) the modes
 sin(n pi x / L) are exact 3D eigenmodes and the matrix response is diagonal in the sine basis, so
 
-* pinned: ``f_n = n^2 + k_n / n^2`` with k_n from the exact finite-R stiffness is exact (DESIGN 2);
+* pinned: ``f_n = n^2 + k_n / n^2`` with k_n from the exact finite-R stiffness is exact (docs/theory.md section 2);
 * clamped: the rod Galerkin problem with the sine-diagonal foundation k_n is the exact reference.
 
 Two ways to turn eta into a Winkler foundation (``k_mode``):

@@ -28,7 +28,7 @@ class Spectrum:
 
     @property
     def delta_f_over_f_cr(self) -> float:
-        """(f_2 - f_1) / f_1 of the two lowest eigenvalues of one plane (paper 001, Fig 4A)."""
+        """(f_2 - f_1) / f_1 of the two lowest eigenvalues of one plane (Su et al. 2014, Fig 4A)."""
         return float((self.forces[1] - self.forces[0]) / self.forces[0])
 
     @property

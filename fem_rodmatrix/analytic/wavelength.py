@@ -1,4 +1,4 @@
-"""Buckling wavelength of the pinned rod: paper 001 eq 9 (solved iteratively) and its fit eq 10."""
+"""Buckling wavelength of the pinned rod: Su et al. 2014 eq 9 (solved iteratively) and its fit eq 10."""
 
 from __future__ import annotations
 

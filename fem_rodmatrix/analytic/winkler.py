@@ -1,4 +1,4 @@
-"""Rod on a Winkler foundation: ``y'''' + pi^2 f y'' + pi^4 k y = 0`` on s in [0, 1] (paper 001, eq 3).
+"""Rod on a Winkler foundation: ``y'''' + pi^2 f y'' + pi^4 k y = 0`` on s in [0, 1] (Su et al. 2014, eq 3).
 
 Pinned ends (y = y'' = 0): closed form ``f_n = n^2 + k_n / n^2`` (eq 4), with k either one constant or
 one value per half-wave count n. Clamped ends (y = y' = 0): no closed form; two independent methods
@@ -15,7 +15,7 @@ one value per half-wave count n. Clamped ends (y = y' = 0): no closed form; two 
 
 A foundation that is diagonal in the sine basis (``k_sine[n-1]`` for sin(n pi s)) is also accepted by
 the Galerkin method; that is the exact matrix response with axially sliding matrix end faces
-(DESIGN section 2) and reduces to the constant-k Winkler foundation when all k_n are equal. With
+(docs/theory.md section 2) and reduces to the constant-k Winkler foundation when all k_n are equal. With
 ``y = sum b_n sin(n pi s)`` its Rayleigh quotient is ``f = sum (n^4 + k_n) b_n^2 / sum n^2 b_n^2``, a
 weighted mean of the pinned f_n: clamped f_cr >= pinned f_cr for the same foundation.
 
@@ -85,7 +85,7 @@ def require_complete(forces, n_modes: int) -> None:
 
 # ---------------------------------------------------------------------------------------------- pinned
 def pinned_forces(k, n_max: int = 40) -> np.ndarray:
-    """f_n = n^2 + k_n / n^2 for n = 1..n_max (paper 001, eq 4 / S11).
+    """f_n = n^2 + k_n / n^2 for n = 1..n_max (Su et al. 2014, eq 4 / S11).
 
     ``k`` is a scalar (constant foundation), an array of shape (n_max,) (one k per mode), or an
     array of shape (..., 1) / (...,) broadcast against n: the result has shape ``k.shape[:-1] +
@@ -130,7 +130,7 @@ def pinned_delta_f_over_f_cr(k) -> np.ndarray:
 
 
 def pinned_degeneracy_k(m):
-    """k = m^2 (m + 1)^2, where f_m = f_{m+1} is critical and Delta f = 0 (paper 001, eq 6)."""
+    """k = m^2 (m + 1)^2, where f_m = f_{m+1} is critical and Delta f = 0 (Su et al. 2014, eq 6)."""
     m = np.asarray(m)
     return m**2 * (m + 1) ** 2
 

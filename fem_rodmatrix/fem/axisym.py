@@ -1,4 +1,4 @@
-r"""Axisymmetric-harmonic buckling model: the exact 3D problem at 2D cost (DESIGN.md section 4).
+r"""Axisymmetric-harmonic buckling model: the exact 3D problem at 2D cost (docs/theory.md section 4).
 
 Matrix (a <= r <= R, 0 <= x <= 1, lengths / L). A lateral mode in the y direction is one Fourier
 harmonic in the angle theta (y = r cos theta):
@@ -33,7 +33,7 @@ compression (~ eps_cr E_m, eps_cr ~ 1e-4) is neglected.
 
 The harmonic solves one lateral plane; the other plane (the sin/cos swapped harmonic) is its exact
 twin, so every mode here stands for a degenerate pair (plane ``"yz"``) and Delta f/f_cr is taken
-between consecutive eigenvalues of this one plane (DESIGN.md section 1).
+between consecutive eigenvalues of this one plane (docs/theory.md section 1).
 
 Parallel: the meridian problem is small; under ``mpirun`` every rank builds and solves it on
 COMM_SELF (identical results on all ranks).

@@ -1,8 +1,8 @@
 r"""3D solid buckling model: the matrix cylinder as 3D elasticity, the rod as a two-plane Hermite beam.
 
-DESIGN.md sections 3-4, issue 4. Dimensionless units throughout: lengths / L (the mesh of
+docs/theory.md sections 3-4, issue 4. Dimensionless units throughout: lengths / L (the mesh of
 :func:`fem_rodmatrix.mesh.build_mesh` is already scaled), rod bending stiffness 1, matrix Young's
-modulus ``eta = E_m L^4 / (E_r I_r)`` (paper 001, eq 1), eigenvalue ``lambda = pi^2 f``.
+modulus ``eta = E_m L^4 / (E_r I_r)`` (Su et al. 2014, eq 1), eigenvalue ``lambda = pi^2 f``.
 
 Matrix. Small-strain isotropic elasticity at unit Young's modulus, ``a(u, v) = int 2 mu eps:eps +
 lam div u div v`` (P2 tetrahedra or Q2 hexahedra), or the mixed Taylor--Hood form (P2/P1, Q2/Q1)

@@ -1,6 +1,6 @@
 r"""Mode identification: half-wave count, symmetry, lateral plane, local vs global.
 
-Labels are for reporting (DESIGN.md sections 1 and 4); ``f_cr`` and ``Delta f / f_cr`` are computed
+Labels are for reporting (docs/theory.md sections 1 and 4); ``f_cr`` and ``Delta f / f_cr`` are computed
 from the eigenvalues of the local modes alone (:func:`spectrum_summary`), never from labels.
 
 * Half-wave count n: projection of the rod deflection on ``sin(n pi x)`` in the geometric-stiffness
@@ -181,7 +181,7 @@ def spectrum_summary(f, kinds):
     """``(f_cr, delta_f_over_f_cr, index_of_critical)`` over the local modes of a distinct-mode list.
 
     ``f`` are the eigenvalues of distinct mode shapes (twins merged), ascending; Delta f/f_cr is
-    ``(f_second - f_cr) / f_cr`` with f_second the next local eigenvalue (DESIGN.md section 1).
+    ``(f_second - f_cr) / f_cr`` with f_second the next local eigenvalue (docs/theory.md section 1).
     NaN where fewer than one / two local modes are available.
     """
     f = np.asarray(f, dtype=float)

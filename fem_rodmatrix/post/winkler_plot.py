@@ -1,5 +1,5 @@
 """Delta f / f_cr against k for pinned and clamped rods on a constant Winkler foundation
-(paper 001, Figs 4A and 7A), with the degeneracies marked."""
+(Su et al. 2014, Figs 4A and 7A), with the degeneracies marked."""
 
 from __future__ import annotations
 

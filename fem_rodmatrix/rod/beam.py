@@ -1,15 +1,15 @@
 r"""Hermite-cubic Euler--Bernoulli beam in dimensionless units (one lateral direction).
 
-Units (DESIGN.md section 4): the coordinate is ``x = X / L`` in [0, 1], the deflection is
+Units (docs/theory.md section 4): the coordinate is ``x = X / L`` in [0, 1], the deflection is
 ``w = W / L`` and the bending stiffness is 1 (stiffness in units of ``E_r I_r / L^3``). The buckling
 problem of a rod under a compressive force F, on its own or coupled to a foundation ``F_found``, is
 
 .. math:: (K_{rod} + F_{found})\,\phi = \lambda\, K_G\, \phi, \qquad \lambda = \pi^2 f,
 
 with ``K_rod = int w''^2``, ``K_G = int w'^2`` (geometric stiffness of a unit compressive force)
-and ``f = F L^2 / (pi^2 E_r I_r)`` (paper 001, eqs 2-3 and S6). A Winkler foundation of
+and ``f = F L^2 / (pi^2 E_r I_r)`` (Su et al. 2014, eqs 2-3 and S6). A Winkler foundation of
 dimensionless modulus ``k = K L^4 / (pi^4 E_r I_r)`` contributes ``pi^4 k int w^2``, so that a pinned
-rod has ``f_n = n^2 + k / n^2`` exactly in the continuum (paper 001, eq 4 / S11).
+rod has ``f_n = n^2 + k / n^2`` exactly in the continuum (Su et al. 2014, eq 4 / S11).
 
 Degrees of freedom: two per node, ordered ``[w_0, w'_0, w_1, w'_1, ...]`` (``w'`` = dw/dx in
 dimensionless units), so node ``i`` owns dofs ``2 i`` and ``2 i + 1``. The 3D model uses two copies,
@@ -75,7 +75,7 @@ class HermiteBeam:
 
     * :meth:`stiffness` ``int w'' v''`` (bending stiffness 1),
     * :meth:`geometric_stiffness` ``int w' v'`` (unit compressive force),
-    * :meth:`foundation` ``pi^4 k int w v`` (Winkler, modulus k in paper-001 units),
+    * :meth:`foundation` ``pi^4 k int w v`` (Winkler, modulus k in Su et al. (2014) units),
     * :meth:`point_springs` ``sum_i c_i w(x_i) v(x_i)`` (discrete springs).
     """
 
@@ -150,7 +150,7 @@ class HermiteBeam:
         return self.cached("M", lambda: self._assemble(0)).copy()
 
     def foundation(self, k) -> sp.csr_matrix:
-        r"""Winkler foundation ``pi^4 k int w v`` (paper 001, eq S6: ``y'''' + pi^2 f y'' + pi^4 k y = 0``).
+        r"""Winkler foundation ``pi^4 k int w v`` (Su et al. 2014, eq S6: ``y'''' + pi^2 f y'' + pi^4 k y = 0``).
 
         ``k`` is a number or a callable ``k(x)`` (x / L); with a constant k and pinned ends the
         continuum answer is ``f_n = n^2 + k / n^2``.
@@ -180,7 +180,7 @@ class HermiteBeam:
 
     # -- boundary conditions -----------------------------------------------------------------
     def constrained_dofs(self, ends: str) -> np.ndarray:
-        """Dofs fixed to zero by the rod end condition (DESIGN.md section 1).
+        """Dofs fixed to zero by the rod end condition (docs/theory.md section 1).
 
         ``pinned`` ("free to rotate"): ``w(0) = w(1) = 0`` (``w'' = 0`` is natural).
         ``clamped`` ("fixed"): ``w = w' = 0`` at both ends.

@@ -9,7 +9,7 @@ which displacement components each name fixes, so every model applies them ident
 * ``axial``  = u_x.
 
 Matrix end faces x = 0, L: ``sliding`` fixes lateral (axially free; the case with the exact
-sine-mode reference, DESIGN.md section 2), ``glued`` fixes all, ``free`` nothing.
+sine-mode reference, docs/theory.md section 2), ``glued`` fixes all, ``free`` nothing.
 Outer surface r = R: ``free`` nothing, ``sleeve`` lateral, ``fixed`` all.
 Where a rod-surface dof (tied to the rod) also lies on an end face or the outer surface, the tie
 wins: the rod section, not the face condition, moves it.
@@ -50,9 +50,9 @@ def constrained_faces(matrix_ends: str, outer: str) -> list[tuple]:
 @dataclass(frozen=True)
 class BucklingCase:
     """One linear buckling problem (defaults: the paper's FE case, pinned rod, sliding matrix ends,
-    outer surface held laterally as the paper's FE curves imply, DESIGN.md section 3).
+    outer surface held laterally as the paper's FE curves imply, docs/theory.md section 3).
 
-    ``eta = E_m L^4 / (E_r I_r)`` (paper 001, eq 1); ``eta = 0`` is the bare rod.
+    ``eta = E_m L^4 / (E_r I_r)`` (Su et al. 2014, eq 1); ``eta = 0`` is the bare rod.
     """
 
     eta: float

@@ -1,6 +1,6 @@
 r"""Static condensation of the matrix onto the rod dofs, and the full coupled system.
 
-DESIGN.md section 4. Partition the FE dofs into rod dofs ``r`` (Hermite beam dofs) and the remaining
+docs/theory.md section 4. Partition the FE dofs into rod dofs ``r`` (Hermite beam dofs) and the remaining
 free matrix dofs ``f`` (after tying the rod surface to the rod and removing Dirichlet dofs). The
 matrix stiffness is linear in its Young's modulus, which is ``eta`` in dimensionless units, so with
 the blocks assembled at eta = 1
@@ -184,7 +184,7 @@ def condensed_buckling_modes(s1, k_rod, k_g, eta: float, free_dofs, n_modes: int
     k_rod, k_g : array_like, shape (n_r, n_r)
         Rod bending and geometric stiffness (:class:`~fem_rodmatrix.rod.HermiteBeam`).
     eta : float
-        Dimensionless matrix stiffness (paper 001, eq 1).
+        Dimensionless matrix stiffness (Su et al. 2014, eq 1).
     free_dofs : array_like of int
         Rod dofs not fixed by the end conditions (ignored with a basis that already satisfies them).
     basis : ndarray, shape (n_r, m), optional
@@ -316,10 +316,10 @@ def full_system(k_ff, k_fr, k_rr, k_rod, k_g, eta: float, rod_constrained):
 
 
 def sine_foundation_k_over_eta(s1, beam, n_values) -> np.ndarray:
-    r"""Effective Winkler modulus felt by ``sin(n pi x)``, per unit eta (DESIGN.md section 4).
+    r"""Effective Winkler modulus felt by ``sin(n pi x)``, per unit eta (docs/theory.md section 4).
 
     ``K_eff(n) = q_n^T S(eta) q_n / int w_n^2`` (condensed matrix energy of the unit sine deflection
-    over its integral of sin^2), in paper-001 units ``k = K L^4 / (pi^4 E_r I_r)``:
+    over its integral of sin^2), in Su et al. (2014) units ``k = K L^4 / (pi^4 E_r I_r)``:
 
     .. math:: k_n / \eta = q_n^T S_1 q_n / (\pi^4\, q_n^T M q_n),
 

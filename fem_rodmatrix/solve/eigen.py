@@ -1,8 +1,8 @@
-r"""Buckling eigenproblems ``K phi = lambda K_G phi`` (DESIGN.md section 4).
+r"""Buckling eigenproblems ``K phi = lambda K_G phi`` (docs/theory.md section 4).
 
 Sign convention: K is the (positive) stiffness, K_G the geometric stiffness of a unit compressive
 force (``int w'^2`` on the rod, zero on every matrix dof), lambda > 0 the critical force in units
-of ``E_r I_r / L^2``; the dimensionless force of paper 001 is ``f = lambda / pi^2``.
+of ``E_r I_r / L^2``; the dimensionless force of Su et al. (2014) is ``f = lambda / pi^2``.
 
 Two solvers:
 
@@ -56,7 +56,7 @@ class EigenPairs:
 
     @property
     def f(self) -> np.ndarray:
-        """Dimensionless forces f = lambda / pi^2 (paper 001, eq 3)."""
+        """Dimensionless forces f = lambda / pi^2 (Su et al. 2014, eq 3)."""
         return self.values / np.pi**2
 
 

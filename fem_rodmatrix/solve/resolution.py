@@ -176,7 +176,7 @@ def _k_per_eta_unbounded(rod, matrix, n_max: int) -> np.ndarray:
 
 def winkler_balance_n(eta: float, rod, matrix, n_max: int = BALANCE_N_MAX) -> tuple[int, bool]:
     """Smallest n with ``n^4 >= k_n`` (rod bending overtakes the foundation), ``k_n`` from the exact
-    bonded-section stiffness in an unbounded matrix (paper 001 units, per mode).
+    bonded-section stiffness in an unbounded matrix (Su et al. (2014) units, per mode).
 
     Returns ``(n, found)``; ``found`` is False when ``k_n > n^4`` up to ``n_max`` (the foundation
     stiffens as fast as the rod: no boundary-layer scale), and then ``n = n_max``.
