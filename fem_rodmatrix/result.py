@@ -23,6 +23,7 @@ import numpy as np
 from .config import MatrixSpec, RodSpec, matrix_youngs_modulus_pa
 from .post.modes import (GLOBAL, LOCAL, PLANE_BOTH, classify_kind, label_modes, merge_plane_twins,
                          plane_of, spectrum_summary)
+from .versions import software_versions
 
 
 #: version of the result schema (docs/results.md). 2: ``modes`` lists every distinct mode (local and
@@ -286,30 +287,4 @@ def _global_warnings(modes) -> list[str]:
         tail = f" below the lowest local mode (f = {local[0].f:.6g})" if local else " and no local mode was found"
         out.append(f"a global mode (matrix column bending with the rod, n = {modes[0].n}) is critical: "
                    f"f = {modes[0].f:.6g}{tail}; f_cr and delta_f_over_f_cr are over local modes")
-    return out
-
-
-def software_versions() -> dict:
-    """Versions of the numerical stack (recorded beside every result). gmsh only when this process
-    has used it (importing it costs 0.4 s, a quarter of a harmonic solve's whole process)."""
-    import sys
-
-    out = {}
-    try:
-        from . import __version__
-
-        out["fem_rodmatrix"] = __version__
-    except ImportError:  # pragma: no cover
-        pass
-    for name, getter in (
-        ("numpy", lambda: np.__version__),
-        ("dolfinx", lambda: __import__("dolfinx").__version__),
-        ("petsc", lambda: ".".join(map(str, __import__("petsc4py.PETSc").PETSc.Sys.getVersion()))),
-        ("slepc", lambda: ".".join(map(str, __import__("slepc4py.SLEPc").SLEPc.Sys.getVersion()))),
-        ("gmsh", lambda: sys.modules["gmsh"].__version__ if "gmsh" in sys.modules else "not used"),
-    ):
-        try:
-            out[name] = getter()
-        except Exception:  # noqa: BLE001 - a missing optional package is recorded as absent
-            out[name] = None
     return out

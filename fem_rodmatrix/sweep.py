@@ -42,6 +42,7 @@ from .rundir import JOURNAL_FILE, STUDY_FILE, check_same_study, locked, output_p
 from .study import StudySpec, point_id
 from .sweep_ranks import FollowerExit, Ranks
 from .sweep_tables import CSV_MODES, ROW_DOC, write_tables  # noqa: F401  (re-exported)
+from .versions import software_versions
 
 TABLE_INTERVAL_S = 60.0  # the tables are rebuilt at most this often while a sweep runs
 COMPLETE_MARKER = ".complete"
@@ -53,35 +54,6 @@ class SweepInterrupted(KeyboardInterrupt):
     def __init__(self, saved: int, total: int):
         super().__init__(f"interrupted: {saved} of {total} points saved; run the same command to resume")
         self.saved, self.total = saved, total
-
-
-def package_versions() -> dict:
-    """Versions of the packages a sweep uses, read without importing them (importing dolfinx on one
-    MPI rank alone would start PETSc there; gmsh's import resets SIGINT)."""
-    return {name: _version(name) for name in
-            ("fem_rodmatrix", "numpy", "scipy", "dolfinx", "petsc4py", "slepc4py", "gmsh")}
-
-
-def _version(name: str) -> str:
-    import importlib.metadata
-    import importlib.util
-    import sys
-
-    if name in sys.modules:
-        return str(getattr(sys.modules[name], "__version__", "unknown"))
-    for dist in (name, f"fenics-{name}"):
-        try:
-            return importlib.metadata.version(dist)
-        except importlib.metadata.PackageNotFoundError:
-            pass
-    spec = importlib.util.find_spec(name)
-    if spec is None:
-        return "not installed"
-    try:  # a single-module package (gmsh.py): its version assignment
-        found = re.search(r'(?:__version__|GMSH_API_VERSION)\s*=\s*"([^"]+)"', Path(spec.origin).read_text())
-    except (OSError, TypeError, UnicodeDecodeError):
-        found = None
-    return found.group(1) if found else "unknown"
 
 
 def read_rows(out_dir) -> list[dict]:
@@ -259,7 +231,7 @@ def _open_run_directory(study: StudySpec, out_dir: Path, force: bool, log, held:
     console.attach_log_file(output_path(out_dir, "sweep.log"))
     held.callback(console.detach_log_file)
     write_atomic(output_path(out_dir, STUDY_FILE), json.dumps(resolved, indent=1))
-    write_atomic(output_path(out_dir, "versions.json"), json.dumps(package_versions(), indent=1))
+    write_atomic(output_path(out_dir, "versions.json"), json.dumps(software_versions(), indent=1))
     return _resume(study, out_dir, log)
 
 
