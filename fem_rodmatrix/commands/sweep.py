@@ -28,49 +28,43 @@ def register(subparsers) -> None:
 
 
 def preflight(study) -> None:
-    """Refuse, before anything is written, a study whose FE cases cannot resolve their largest eta.
-
-    Per FE case: the mesh sizes are validated (meridian caps, 3D mesh budget) and the rod elements
-    are checked against the critical half-wave count predicted for the case's largest eta
-    (:func:`fem_rodmatrix.solve.resolution.critical_n_estimate`; for clamped rods or non-sliding
-    matrix ends also the end boundary layer, :func:`~fem_rodmatrix.solve.resolution.winkler_balance_n`). This is the a-priori part of the check every FE solve repeats with the computed modes, so
-    a sweep is not stopped half-way by a point its mesh cannot resolve.
-    """
-    from ..solve.resolution import check_resolution, critical_n_estimate, winkler_balance_n
+    """Refuse, before anything is written, a study whose FE cases cannot resolve their largest eta:
+    per FE case the mesh sizes are validated (meridian caps, 3D mesh budget) and
+    :func:`~fem_rodmatrix.commands.common.precheck_resolution` (the check ``buckle`` makes before
+    meshing) runs for each rod end at the case's largest eta, so a sweep is not stopped half-way by a
+    point its mesh cannot resolve."""
+    from .common import precheck_resolution
 
     for index, case in enumerate(study.cases):
-        if case.model == "winkler":
+        eta = float(max(study.eta_values(case)))
+        if case.model == "winkler" or eta <= 0:
             continue
         matrix = study.matrix_for(case)
-        rod = study.rod
-        if case.model == "axisym":
-            from ..mesh.meridian import MeridianMeshSpec
-
-            n_axial = MeridianMeshSpec(level=case.mesh, rod_element_size_m=case.rod_element_size_m).counts(
-                rod.length_m)[0]
-        else:
-            from ..fem.solid3d import mesh_spec_3d
-            from ..mesh.spec import resolve_sizes
-            from .common import check_3d_mesh_budget
-
-            overrides = {} if case.rod_element_size_m is None else {"rod_element_size_m": case.rod_element_size_m}
-            spec = mesh_spec_3d(case.mesh, case.coupling, matrix, **overrides)
-            check_3d_mesh_budget(rod, matrix, spec, parameter=f"case.{index}.rod_element_size_m")
-            n_axial = resolve_sizes(rod, matrix, spec, warn=False).axial_layers
-        eta = float(max(study.eta_values(case)))
-        if eta <= 0:
-            continue
-        n_cr = critical_n_estimate(eta, rod, matrix)
-        n_b = winkler_balance_n(eta, rod, matrix)
+        n_axial, n_radial = _mesh_counts(study, case, index)
         for ends in study.ends:
-            boundary = n_b if (ends != "pinned" or case.matrix_ends != "sliding") else None
             try:
-                check_resolution([1.0 / n_axial], [n_cr], boundary_n=boundary, poisson=matrix.poisson,
-                                 length_m=rod.length_m, gap_over_l=(matrix.radius_m - rod.radius_m) / rod.length_m)
+                precheck_resolution(study.rod, matrix, eta, ends, case.matrix_ends, n_axial, n_radial)
             except ParameterError as exc:
                 raise ParameterError(f"case.{index}.mesh", case.mesh,
                                      f"a mesh that resolves eta = {eta:.4g} ({case.label}, {ends} rod): {exc.allowed}"
                                      ) from None
+
+
+def _mesh_counts(study, case, index: int) -> tuple[int, int | None]:
+    """(rod elements, harmonic radial layers or None for 3D) of an FE case, its mesh validated."""
+    rod, matrix = study.rod, study.matrix_for(case)
+    if case.model == "axisym":
+        from ..mesh.meridian import MeridianMeshSpec
+
+        return MeridianMeshSpec(level=case.mesh, rod_element_size_m=case.rod_element_size_m).counts(rod.length_m)
+    from ..fem.solid3d import mesh_spec_3d
+    from ..mesh.spec import resolve_sizes
+    from .common import check_3d_mesh_budget
+
+    overrides = {} if case.rod_element_size_m is None else {"rod_element_size_m": case.rod_element_size_m}
+    spec = mesh_spec_3d(case.mesh, case.coupling, matrix, **overrides)
+    check_3d_mesh_budget(rod, matrix, spec, parameter=f"case.{index}.rod_element_size_m")
+    return resolve_sizes(rod, matrix, spec, warn=False).axial_layers, None
 
 
 def run(args) -> int:
