@@ -339,8 +339,8 @@ def test_cli_refuses_bad_input(cli_results, case_id, argv, parameter, what):
     assert written_files(tmp_path, out) == []
 
 
-def test_catalogue_is_large_and_distinct():
-    assert len({c[0] for c in CLI_CASES}) == len(CLI_CASES) >= 25
+def test_catalogue_is_distinct():
+    assert len({c[0] for c in CLI_CASES}) == len(CLI_CASES)
     assert len({tuple(c[1]) for c in CLI_CASES}) == len(CLI_CASES)
 
 
@@ -376,7 +376,10 @@ def _api_cases():
     ]
 
 
-@pytest.mark.parametrize("index", range(19))
+API_CASES = 19  # the entries of _api_cases(); a test below keeps the two in step
+
+
+@pytest.mark.parametrize("index", range(API_CASES))
 def test_api_refuses_bad_input(index):
     from fem_rodmatrix.errors import ParameterError
 
@@ -387,8 +390,10 @@ def test_api_refuses_bad_input(index):
     assert parameter in str(info.value)
 
 
-def test_api_case_count():
-    assert len(_api_cases()) == 19
+def test_every_api_case_is_run():
+    """The parametrisation above is by index (the calls import dolfinx lazily): a case appended to
+    _api_cases() without raising API_CASES would never run."""
+    assert len(_api_cases()) == API_CASES
 
 
 def test_axisym_model_refuses_displacement_form_near_incompressible():

@@ -319,12 +319,24 @@ def test_3d_model_refuses_under_resolved_case_itself(coarse_3d, eta):
     assert info.value.parameter == "rod_element_size_m"
 
 
-def test_error_model_matches_measurements():
-    """The a-priori estimate reproduces the measured errors it was fitted on (solve.resolution)."""
+@pytest.mark.parametrize("n_x", [35, 48])
+def test_error_model_matches_a_measurement(n_x):
+    """The a-priori estimate e(x) = 0.18 x^-6.3 (solve.resolution) against an error measured here: the
+    paper's case (pinned, sleeve, sliding ends) at eta = 1e7, where the exact reference has n_cr = 18,
+    on n_x = 35 / 48 rod elements (x = 1.94 / 2.67 per half-wave; measured -2.8e-3 / -4.0e-4)."""
     from fem_rodmatrix.solve.resolution import estimated_error
 
-    for x, measured in ((1.45, 1.7e-2), (1.94, 3.0e-3), (2.67, 4.0e-4)):
-        assert 0.7 < estimated_error(x) / measured < 1.3, (x, estimated_error(x), measured)
+    case, eta = make_case(), 1e7
+    ref = exact_reference(case, eta, "pinned", n=1)[0]
+    res = build(case, n_x=n_x, n_r=24).solve(eta, "pinned", n_modes=4)
+    assert res.critical_n == 18
+    measured = abs(res.f_cr / ref - 1)
+    assert 0.7 < estimated_error(n_x / 18) / measured < 1.3, (n_x, estimated_error(n_x / 18), measured)
+
+
+def test_error_model_for_the_displacement_form():
+    """Values of the fit itself (solve.resolution docstring: nu = 0.495, x = 8 measured 7.5e-4)."""
+    from fem_rodmatrix.solve.resolution import estimated_error
     assert estimated_error(8.0, "displacement", 0.495) == pytest.approx(9.8e-4, rel=0.3)  # measured 7.5e-4
     assert math.isinf(__import__("fem_rodmatrix.solve.resolution", fromlist=["x"]).elements_needed(
         1e-6, "displacement", 0.499))
