@@ -101,17 +101,17 @@ def ritz_comparison(model, comm, out=print):
 
     exact = {}
     for ends in ("pinned", "clamped"):
-        q = condensed_buckling_modes(model.s1, model.k_rod, model.k_g, ETA, model._free_rod_dofs(ends), 12)
+        q = condensed_buckling_modes(model.s1, model.k_rod, model.k_g, ETA, model.free_rod_dofs(ends), 12)
         exact[ends] = q.f
     t_rod = model.timings["condensation"]
-    record = {"ritz": [], "rod_dofs_rhs": model.n_r, "rod_dofs_condensation_s": t_rod}
+    record = {"ritz": [], "rod_dofs_rhs": model.n_rod_dofs, "rod_dofs_condensation_s": t_rod}
     if comm.rank == 0:
-        out(f"  condensation on all rod dofs: {model.n_r} rhs, {t_rod:.2f} s (serves both rod ends)")
+        out(f"  condensation on all rod dofs: {model.n_rod_dofs} rhs, {t_rod:.2f} s (serves both rod ends)")
     for m in (8, 16, 24):
         for ends in ("pinned", "clamped"):
             b = ritz_basis(model.beam, ends, m)
             t0 = time.perf_counter()
-            c = Condensation(model.k_ff, model.k_fr, model.k_rr, basis=b)
+            c = Condensation(model.blocks.k_ff, model.blocks.k_fr, model.blocks.k_rr, basis=b)
             dt = time.perf_counter() - t0
             p = condensed_buckling_modes(c.S1, model.k_rod, model.k_g, ETA, None, 12, basis=b)
             err = float(np.max((p.f[:8] - exact[ends][:8]) / exact[ends][:8]))

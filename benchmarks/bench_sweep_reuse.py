@@ -93,7 +93,7 @@ def _core_points(model, name, etas) -> list:
     resolution check)."""
     from fem_rodmatrix.solve.condensation import condensed_buckling_modes
 
-    free = model.beam.free_dofs("pinned") if name == "axisym" else model._free_rod_dofs("pinned")
+    free = model.beam.free_dofs("pinned") if name == "axisym" else model.free_rod_dofs("pinned")
     core_t = []
     for eta in etas:
         t1 = time.perf_counter()

@@ -52,16 +52,16 @@ def test_rigid_motions_cost_zero_energy(formulation):
     case = BucklingCase(eta=ETA, outer="free", matrix_ends="free")
     model = AxisymModel(case, MeridianMeshSpec(level="coarse"), formulation=formulation, method="full")
     mixed = formulation == "mixed"
-    k1 = dfc.assemble_csr(harmonic_energy_form(model.space, 0.495, mixed, 6))
+    k1 = dfc.assemble_csr(harmonic_energy_form(model.discretisation.space, 0.495, mixed, 6))
 
     def energy(fn):
-        u = dfc.interpolate_displacement(model.space, mixed, fn)
+        u = dfc.interpolate_displacement(model.discretisation.space, mixed, fn)
         return u @ (k1 @ u)
 
     def rounding_bound(fn):
         """What floating point can leave of an energy that is zero: the two sums of u^T K u are
         off by at most 2 n eps |u|^T |K| |u| (Higham, Accuracy and Stability, sec 3.1)."""
-        u = np.abs(dfc.interpolate_displacement(model.space, mixed, fn))
+        u = np.abs(dfc.interpolate_displacement(model.discretisation.space, mixed, fn))
         return 2 * u.size * np.finfo(float).eps * (u @ (abs(k1) @ u))
 
     bending = energy(lambda x: np.vstack([0 * x[0], np.sin(np.pi * x[0]), -np.sin(np.pi * x[0])]))

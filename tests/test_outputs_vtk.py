@@ -38,8 +38,8 @@ def _write(kind: str, directory: Path):
     from fem_rodmatrix.fem.solid3d import Solid3DModel, mesh_spec_3d
 
     model = Solid3DModel(CASE, mesh_spec_3d("coarse", kind, SLEEVE))
-    result = model.solve(ETA, "pinned", 2)
-    return result, model.write_vtk(directory, result, n_modes=2)
+    solution = model.solve_with_vectors(ETA, "pinned", 2)
+    return solution.result, model.write_modes(directory, solution, n_modes=2)
 
 
 @pytest.fixture(scope="module", params=["axisym", "line", "surface"])

@@ -109,7 +109,7 @@ def test_no_mode_supported_on_constrained_dofs(line_model, ends):
     values, q, residuals, _ = line_model.eigenpairs(ETA, ends, 10, "full")
     vc, _, _, _ = line_model.eigenpairs(ETA, ends, 10, "condensed")
     kg = line_model.k_g.toarray()
-    cons = line_model._constrained_rod_dofs(ends)
+    cons = line_model.constrained_rod_dofs(ends)
     for j in range(q.shape[1]):
         energy = q[:, j] @ kg @ q[:, j]
         assert energy > 1e-6 * (q[:, j] @ q[:, j]), j
@@ -127,11 +127,11 @@ def test_ritz_basis_gives_upper_bounds(line_model):
     from fem_rodmatrix.solve.condensation import Condensation, condensed_buckling_modes
 
     m = line_model
-    ref = condensed_buckling_modes(m.s1, m.k_rod, m.k_g, ETA, m._free_rod_dofs("clamped"), 8).f
+    ref = condensed_buckling_modes(m.s1, m.k_rod, m.k_g, ETA, m.free_rod_dofs("clamped"), 8).f
     full_b = ritz_basis(m.beam, "clamped", m.beam.ndofs)  # all free dofs of one plane
     small_b = ritz_basis(m.beam, "clamped", 12)
     for b, tol in ((full_b, 1e-8), (small_b, None)):
-        c = Condensation(m.k_ff, m.k_fr, m.k_rr, basis=b, factorisation=m.condensation.ksp)
+        c = Condensation(m.blocks.k_ff, m.blocks.k_fr, m.blocks.k_rr, basis=b, factorisation=m.condensation.ksp)
         assert "factorisation" not in c.timings
         f = condensed_buckling_modes(c.S1, m.k_rod, m.k_g, ETA, None, 8, basis=b).f
         if tol:

@@ -50,7 +50,7 @@ def test_sweep_writes_parsable_outputs_with_units(tmp_path):
 def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     study = load_study("template", SMALL)
     calls = []
-    original = backends.WinklerPrepared.solve
+    original = backends.SweepModel.solve
 
     def counting(self, eta, ends):
         calls.append(eta)
@@ -58,7 +58,7 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
             raise KeyboardInterrupt  # the user kills the sweep during point 5
         return original(self, eta, ends)
 
-    monkeypatch.setattr(backends.WinklerPrepared, "solve", counting)
+    monkeypatch.setattr(backends.SweepModel, "solve", counting)
     with pytest.raises(KeyboardInterrupt):
         run_sweep(study, tmp_path, log=quiet)
     assert len(read_rows(tmp_path)) == 4  # lost only the running point
@@ -67,7 +67,7 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     with open(tmp_path / "results.jsonl", "a") as fh:
         fh.write('{"point_id": "trunc')
     calls.clear()
-    monkeypatch.setattr(backends.WinklerPrepared, "solve", lambda self, eta, ends: (calls.append(eta), original(self, eta, ends))[1])
+    monkeypatch.setattr(backends.SweepModel, "solve", lambda self, eta, ends: (calls.append(eta), original(self, eta, ends))[1])
     rows = run_sweep(study, tmp_path, log=quiet)
     total = len(study.cases) * len(study.ends) * 4
     assert len(calls) == total - 4 and len(rows) == total

@@ -187,7 +187,7 @@ def test_full_disk_while_writing_tables_is_one_error_naming_the_file_and_leaves_
     assert len(read_rows(tmp_path)) == 12  # the journal is intact: a resume needs no recomputation
     monkeypatch.undo()
     calls = []
-    monkeypatch.setattr(backends.WinklerPrepared, "solve", lambda *a: calls.append(a) or pytest.fail("recomputed"))
+    monkeypatch.setattr(backends.SweepModel, "solve", lambda *a: calls.append(a) or pytest.fail("recomputed"))
     assert len(run_sweep(load_study("template", TINY), tmp_path, log=quiet)) == 12 and not calls
 
 
@@ -238,7 +238,7 @@ def test_tables_are_written_once_per_sweep_not_once_per_point(tmp_path, monkeypa
 
 # ---------------------------------------------------------------------------------- interruption
 def test_ctrl_c_saves_the_tables_and_says_how_to_resume(tmp_path, monkeypatch, capsys):
-    original = backends.WinklerPrepared.solve
+    original = backends.SweepModel.solve
     calls = []
 
     def interrupted(self, eta, ends):
@@ -247,7 +247,7 @@ def test_ctrl_c_saves_the_tables_and_says_how_to_resume(tmp_path, monkeypatch, c
             raise KeyboardInterrupt
         return original(self, eta, ends)
 
-    monkeypatch.setattr(backends.WinklerPrepared, "solve", interrupted)
+    monkeypatch.setattr(backends.SweepModel, "solve", interrupted)
     assert main(["sweep", "--study", "template", "--set", "eta.points=3", "--out", str(tmp_path)]) == 130
     captured = capsys.readouterr()
     assert "interrupted: 5 of 12 points saved; run the same command to resume" in captured.err
@@ -259,7 +259,7 @@ def test_ctrl_c_saves_the_tables_and_says_how_to_resume(tmp_path, monkeypatch, c
 
 def test_gmsh_import_does_not_disable_ctrl_c():
     """gmsh 4.8 sets SIGINT to SIG_DFL on import (Ctrl-C killed sweeps with exit 130 and no message)."""
-    code = ("import signal, sys; from fem_rodmatrix import backends; backends._load_fe_backends(); "
+    code = ("import signal, sys; from fem_rodmatrix import models; models.model_entry('axisym').load(); "
             "print('gmsh' in sys.modules, signal.getsignal(signal.SIGINT) is signal.default_int_handler)")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=120)
     assert proc.stdout.split() == ["True", "True"], proc.stderr[-1000:]
@@ -267,9 +267,9 @@ def test_gmsh_import_does_not_disable_ctrl_c():
 
 def test_sigint_to_a_running_cli_sweep_exits_130_with_the_message(tmp_path):
     """A real SIGINT (as Ctrl-C sends) to a sweep whose points are slow."""
-    code = ("import sys, time; from fem_rodmatrix import backends; orig = backends.WinklerPrepared.solve\n"
+    code = ("import sys, time; from fem_rodmatrix import backends; orig = backends.SweepModel.solve\n"
             "def slow(self, eta, ends):\n    time.sleep(0.2); return orig(self, eta, ends)\n"
-            "backends.WinklerPrepared.solve = slow\n"
+            "backends.SweepModel.solve = slow\n"
             "from fem_rodmatrix.cli import main; sys.exit(main(sys.argv[1:]))")
     proc = subprocess.Popen([sys.executable, "-c", code, "sweep", "--study", "template", "--set", "eta.points=10",
                              "--out", str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -335,13 +335,13 @@ def test_modes_csv_reads_with_pandas(tmp_path):
 
 
 def test_row_warnings_reach_stderr_once_per_case_and_the_log_file(tmp_path, monkeypatch, capsys):
-    original = backends.WinklerPrepared.solve
+    original = backends.SweepModel.solve
 
     def warned(self, eta, ends):
         return dataclasses.replace(original(self, eta, ends),
                                    warnings=(f"under-resolved: estimated f error {eta / 1e7:.3g}%",))
 
-    monkeypatch.setattr(backends.WinklerPrepared, "solve", warned)
+    monkeypatch.setattr(backends.SweepModel, "solve", warned)
     console.reset_warnings()
     run_sweep(load_study("template", TINY), tmp_path, log=quiet)
     lines = [line for line in capsys.readouterr().err.splitlines() if "warning:" in line]
@@ -354,7 +354,7 @@ def test_resume_completes_missing_mode_shapes_preparing_only_cases_that_lack_the
     """Issue: a resumed sweep never re-rendered cases whose points were all done (10 of 12 PNGs)."""
     prepared, written = [], []
 
-    class Shapes(backends.WinklerPrepared):
+    class Shapes(backends.SweepModel):
         def __init__(self, study, case):
             prepared.append(case.label)
             super().__init__(study, case)
@@ -364,7 +364,8 @@ def test_resume_completes_missing_mode_shapes_preparing_only_cases_that_lack_the
             (Path(directory) / "mode_00.vtk").write_text("vtk")
             return ["f = 1"]
 
-    monkeypatch.setitem(backends._BACKENDS, "winkler", Shapes)
+    monkeypatch.setattr(backends, "SweepModel", Shapes)
+    monkeypatch.setattr(backends, "writes_mode_shapes", lambda model: True)
     monkeypatch.setattr("fem_rodmatrix.post.render.render_modes_isolated", lambda d, n, t: [])
     study = load_study("template", TINY)
     run_sweep(study, tmp_path, log=quiet)

@@ -1,27 +1,24 @@
 """``fem-rodmatrix buckle``: linear buckling of the rod in the matrix by an FE model.
 
-Models are dispatched through ``MODEL_RUNNERS``: ``"module:function"`` strings, imported only when
-used (dolfinx stays out of ``--help``). A runner has the signature
-``runner(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult`` and reads its own mesh
-options from ``args``; every model shares the case, solver, output and JSON code below.
+The FE models come from the registry (:mod:`fem_rodmatrix.models`, imported only when used: dolfinx
+stays out of ``--help``). The parsed options become a BucklingCase, a SolverSpec and registry
+:class:`~fem_rodmatrix.models.ModelOptions` here (nothing outside ``commands/`` reads argparse); every
+model shares the case, solver, output and JSON code below.
 """
 
 from __future__ import annotations
 
-import importlib
-
-from .. import console
+from .. import console, models
 from ..config import (COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, eta_from_matrix_modulus,
                       matrix_youngs_modulus_pa)
 from ..errors import (ParameterError, require_choice, require_integer_at_least, require_nonnegative,
                       require_open_interval)
 from .common import add_rod_matrix_options, choice_option, print_json, rod_matrix_from_args
 
-#: model name -> "module:function" (the 3D model plugs in here)
-MODEL_RUNNERS = {
-    "axisym": "fem_rodmatrix.fem.axisym:buckle_from_args",
-    "3d": "fem_rodmatrix.fem.solid3d:run_buckle_3d",
-}
+#: the FE models of the registry (``winkler`` has its own command)
+FE_MODELS = models.model_names(finite_element=True)
+#: distinct modes written by --vtk at most
+VTK_MODES = 4
 
 
 SOLVERS = ("condensed", "full")
@@ -40,7 +37,7 @@ def register(subparsers) -> None:
         "(0 = bare rod). Defaults: the paper's FE case, pinned rod, sliding matrix ends, outer "
         "surface held laterally (sleeve). Stage times go to stderr, results to stdout.",
     )
-    choice_option(p, "--model", MODEL_RUNNERS, "axisym: harmonic meridian model (fast; exact 3D physics for "
+    choice_option(p, "--model", FE_MODELS, "axisym: harmonic meridian model (fast; exact 3D physics for "
                   "this axisymmetric geometry); 3d: gmsh cylinder, 3D elasticity", default="axisym")
     stiffness = p.add_mutually_exclusive_group(required=True)
     stiffness.add_argument("--eta", type=float, help="dimensionless matrix stiffness E_m L^4/(E_r I_r), "
@@ -100,15 +97,26 @@ def case_from_args(args):
     return case, solver
 
 
-def load_runner(model: str):
-    require_choice("model", model, tuple(MODEL_RUNNERS))
-    module_name, func = MODEL_RUNNERS[model].split(":")
-    return getattr(importlib.import_module(module_name), func)
+def model_options_from_args(args, solver) -> models.ModelOptions:
+    """Registry options (mesh level and overrides, formulation, solver) from the parsed options."""
+    return models.ModelOptions(level=args.level, coupling=args.coupling, rod_element_size_m=args.rod_element_size_m,
+                               n_x=args.n_x, n_r=args.n_r, refine=args.refine, cell=args.cell,
+                               formulation=args.formulation or "mixed", method=solver.method)
+
+
+def solve_from_args(args, case, solver):
+    """Prepare the ``--model`` for the case's geometry, solve at its eta and ends, write ``--vtk``."""
+    options = model_options_from_args(args, solver)  # each model checks its formulations
+    prepared = models.prepare(args.model, case.geometry, options, defaults=case)
+    solution = prepared.solve_with_vectors(case.eta, case.ends, solver.n_modes, solver.global_threshold)
+    if args.vtk:
+        prepared.write_modes(args.vtk, solution, n_modes=VTK_MODES)
+    return solution.result
 
 
 def run(args) -> int:
     case, solver = case_from_args(args)
-    require_choice("model", args.model, tuple(MODEL_RUNNERS))
+    require_choice("model", args.model, FE_MODELS)
     if args.model == "axisym" and args.coupling != "surface":
         raise ParameterError("coupling", args.coupling, "surface for --model axisym (the harmonic model "
                              "resolves the rod radius)")
@@ -121,8 +129,7 @@ def run(args) -> int:
     from .common import precheck_resolution
 
     precheck_resolution(case.rod, case.matrix, case.eta, case.ends, case.matrix_ends, n_axial, n_r)
-    runner = load_runner(args.model)
-    result = runner(args, case, solver)
+    result = solve_from_args(args, case, solver)
     console.info(f"eigensolve: {dict(result.timings_s).get('eigen', 0.0):.2f} s")
     if _rank() != 0:
         return 0
@@ -138,18 +145,16 @@ def run(args) -> int:
 def _axial_and_radial_counts(args, case) -> tuple[int, int | None]:
     """Rod elements along the axis and (axisym) radial layers of the mesh the options select, before
     any mesh is built; checks the 3D mesh budget on the way."""
+    options = models.ModelOptions(level=args.level, coupling=args.coupling, rod_element_size_m=args.rod_element_size_m,
+                                  n_x=args.n_x, n_r=args.n_r, refine=args.refine, cell=args.cell)
     if args.model == "axisym":  # MeridianMeshSpec checks the level (naming it "mesh level")
-        from ..fem.axisym import mesh_spec_from_args
-
-        n_x, n_r = mesh_spec_from_args(args).counts(case.rod.length_m)[:2]
+        n_x, n_r = models.mesh_spec("axisym", case.geometry, options).counts(case.rod.length_m)[:2]
         return int(n_x), int(n_r)
     require_choice("level", args.level, LEVELS)
-    from ..fem.solid3d import mesh_spec_3d
     from ..mesh.spec import resolve_sizes
     from .common import check_3d_mesh_budget
 
-    overrides = {} if args.rod_element_size_m is None else {"rod_element_size_m": args.rod_element_size_m}
-    spec = mesh_spec_3d(args.level, args.coupling, case.matrix, **overrides)
+    spec = models.mesh_spec("3d", case.geometry, options)
     check_3d_mesh_budget(case.rod, case.matrix, spec)
     return int(resolve_sizes(case.rod, case.matrix, spec, warn=False).axial_layers), None
 

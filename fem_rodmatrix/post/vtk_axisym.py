@@ -21,7 +21,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError
 from . import vtk_files as vf
 
 N_THETA = 48
@@ -32,12 +31,13 @@ def _lattice(values, tol=1e-9):
     return np.unique(np.round(values / tol) * tol)
 
 
-def revolved_grid(model, field: np.ndarray, n_theta: int = N_THETA):
-    """Points (n_x, n_r, n_t, 3) in units of L, displacement (same, 3) and amplitudes (U, V, W) on
-    the P2 lattice, at the angles ``2 pi k / n_t`` (no repeated seam)."""
-    from ..dolfinx_compat import fem as dfc
+def revolved_grid(discretisation, field: np.ndarray, n_theta: int = N_THETA):
+    """Points (axial, radial, angular lattice points, 3) in units of L, displacement (same, 3) and amplitudes (U, V, W) on
+    the P2 lattice, at the angles ``2 pi k / n_theta`` (no repeated seam); ``discretisation``: the
+    harmonic model (its ``space`` and ``mixed``)."""
+    from ..dolfinx_compat import fem as fem_compat
 
-    comps = [dfc.all_component_dofs(model.space, model.mixed, c) for c in range(3)]
+    comps = [fem_compat.all_component_dofs(discretisation.space, discretisation.mixed, c) for c in range(3)]
     coords = comps[0][1]
     xs, rs = _lattice(coords[:, 0]), _lattice(coords[:, 1])
     amp = np.zeros((3, xs.size, rs.size))
@@ -55,14 +55,15 @@ def revolved_grid(model, field: np.ndarray, n_theta: int = N_THETA):
     return pts, u, uvw
 
 
-def lattice_hexahedra(n_x: int, n_r: int, n_t: int) -> np.ndarray:
-    """VTK hexahedra (m, 8) of a lattice indexed ``(i * n_r + j) * n_t + k``, periodic in k."""
-    i, j, k = np.meshgrid(np.arange(n_x - 1), np.arange(n_r - 1), np.arange(n_t), indexing="ij")
+def lattice_hexahedra(n_axial: int, n_radial: int, n_angles: int) -> np.ndarray:
+    """VTK hexahedra (m, 8) of a lattice of points indexed ``(i * n_radial + j) * n_angles + k``,
+    periodic in k."""
+    i, j, k = np.meshgrid(np.arange(n_axial - 1), np.arange(n_radial - 1), np.arange(n_angles), indexing="ij")
     i, j, k = i.ravel(), j.ravel(), k.ravel()
-    k1 = (k + 1) % n_t
+    k1 = (k + 1) % n_angles
 
     def node(a, b, c):
-        return (a * n_r + b) * n_t + c
+        return (a * n_radial + b) * n_angles + c
 
     return np.column_stack([node(i, j, k), node(i, j + 1, k), node(i, j + 1, k1), node(i, j, k1),
                             node(i + 1, j, k), node(i + 1, j + 1, k), node(i + 1, j + 1, k1), node(i + 1, j, k1)])
@@ -75,25 +76,31 @@ def _write_matrix(path: Path, pts, u, uvw, length_m: float, meta: dict) -> Path:
                            {"harmonic_amplitudes_uvw": uvw.reshape(-1, 3)})
 
 
-def write_axisym_modes(directory, model, result, n_modes: int = 4, n_theta: int = N_THETA) -> list:
-    """Write the lowest ``n_modes`` modes of the model's last solve; returns the file paths."""
+def write_revolved_modes(directory, discretisation, result, picks: list, n_theta: int = N_THETA) -> list[Path]:
+    """Write ``picks`` ((ModeRecord, rod dofs, harmonic dof vector) each, ascending f) of ``result``
+    revolved into 3D; ``discretisation``: the harmonic model (its ``space``, ``mixed``, ``beam``).
+    Rank 0 writes (every rank holds the same serial solution); returns the paths."""
     from mpi4py import MPI
 
-    if getattr(model, "last_rod", None) is None:
-        raise ParameterError("vtk", str(directory), "a model that has been solved first")
-    if MPI.COMM_WORLD.rank != 0:  # every rank holds the same serial solution
+    if MPI.COMM_WORLD.rank != 0:
         return []
     out = vf.prepare_directory(directory)
-    modes = sorted(result.modes, key=lambda m: m.f)  # = the order of the model's eigenvectors (ascending)
     length = result.rod.length_m
-    x = np.linspace(0.0, 1.0, 20 * model.beam.n_elements + 1)
+    beam = discretisation.beam
+    x = np.linspace(0.0, 1.0, 20 * beam.n_elements + 1)
     paths, metas = [], []
-    for j, field in enumerate(model.mode_fields(min(n_modes, len(modes)))):
-        q = model.last_rod[:, j]
-        scale = 1.0 / max(np.max(np.abs(model.beam.evaluate(q, x))), np.finfo(float).tiny)
-        pts, u, uvw = revolved_grid(model, field * scale, n_theta)
-        meta = vf.mode_field_data(result, modes[j], j)
+    for j, (mode, q, field) in enumerate(picks):
+        scale = 1.0 / max(np.max(np.abs(beam.evaluate(q, x))), np.finfo(float).tiny)
+        pts, u, uvw = revolved_grid(discretisation, field * scale, n_theta)
+        meta = vf.mode_field_data(result, mode, j)
         paths.append(_write_matrix(out / vf.matrix_name(j), pts, u, uvw, length, meta))
-        paths.append(vf.write_rod(out / vf.rod_name(j), x * length, model.beam.evaluate(q * scale, x), 0 * x, meta))
+        paths.append(vf.write_rod(out / vf.rod_name(j), x * length, beam.evaluate(q * scale, x), 0 * x, meta))
         metas.append(meta)
     return paths + [vf.write_collection(out, metas)] if metas else paths
+
+
+def write_axisym_modes(directory, model, solved, n_modes: int = 4, n_theta: int = N_THETA) -> list[Path]:
+    """Write the lowest ``n_modes`` modes of ``solved`` (a :class:`~fem_rodmatrix.core.Solution` of the
+    prepared harmonic ``model``, or its BucklingResult, then solved again); returns the file paths."""
+    result = getattr(solved, "result", solved)
+    return write_revolved_modes(directory, model.discretisation, result, model.mode_vectors(solved, n_modes), n_theta)

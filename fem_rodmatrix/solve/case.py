@@ -48,9 +48,42 @@ def constrained_faces(matrix_ends: str, outer: str) -> list[tuple]:
 
 
 @dataclass(frozen=True)
+class Geometry:
+    """What a model is prepared for: the rod, the matrix cylinder and its boundary conditions (no
+    per-solve values: eta, rod ends and the mode count are arguments of ``solve``). Defaults: the
+    paper's FE case, sliding matrix ends, outer surface held laterally (docs/theory.md section 3)."""
+
+    outer: str = "sleeve"
+    matrix_ends: str = "sliding"
+    rod: RodSpec = field(default_factory=RodSpec)
+    matrix: MatrixSpec = field(default_factory=MatrixSpec)
+
+    def __post_init__(self):
+        require_choice("outer", self.outer, OUTER_SURFACE)
+        require_choice("matrix_ends", self.matrix_ends, MATRIX_ENDS)
+        self.matrix.check_contains(self.rod)
+
+    @property
+    def a_over_l(self) -> float:
+        """Dimensionless rod radius a / L."""
+        return self.rod.radius_m / self.rod.length_m
+
+    @property
+    def r_over_l(self) -> float:
+        """Dimensionless matrix radius R / L."""
+        return self.matrix.radius_m / self.rod.length_m
+
+
+def as_geometry(spec: "Geometry | BucklingCase") -> Geometry:
+    """The geometry of a :class:`Geometry` or of a :class:`BucklingCase` (its eta and ends dropped)."""
+    return spec if isinstance(spec, Geometry) else spec.geometry
+
+
+@dataclass(frozen=True)
 class BucklingCase:
-    """One linear buckling problem (defaults: the paper's FE case, pinned rod, sliding matrix ends,
-    outer surface held laterally as the paper's FE curves imply, docs/theory.md section 3).
+    """A :class:`Geometry` with default per-solve values (eta, rod ends): a convenience for callers
+    that solve one problem (defaults: the paper's FE case, pinned rod, sliding matrix ends, outer
+    surface held laterally as the paper's FE curves imply, docs/theory.md section 3).
 
     ``eta = E_m L^4 / (E_r I_r)`` (Su et al. 2014, eq 1); ``eta = 0`` is the bare rod.
     """
@@ -70,14 +103,19 @@ class BucklingCase:
         self.matrix.check_contains(self.rod)
 
     @property
+    def geometry(self) -> Geometry:
+        """The geometry of this case (what a model is prepared for)."""
+        return Geometry(outer=self.outer, matrix_ends=self.matrix_ends, rod=self.rod, matrix=self.matrix)
+
+    @property
     def a_over_l(self) -> float:
         """Dimensionless rod radius a / L."""
-        return self.rod.radius_m / self.rod.length_m
+        return self.geometry.a_over_l
 
     @property
     def r_over_l(self) -> float:
         """Dimensionless matrix radius R / L."""
-        return self.matrix.radius_m / self.rod.length_m
+        return self.geometry.r_over_l
 
 
 @dataclass(frozen=True)

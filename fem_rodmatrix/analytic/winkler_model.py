@@ -1,0 +1,44 @@
+"""The ``winkler`` model of the registry (:mod:`fem_rodmatrix.models`): the rod on the foundation
+``options.foundation``, each sine mode with its own K_n (exact to round-off, no dofs)."""
+
+from __future__ import annotations
+
+import time
+
+from ..result import BucklingResult, ModeRecord
+from .reference import winkler_spectrum
+
+
+def spectrum(geometry, foundation: str, eta: float, ends: str, n_modes: int):
+    """The analytic spectrum (an ``outer = fixed`` surface is held laterally like ``sleeve``)."""
+    outer = geometry.outer if geometry.outer != "fixed" else "sleeve"
+    result, _ = winkler_spectrum(eta, ends, geometry.rod, geometry.matrix, foundation, outer, "per-mode", n_modes)
+    return result
+
+
+class WinklerPrepared:
+    """Rod on a Winkler foundation: nothing to prepare; ``solve`` evaluates the spectrum."""
+
+    dofs = 0
+
+    def __init__(self, geometry, foundation: str):
+        self.geometry, self.foundation = geometry, foundation
+
+    def solve(self, eta: float, ends: str = "pinned", n_modes: int = 6, global_threshold: float = 0.5,
+              method: str | None = None) -> BucklingResult:
+        """The analytic spectrum as a BucklingResult (every mode local, in any lateral plane)."""
+        t0 = time.perf_counter()
+        modes = spectrum(self.geometry, self.foundation, eta, ends, n_modes).modes()
+        exact = self.foundation == "exact-finite"
+        g = self.geometry
+        return BucklingResult(
+            model="winkler", coupling=None, eta=eta, ends=ends,
+            outer=g.outer if exact else None, matrix_ends=g.matrix_ends if exact else None,
+            modes=tuple(ModeRecord(float(m["f"]), int(m["n"]), "any", "local") for m in modes),
+            dofs=0, wall_time_s=time.perf_counter() - t0, residual_max=0.0, solver="analytic",
+            rod=g.rod, matrix=g.matrix, mesh=(("foundation", self.foundation),))
+
+
+def prepare(geometry, options, defaults=None) -> WinklerPrepared:
+    """Registry entry: the Winkler model of ``geometry`` on ``options.foundation``."""
+    return WinklerPrepared(geometry, options.foundation)

@@ -1,0 +1,110 @@
+"""The one model registry: name -> how to prepare it (used by ``buckle``, ``sweep`` and the API).
+
+Each entry names a module, imported on first use (dolfinx and gmsh only for the FE models), with
+
+* ``prepare(geometry, options, defaults=None)`` -> a prepared model whose
+  ``solve(eta, ends, n_modes=6, global_threshold=0.5, method=None)`` returns a
+  :class:`~fem_rodmatrix.result.BucklingResult` (:class:`~fem_rodmatrix.core.PreparedModel` for the
+  FE models);
+* for the FE models, ``mesh_spec(geometry, options)``: the mesh the options select, without
+  building it (pre-flight checks).
+
+``geometry`` is a :class:`~fem_rodmatrix.solve.case.Geometry`; ``options`` a :class:`ModelOptions`
+(discretisation and solver choices, never per-solve values). Importing gmsh (4.8) resets SIGINT to
+the default action; the FE modules are loaded with gmsh imported first and Python's handler put back.
+"""
+
+from __future__ import annotations
+
+import importlib
+import signal
+import threading
+from dataclasses import dataclass
+from types import ModuleType
+
+from .errors import ParameterError
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """Discretisation and solver choices of a prepared model (each model reads the ones it has).
+
+    ``level`` (coarse/default/fine), ``coupling`` (3d: surface/line), ``rod_element_size_m``
+    (element length along the rod, m; overrides the level), ``n_x``/``n_r``/``refine``/``cell``
+    (axisym meridian overrides: axial and radial element counts, uniform refinements, cell type),
+    ``formulation`` (mixed/displacement), ``method`` (condensed/full), ``foundation`` (winkler)."""
+
+    level: str = "default"
+    coupling: str = "surface"
+    rod_element_size_m: float | None = None
+    n_x: int | None = None
+    n_r: int | None = None
+    refine: int = 0
+    cell: str = "triangle"
+    formulation: str = "mixed"
+    method: str = "condensed"
+    foundation: str = "exact-finite"
+
+
+@dataclass(frozen=True)
+class ModelEntry:
+    """One registered model: its module (see the module docstring) and what it can do."""
+
+    name: str
+    summary: str
+    module: str
+    finite_element: bool
+    writes_mode_shapes: bool
+
+    def load(self) -> ModuleType:
+        """The model's module (FE models: gmsh imported first, the SIGINT handler kept)."""
+        if self.finite_element:
+            _import_gmsh_keeping_sigint()
+        return importlib.import_module(self.module)
+
+
+MODELS: dict[str, ModelEntry] = {
+    "winkler": ModelEntry("winkler", "rod on a Winkler foundation (analytic, each sine mode its own K_n)",
+                          "fem_rodmatrix.analytic.winkler_model", finite_element=False, writes_mode_shapes=False),
+    "axisym": ModelEntry("axisym", "harmonic meridian model (exact 3D physics for this axisymmetric geometry)",
+                         "fem_rodmatrix.fem.axisym", finite_element=True, writes_mode_shapes=True),
+    "3d": ModelEntry("3d", "gmsh cylinder, 3D elasticity, two-plane beam",
+                     "fem_rodmatrix.fem.solid3d", finite_element=True, writes_mode_shapes=True),
+}
+
+
+def model_names(finite_element: bool | None = None) -> tuple[str, ...]:
+    """Registered names (only the FE ones, or only the others, when asked)."""
+    return tuple(n for n, e in MODELS.items() if finite_element is None or e.finite_element == finite_element)
+
+
+def model_entry(name: str, parameter: str = "model") -> ModelEntry:
+    """The entry of ``name`` (ParameterError naming ``parameter`` for an unknown model)."""
+    try:
+        return MODELS[name]
+    except KeyError:
+        raise ParameterError(parameter, name, "one of " + ", ".join(sorted(MODELS))) from None
+
+
+def prepare(name: str, geometry, options: ModelOptions | None = None, defaults=None, parameter: str = "model"):
+    """Prepare model ``name`` for ``geometry`` (``defaults``: a BucklingCase giving default eta/ends)."""
+    return model_entry(name, parameter).load().prepare(geometry, options or ModelOptions(), defaults)
+
+
+def mesh_spec(name: str, geometry, options: ModelOptions | None = None):
+    """The mesh spec an FE model would build for ``options`` (nothing is meshed)."""
+    entry = model_entry(name)
+    if not entry.finite_element:
+        raise ParameterError("model", name, "an FE model (" + ", ".join(model_names(True)) + ")")
+    return importlib.import_module(entry.module).mesh_spec(geometry, options or ModelOptions())
+
+
+def _import_gmsh_keeping_sigint() -> None:
+    """Import gmsh and put back the SIGINT handler its import replaces."""
+    before = signal.getsignal(signal.SIGINT)
+    try:
+        import gmsh  # noqa: F401
+    except ImportError:  # the FE models say so when they need it
+        pass
+    if threading.current_thread() is threading.main_thread() and before is not None:
+        signal.signal(signal.SIGINT, before)
