@@ -14,10 +14,16 @@ from __future__ import annotations
 import signal
 import threading
 import time
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from . import models
 from .solve.case import Geometry
 from .study import CaseSpec, StudySpec
+
+if TYPE_CHECKING:
+    from .analytic.spectrum import Spectrum
+    from .result import BucklingResult
 
 
 def case_geometry(study: StudySpec, case: CaseSpec) -> Geometry:
@@ -31,7 +37,7 @@ def case_options(case: CaseSpec) -> models.ModelOptions:
                                foundation=case.foundation)
 
 
-def winkler_case_spectrum(study: StudySpec, case: CaseSpec, eta: float, ends: str):
+def winkler_case_spectrum(study: StudySpec, case: CaseSpec, eta: float, ends: str) -> Spectrum:
     """The spectrum of a ``winkler`` case (``case.foundation``, each sine mode its own K_n)."""
     from .analytic.winkler_model import spectrum
 
@@ -49,11 +55,11 @@ class SweepModel:
         self.dofs = int(self.prepared.dofs)
         self.prepare_time_s = time.perf_counter() - t0 if entry.finite_element else 0.0
 
-    def solve(self, eta: float, ends: str):
+    def solve(self, eta: float, ends: str) -> BucklingResult:
         """The model's :class:`~fem_rodmatrix.result.BucklingResult` at (eta, ends)."""
         return self.prepared.solve(eta, ends, n_modes=self.case.modes)
 
-    def write_vtk(self, directory, eta: float, ends: str, n_modes: int = 2) -> list:
+    def write_vtk(self, directory: str | Path, eta: float, ends: str, n_modes: int = 2) -> list:
         """Solve at (eta, ends) and write the lowest modes as VTK (matrix field + rod polyline); the
         modes' one-line descriptions."""
         solution = self.prepared.solve_with_vectors(eta, ends, n_modes=self.case.modes)

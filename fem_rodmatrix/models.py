@@ -21,8 +21,12 @@ import signal
 import threading
 from dataclasses import dataclass
 from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 from .errors import ParameterError
+
+if TYPE_CHECKING:
+    from .solve.case import BucklingCase, Geometry
 
 
 @dataclass(frozen=True)
@@ -86,12 +90,13 @@ def model_entry(name: str, parameter: str = "model") -> ModelEntry:
         raise ParameterError(parameter, name, "one of " + ", ".join(sorted(MODELS))) from None
 
 
-def prepare(name: str, geometry, options: ModelOptions | None = None, defaults=None, parameter: str = "model"):
+def prepare(name: str, geometry: Geometry, options: ModelOptions | None = None, defaults: BucklingCase | None = None,
+            parameter: str = "model") -> Any:
     """Prepare model ``name`` for ``geometry`` (``defaults``: a BucklingCase giving default eta/ends)."""
     return model_entry(name, parameter).load().prepare(geometry, options or ModelOptions(), defaults)
 
 
-def mesh_spec(name: str, geometry, options: ModelOptions | None = None):
+def mesh_spec(name: str, geometry: Geometry, options: ModelOptions | None = None) -> Any:
     """The mesh spec an FE model would build for ``options`` (nothing is meshed)."""
     entry = model_entry(name)
     if not entry.finite_element:

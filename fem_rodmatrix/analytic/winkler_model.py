@@ -4,12 +4,18 @@
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 from ..result import BucklingResult, ModeRecord
 from .reference import winkler_spectrum
 
+if TYPE_CHECKING:
+    from ..models import ModelOptions
+    from ..solve.case import Geometry
+    from .spectrum import Spectrum
 
-def spectrum(geometry, foundation: str, eta: float, ends: str, n_modes: int):
+
+def spectrum(geometry: Geometry, foundation: str, eta: float, ends: str, n_modes: int) -> Spectrum:
     """The analytic spectrum (an ``outer = fixed`` surface is held laterally like ``sleeve``)."""
     outer = geometry.outer if geometry.outer != "fixed" else "sleeve"
     result, _ = winkler_spectrum(eta, ends, geometry.rod, geometry.matrix, foundation, outer, "per-mode", n_modes)
@@ -21,7 +27,7 @@ class WinklerPrepared:
 
     dofs = 0
 
-    def __init__(self, geometry, foundation: str):
+    def __init__(self, geometry: Geometry, foundation: str):
         self.geometry, self.foundation = geometry, foundation
 
     def solve(self, eta: float, ends: str = "pinned", n_modes: int = 6, global_threshold: float = 0.5,
@@ -39,6 +45,6 @@ class WinklerPrepared:
             rod=g.rod, matrix=g.matrix, mesh=(("foundation", self.foundation),))
 
 
-def prepare(geometry, options, defaults=None) -> WinklerPrepared:
+def prepare(geometry: Geometry, options: ModelOptions, defaults: object = None) -> WinklerPrepared:
     """Registry entry: the Winkler model of ``geometry`` on ``options.foundation``."""
     return WinklerPrepared(geometry, options.foundation)

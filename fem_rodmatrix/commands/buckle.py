@@ -8,12 +8,18 @@ model shares the case, solver, output and JSON code below.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .. import console, models
 from ..config import (COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, eta_from_matrix_modulus,
                       matrix_youngs_modulus_pa)
 from ..errors import (ParameterError, require_choice, require_integer_at_least, require_nonnegative,
                       require_open_interval)
 from .common import add_rod_matrix_options, choice_option, print_json, rod_matrix_from_args
+
+if TYPE_CHECKING:
+    from ..result import BucklingResult
+    from ..solve.case import BucklingCase, SolverSpec
 
 #: the FE models of the registry (``winkler`` has its own command)
 FE_MODELS = models.model_names(finite_element=True)
@@ -75,7 +81,7 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def case_from_args(args):
+def case_from_args(args) -> tuple[BucklingCase, SolverSpec]:
     """BucklingCase and SolverSpec from the parsed options (ParameterError on bad input)."""
     from ..solve.case import BucklingCase, SolverSpec
 
@@ -104,7 +110,7 @@ def model_options_from_args(args, solver) -> models.ModelOptions:
                                formulation=args.formulation or "mixed", method=solver.method)
 
 
-def solve_from_args(args, case, solver):
+def solve_from_args(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult:
     """Prepare the ``--model`` for the case's geometry, solve at its eta and ends, write ``--vtk``."""
     options = model_options_from_args(args, solver)  # each model checks its formulations
     prepared = models.prepare(args.model, case.geometry, options, defaults=case)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -29,6 +30,11 @@ from ..result import BucklingResult, FoundationStiffness, mode_records
 from .discretisation import Discretisation, OuterForms
 from .envelope import Attempt, run_envelope
 from .stages import max_time, report_stage
+
+if TYPE_CHECKING:
+    from ..rod.beam import HermiteBeam
+    from ..solve.case import BucklingCase, Geometry
+    from ..solve.condensation import Condensation
 
 SOLVER_METHODS = ("condensed", "full")
 #: rod-dof spaces of the condensation: every rod dof (exact in the FE space, both rod end
@@ -64,7 +70,7 @@ class PreparedModel:
     """
 
     def __init__(self, discretisation: Discretisation, method: str = "condensed", *, basis: str = "rod-dofs",
-                 ritz_modes: int = 16, ritz_ends: str | None = None, defaults=None):
+                 ritz_modes: int = 16, ritz_ends: str | None = None, defaults: BucklingCase | None = None):
         require_choice("solver", method, SOLVER_METHODS)
         require_choice("basis", basis, BASES)
         self.discretisation = discretisation
@@ -84,12 +90,12 @@ class PreparedModel:
 
     # -- what the discretisation holds ----------------------------------------------------------
     @property
-    def geometry(self):
+    def geometry(self) -> Geometry:
         """The :class:`~fem_rodmatrix.solve.case.Geometry` this model was prepared for."""
         return self.discretisation.geometry
 
     @property
-    def case(self):
+    def case(self) -> BucklingCase | Geometry:
         """The BucklingCase given as ``defaults``, else the geometry."""
         return self.defaults if self.defaults is not None else self.geometry
 
@@ -113,7 +119,7 @@ class PreparedModel:
         return np.setdiff1d(np.arange(self.n_rod_dofs), self.constrained_rod_dofs(ends))
 
     # -- the condensed foundation --------------------------------------------------------------
-    def condense(self, basis: str | None = None, ends: str | None = None):
+    def condense(self, basis: str | None = None, ends: str | None = None) -> Condensation:
         """Factorise K_ff (once per model; a later call re-uses it) and build S_1 on the rod dofs or
         on a Ritz basis of ``ends``. Returns the Condensation."""
         from ..solve.condensation import Condensation
@@ -203,7 +209,8 @@ class PreparedModel:
         return fields
 
     # -- solve --------------------------------------------------------------------------------
-    def eigenpairs(self, eta: float, ends: str, n_pairs: int, method: str):
+    def eigenpairs(self, eta: float, ends: str, n_pairs: int,
+                   method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, list | None]:
         """(lambda, rod vectors (n_rod_dofs, m), residuals, fields or None) of the lowest
         ``n_pairs`` pairs by either path (the condensed one lifts no field)."""
         from ..solve.condensation import condensed_buckling_modes
@@ -307,7 +314,7 @@ class PreparedModel:
         return self.solve_with_vectors(eta, ends, n_modes, global_threshold, method).result
 
     # -- output -------------------------------------------------------------------------------
-    def mode_vectors(self, solved, n_modes: int) -> list[tuple]:
+    def mode_vectors(self, solved: Solution | BucklingResult, n_modes: int) -> list[tuple]:
         """(ModeRecord, rod vector, field) of the lowest ``n_modes`` distinct modes of ``solved``: a
         :class:`Solution`, or a BucklingResult of this model (solved again at its eta, ends and
         solver). One eigenpair per y/z twin (its first); fields lifted here where needed."""
@@ -320,14 +327,14 @@ class PreparedModel:
         fields = [solved.fields[j] for j in picks] if solved.fields is not None else self.lift_fields(q)
         return [(m, q[:, k], fields[k]) for k, m in enumerate(modes)]
 
-    def write_modes(self, directory, solved, n_modes: int = 4) -> list[Path]:
+    def write_modes(self, directory: str | Path, solved: Solution | BucklingResult, n_modes: int = 4) -> list[Path]:
         """Write the lowest ``n_modes`` modes of ``solved`` (a :class:`Solution` or a BucklingResult)
         with the discretisation's field writer (VTK, metres). Collective; the paths written."""
         result = solved if isinstance(solved, BucklingResult) else solved.result
         return self.discretisation.write_modes(directory, result, self.mode_vectors(solved, n_modes))
 
 
-def ritz_basis(beam, ends: str, modes_per_plane: int, planes: int = 2) -> np.ndarray:
+def ritz_basis(beam: HermiteBeam, ends: str, modes_per_plane: int, planes: int = 2) -> np.ndarray:
     """Ritz basis of rod deflections: the lowest bare-beam buckling modes of one end condition in
     every plane (shape ``(planes * n_b, planes * m)``; columns vanish on the constrained dofs)."""
     import scipy.sparse as sp

@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -55,6 +56,10 @@ from ..mesh.meridian import MeridianMeshSpec, build_meridian_mesh
 from ..result import BucklingResult
 from ..rod.beam import HermiteBeam
 from ..solve.case import AXIAL, LATERAL, BucklingCase, Geometry, SolverSpec, as_geometry, constrained_faces
+
+if TYPE_CHECKING:
+    import dolfinx
+    import ufl
 
 MODEL = "axisym"
 COUPLING = "surface"
@@ -70,7 +75,7 @@ def lame_parameters(nu: float, youngs_modulus: float = 1.0) -> tuple[float, floa
     return mu, lam
 
 
-def harmonic_strain(u, r):
+def harmonic_strain(u: ufl.core.expr.Expr, r: ufl.core.expr.Expr) -> ufl.core.expr.Expr:
     """Symmetric 3x3 strain amplitude tensor of (U, V, W) (rows/cols x, r, theta), UFL."""
     import ufl
 
@@ -82,7 +87,8 @@ def harmonic_strain(u, r):
     return ufl.as_matrix([[exx, exr, ext], [exr, err, ert], [ext, ert, ett]])
 
 
-def harmonic_energy_form(space, nu: float, mixed: bool, quadrature_degree: int):
+def harmonic_energy_form(space: dolfinx.fem.FunctionSpace, nu: float, mixed: bool,
+                         quadrature_degree: int) -> ufl.Form:
     """UFL bilinear form of the matrix at unit Young's modulus (theta integrated: factor pi).
 
     mu and lambda enter as constants of the form, not as literals: one JIT-compiled form serves

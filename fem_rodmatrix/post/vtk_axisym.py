@@ -31,7 +31,8 @@ def _lattice(values, tol=1e-9):
     return np.unique(np.round(values / tol) * tol)
 
 
-def revolved_grid(discretisation, field: np.ndarray, n_theta: int = N_THETA):
+def revolved_grid(discretisation, field: np.ndarray,
+                  n_theta: int = N_THETA) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Points (axial, radial, angular lattice points, 3) in units of L, displacement (same, 3) and amplitudes (U, V, W) on
     the P2 lattice, at the angles ``2 pi k / n_theta`` (no repeated seam); ``discretisation``: the
     harmonic model (its ``space`` and ``mixed``)."""
