@@ -172,6 +172,13 @@ class BucklingResult:
             "warnings": list(self.warnings),
         }
 
+    def to_dataframe(self):
+        """One row per mode, with the point's eta, ends and model (pandas;
+        :func:`fem_rodmatrix.frames.modes_frame`)."""
+        from .frames import modes_frame
+
+        return modes_frame(self)
+
     def dumps(self) -> str:
         return json.dumps(self.to_json(), indent=2, allow_nan=False)
 
