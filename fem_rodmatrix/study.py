@@ -27,9 +27,10 @@ import numpy as np
 from .analytic.winkler import MODES_MAX
 from .config import COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
 from .errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative, require_positive
+from .models import model_names
 from .rundir import safe_name
 
-MODELS = ("winkler", "axisym", "3d")
+MODELS = model_names()  # the registry's (fem_rodmatrix.models)
 MESH_LEVELS = ("coarse", "default", "fine")
 WINKLER_FOUNDATIONS = ("eq7", "eq8", "exact-infinite", "exact-finite")
 STUDIES_DIR = Path(__file__).resolve().parent.parent / "studies"
