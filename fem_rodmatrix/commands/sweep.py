@@ -51,18 +51,18 @@ def preflight(study) -> None:
 
 
 def _mesh_counts(study, case, index: int) -> tuple[int, int | None]:
-    """(rod elements, harmonic radial layers or None for 3D) of an FE case, its mesh validated."""
-    rod, matrix = study.rod, study.matrix_for(case)
-    if case.model == "axisym":
-        from ..mesh.meridian import MeridianMeshSpec
+    """(rod elements, harmonic radial layers or None for 3D) of an FE case, its mesh validated; the
+    mesh spec is the registry's (:func:`fem_rodmatrix.models.mesh_spec`), the one the sweep builds."""
+    from .. import models
+    from ..backends import case_geometry, case_options
 
-        return MeridianMeshSpec(level=case.mesh, rod_element_size_m=case.rod_element_size_m).counts(rod.length_m)
-    from ..fem.solid3d import mesh_spec_3d
+    rod, matrix = study.rod, study.matrix_for(case)
+    spec = models.mesh_spec(case.model, case_geometry(study, case), case_options(case))
+    if case.model == "axisym":
+        return spec.counts(rod.length_m)
     from ..mesh.spec import resolve_sizes
     from .common import check_3d_mesh_budget
 
-    overrides = {} if case.rod_element_size_m is None else {"rod_element_size_m": case.rod_element_size_m}
-    spec = mesh_spec_3d(case.mesh, case.coupling, matrix, **overrides)
     check_3d_mesh_budget(rod, matrix, spec, parameter=f"case.{index}.rod_element_size_m")
     return resolve_sizes(rod, matrix, spec, warn=False).axial_layers, None
 
