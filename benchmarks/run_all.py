@@ -468,6 +468,30 @@ def _optional_sections(targets) -> list[str]:
     return lines
 
 
+#: the measurements behind the 3D model's defaults (benchmarks/bench_solid3d.py, eta = 1e5, sliding
+#: matrix ends; numbers from the closing note of issue 4), kept with the benchmark report
+_SOLID3D_CHOICES = """## 3D model: measured choices
+
+* Formulation: `mixed` by default. The displacement form locks at nu = 0.495 (K_eff 3-4 % too stiff on
+  the coarse O-grid, against 0.3 % for Taylor-Hood on the same mesh).
+* Condensation space: all rod dofs (`rod-dofs`) by default. On the coarse unbounded mesh the
+  condensation over all 56 rod dofs cost 11.5 s against 166 s of factorisation (reference BLAS),
+  serves both rod end conditions and is exact in the FE space; a Ritz basis of 8 bare-beam modes per
+  plane saved ~9 s but is per end condition and left f_1..8 too high by up to 7e-5 (pinned) / 4e-3
+  (clamped), 16 modes per plane still 7e-5 (pinned). The factorisation dominates, so fewer Ritz
+  right-hand sides buy almost nothing.
+* Participation (global/local criterion): two rod-dof quadratic forms from the outer-surface rows the
+  condensation keeps (no extra solve; only for a free outer surface), so a sweep point needs no lift.
+* `line` coupling drifts by about -10 % per halving of the axial element size (both rod ends, R = 1 cm
+  and R = L): f_cr(h) ~ f_0 + c ln h, the signature of the line load's log singularity.
+* `surface` coupling converges to the exact reference (R = 1 cm sleeve, pinned, sliding): f_cr error
+  -1.8e-3 / +3.5e-4 / +1.75e-4 on the coarse / default / fine levels; along the axis alone (fixed
+  cross-section, h = 8, 4, 2 mm) the observed order is 4.1-4.3; what remains is the cross-section error
+  (12 or 16 sectors at the hole), positive (too stiff).
+* Cost: the K_ff factorisation is most of a 3D preparation (stage columns of the 3D tables above).
+"""
+
+
 def write_report(process=None) -> Path:
     """Write ``docs/benchmarks.md`` (and the error-vs-time plot) from ``benchmarks/results/``."""
     DOCS.mkdir(exist_ok=True)
@@ -486,6 +510,7 @@ def write_report(process=None) -> Path:
     lines += _optional_sections(targets)
     if ax_rows or solid:
         lines += _plot_section(ax_rows, solid)
+    lines += [_SOLID3D_CHOICES]
     lines += _targets_and_commands(targets)
     path = DOCS / "benchmarks.md"
     path.write_text("\n".join(lines))

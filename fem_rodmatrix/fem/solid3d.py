@@ -45,29 +45,8 @@ Entry points: :class:`Solid3DDiscretisation` (what this model supplies to the co
 entry, :mod:`fem_rodmatrix.models`), :func:`solve_buckling` and :func:`mesh_spec_3d` (the named mesh
 levels with the far field scaled to wide matrices).
 
-Measured choices (benchmarks/bench_solid3d.py, eta = 1e5, sliding matrix ends; numbers in the
-closing note of issue 4):
-
-* formulation: ``mixed`` by default. The displacement form locks at nu = 0.495 (K_eff 3-4 % too
-  stiff on the coarse O-grid, against 0.3 % for Taylor--Hood on the same mesh).
-* condensation space: all rod dofs (``rod-dofs``) by default. On the coarse unbounded mesh the
-  condensation over all 56 rod dofs costs 11.5 s against 166 s of factorisation, serves both rod
-  end conditions and is exact in the FE space; a Ritz basis of 8 bare-beam modes per plane saves
-  ~9 s but is per end condition and leaves f_1..8 too high by up to 7e-5 (pinned) / 4e-3
-  (clamped), 16 modes per plane still 7e-5 (pinned). The factorisation dominates, so the
-  smaller Ritz right-hand side count buys almost nothing.
-* participation (global/local criterion): two rod-dof quadratic forms precomputed once from the
-  outer-surface rows the condensation keeps (no extra solve; only for a free outer surface), so a
-  sweep point needs no lift.
-* ``line`` drifts by about -10 % per halving of the axial element size (both rod ends, R = 1 cm
-  and R = L): f_cr(h) ~ f_0 + c ln h, the signature of the line load's log singularity.
-* ``surface`` converges to the exact reference (R = 1 cm sleeve, pinned, sliding): f_cr error
-  -1.8e-3 / +3.5e-4 / +1.75e-4 on the coarse / default / fine levels; along the axis alone
-  (fixed cross-section, h = 8, 4, 2 mm) the observed order is 4.1-4.3; what remains is the
-  cross-section error (12 or 16 sectors at the hole), positive (too stiff).
-* cost: MUMPS with Debian's reference BLAS factorises the default structured mesh (88k dofs,
-  R = 1 cm) in 60-160 s; the factorisation is > 80 % of the preparation. An optimised BLAS
-  (libopenblas0) would cut it several-fold.
+Why the defaults are what they are (formulation, condensation space, participation forms, line
+coupling drift, surface convergence) is measured in docs/benchmarks.md, "3D model: measured choices".
 """
 
 from __future__ import annotations
