@@ -185,3 +185,38 @@ def test_shear_factor_and_phi_in_si():
 def test_bad_input_is_a_parameter_error(call):
     with pytest.raises(ParameterError):
         call()
+
+
+def _sine_diagonal_forces(beam, k_n, ends, section, n_modes=4):
+    """Rod on a foundation diagonal in the sine basis: pi^4 sum_n 2 k_n (int w sin)(int v sin)."""
+    x, w = beam.quadrature(8)
+    s = beam.interpolation_matrix(x, 0).T @ (w[:, None] * np.sin(np.pi * np.outer(x, np.arange(1, k_n.size + 1))))
+    free = beam.free_dofs(ends)
+    kk = (beam.stiffness().toarray() + np.pi**4 * (s * (2 * k_n)) @ s.T)[np.ix_(free, free)]
+    kg = beam.geometric_stiffness(section) if section else beam.geometric_stiffness()
+    return dense_forces(kk, kg.toarray()[np.ix_(free, free)], n_modes)[0]
+
+
+def test_issue_14_case_against_the_solid_rod_peer():
+    """Issue 14's clamped rod (L = 0.1 m, a = 1 mm, R = 1 cm, nu_r 0.3, nu_m 0.45, sleeve, sliding
+    ends, eta = 12732) on its exact sine-diagonal foundation (docs/theory.md section 2.7).
+
+    Euler-Bernoulli reproduces the tool's row (35.787 ... 51.345, Delta f/f_cr 0.02084); shear +
+    section term land within the issue's 0.2 % of the solid-rod peer (-1.46, -1.31, -2.25, -3.22 %):
+    measured -0.06, -0.03, -0.11, -0.17 %. Deterministic (converged to 1e-5 in N and the sine count),
+    so the margin to 0.2 % is the model's, not round-off's. Delta f/f_cr: +8.8 % against the peer's
+    +7.2 % (the issue's 1 % goal is NOT met by this foundation-level model; docs/rod_theory.md)."""
+    from fem_rodmatrix.analytic.foundation import k_from_eta
+    from fem_rodmatrix.config import MatrixSpec, RodSpec
+
+    rod, matrix = RodSpec(1e9, 1e-3, 0.1), MatrixSpec(0.01, 0.45)
+    k_n = k_from_eta(1e5 * 0.1**4 / (1e9 * np.pi * 1e-12 / 4), np.arange(1, 401), rod, matrix,
+                     "exact-finite", "sleeve")
+    eb = _sine_diagonal_forces(TimoshenkoBeam.uniform(160, 0.0), k_n, "clamped", False)
+    assert np.allclose(eb, [35.787, 36.532, 46.356, 51.345], atol=6e-4)
+    beam = TimoshenkoBeam.solid_circle(np.linspace(0, 1, 161), 0.1, 1e-3, 0.3)
+    f = _sine_diagonal_forces(beam, k_n, "clamped", True)
+    peer = eb * (1 + np.array([-1.46, -1.31, -2.25, -3.22]) / 100)
+    assert np.abs(f / peer - 1).max() < 2e-3
+    shear_only = _sine_diagonal_forces(beam, k_n, "clamped", False)
+    assert np.all(np.abs(shear_only / peer - 1) > 3e-3)  # the section term is needed for 0.2 %
