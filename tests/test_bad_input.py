@@ -42,7 +42,8 @@ STUDY_JSON = json.dumps({"name": "bad", "description": "", "matrix": {"radius_m"
 #: sweep directories the report cases read (``OUT-...`` in argv): file name -> content
 RUN_DIRS = {
     f"{OUT}-damaged": {"results.json": '{"rows": ['},
-    f"{OUT}-no-study": {"results.json": '{"rows": [{}]}'},
+    f"{OUT}-no-study": {"results.json": json.dumps({"rows": [{"label": "a", "ends": "pinned", "eta": 1e5, "f_cr": 50.0,
+                                                              "modes": [{"f": 50.0}], "winkler_eq7_f_cr": 50.0}]})},
     f"{OUT}-incomplete-rows": {"results.json": '{"rows": [{"label": "a", "ends": "pinned", "eta": 1e5}]}',
                                "study.json": STUDY_JSON},
 }
