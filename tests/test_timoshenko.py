@@ -49,7 +49,8 @@ def test_element_stiffness_is_the_exact_timoshenko_stiffness():
     for phi in (0.0, 0.01, 0.3):
         k = TimoshenkoBeam([0.0, 1.0], phi).stiffness().toarray()
         p = 12 * phi
-        ref = np.array([[12, 6, -12, 6], [6, 4 + p, -6, 2 - p], [-12, -6, 12, -6], [6, 2 - p, -6, 4 + p]]) / (1 + p)
+        ref = np.array([[12, 6, -12, 6], [6, 4 + p, -6, 2 - p],
+                        [-12, -6, 12, -6], [6, 2 - p, -6, 4 + p]]) / (1 + p)
         assert np.abs(k - ref).max() < 1e-13 * np.abs(ref).max()
 
 
@@ -190,7 +191,8 @@ def test_bad_input_is_a_parameter_error(call):
 def _sine_diagonal_forces(beam, k_n, ends, section, n_modes=4):
     """Rod on a foundation diagonal in the sine basis: pi^4 sum_n 2 k_n (int w sin)(int v sin)."""
     x, w = beam.quadrature(8)
-    s = beam.interpolation_matrix(x, 0).T @ (w[:, None] * np.sin(np.pi * np.outer(x, np.arange(1, k_n.size + 1))))
+    sines = np.sin(np.pi * np.outer(x, np.arange(1, k_n.size + 1)))
+    s = beam.interpolation_matrix(x, 0).T @ (w[:, None] * sines)
     free = beam.free_dofs(ends)
     kk = (beam.stiffness().toarray() + np.pi**4 * (s * (2 * k_n)) @ s.T)[np.ix_(free, free)]
     kg = beam.geometric_stiffness(section) if section else beam.geometric_stiffness()

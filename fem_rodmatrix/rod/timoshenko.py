@@ -14,7 +14,8 @@ shear correction factor is Cowper's (1966, J. Appl. Mech. 33, 335, table 1) for 
 Cowper's factor comes from the static 3D (Saint-Venant) solution of a bar bent by a shear force,
 which is the loading of buckling; Timoshenko's/Hutchinson's ``6 (1 + nu)^2 / (7 + 12 nu + 4 nu^2)``
 (0.925 at nu = 0.3) is fitted to dynamics. The 4 % difference in ``phi`` moves a shear shift of
-``f`` by 4 % of itself (e.g. 3e-5 of ``f`` at L / a = 100, clamped): below the issue's 0.2 % goal.
+``f`` by 4 % of itself (1.2e-4 of ``f`` at L / a = 100, bare clamped; 4e-4 on issue 14's
+foundation case, docs/rod_theory.md section 3).
 
 Energy (one lateral plane): ``U = 1/2 int psi'^2 + 1/(2 phi) int (w' - psi)^2 - lambda/2 K_G``.
 
