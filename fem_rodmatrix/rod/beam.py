@@ -212,13 +212,19 @@ class HermiteBeam:
         This is the prolongation used to tie matrix dofs to the rod: e.g. the axisymmetric model
         sets ``V = w``, ``W = -w`` and ``U = -a w'`` at the boundary dofs on r = a.
         """
+        return self.basis_matrix(x, lambda xi, h: hermite_basis(xi, h, derivative))
+
+    def basis_matrix(self, x, basis) -> sp.csr_matrix:
+        """Sparse ``(len(x), ndofs)`` matrix of an element basis at the points ``x``: ``basis(xi, h)``
+        gives the 4 values on the element's dofs ``(2e, 2e+1, 2e+2, 2e+3)`` at local coordinates
+        ``xi`` of elements of length ``h`` (shared by this beam and the Timoshenko rod)."""
         x = np.atleast_1d(np.asarray(x, dtype=float))
         e, xi = self.locate(x)
         h = self.nodes[e + 1] - self.nodes[e]
         vals = np.empty((x.size, 4))
         for d in np.unique(h):  # vectorise by element length (few distinct values)
             sel = h == d
-            vals[sel] = hermite_basis(xi[sel], d, derivative)
+            vals[sel] = basis(xi[sel], d)
         cols = 2 * e[:, None] + np.arange(4)[None, :]
         rows = np.repeat(np.arange(x.size), 4)
         return sp.csr_matrix((vals.ravel(), (rows, cols.ravel())), shape=(x.size, self.ndofs))

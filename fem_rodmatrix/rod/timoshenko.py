@@ -179,16 +179,7 @@ class TimoshenkoBeam(HermiteBeam):
 
     # -- evaluation --------------------------------------------------------------------------
     def _field_matrix(self, x, field: str, derivative: int) -> sp.csr_matrix:
-        x = np.atleast_1d(np.asarray(x, dtype=float))
-        e, xi = self.locate(x)
-        h = self.nodes[e + 1] - self.nodes[e]
-        vals = np.empty((x.size, 4))
-        for d in np.unique(h):  # vectorise by element length (few distinct values)
-            sel = h == d
-            vals[sel] = iie_basis(xi[sel], d, self.phi_total, field, derivative)
-        cols = 2 * e[:, None] + np.arange(4)[None, :]
-        rows = np.repeat(np.arange(x.size), 4)
-        return sp.csr_matrix((vals.ravel(), (rows, cols.ravel())), shape=(x.size, self.ndofs))
+        return self.basis_matrix(x, lambda xi, h: iie_basis(xi, h, self.phi_total, field, derivative))
 
     def interpolation_matrix(self, x, derivative: int = 0) -> sp.csr_matrix:
         """``(P q)_i = w^(derivative)(x_i)``, derivative 0..3 (w only; see section_rotation_matrix)."""
