@@ -123,9 +123,9 @@ def merge_plane_twins(values, q_y, q_z, gram, rel_tol: float = 1e-3, span_tol: f
     ----------
     values : array_like, shape (m,)
         Eigenvalues, ascending.
-    q_y, q_z : ndarray, shape (n_r, m)
+    q_y, q_z : ndarray, shape (n_rod_dofs, m)
         Rod dofs of each mode in the y and z planes.
-    gram : array_like, shape (n_r, n_r)
+    gram : array_like, shape (n_rod_dofs, n_rod_dofs)
         Inner product of one plane (K_G is a good choice).
 
     Returns

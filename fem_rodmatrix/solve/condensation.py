@@ -14,10 +14,10 @@ the blocks assembled at eta = 1
 K_G lives on the rod dofs only, so the condensed pencil ``S(eta) q = lambda K_G q`` has exactly the
 finite eigenvalues of the full pencil, and the matrix part of an eigenvector is recovered by
 ``u_f = -K_ff^{-1} K_fr q`` (independent of eta). One factorisation of K_ff (MUMPS) serves a whole
-eta sweep; S_1 costs one solve per rod dof (``n_r`` right-hand sides, done in column chunks).
+eta sweep; S_1 costs one solve per rod dof (``n_rod`` right-hand sides, done in column chunks).
 
 A Ritz basis ``B`` of rod deflections (columns in rod-dof space) can replace the rod dofs:
-``S_1 -> B^T S_1 B`` costs ``B.shape[1]`` right-hand sides instead of ``n_r`` (``basis=`` argument).
+``S_1 -> B^T S_1 B`` costs ``B.shape[1]`` right-hand sides instead of ``n_rod`` (``basis=`` argument).
 """
 
 from __future__ import annotations
@@ -54,11 +54,11 @@ class Condensation:
     ----------
     k_ff : PETSc.Mat or scipy sparse, shape (n_f, n_f)
         Free matrix dofs (symmetric; SPD for the displacement formulation, indefinite for u-p).
-    k_fr : PETSc.Mat or scipy sparse, shape (n_f, n_r)
+    k_fr : PETSc.Mat or scipy sparse, shape (n_f, n_rod)
         Coupling to the rod dofs, rows laid out like ``k_ff``.
-    k_rr : ndarray, shape (n_r, n_r)
+    k_rr : ndarray, shape (n_rod, n_rod)
         Matrix energy of the rod-surface motion with the other dofs held (replicated on all ranks).
-    basis : ndarray, shape (n_r, m), optional
+    basis : ndarray, shape (n_rod, m), optional
         Ritz basis of rod deflections; then ``S1`` is ``B^T S_1 B`` (m x m) and ``lift`` takes
         basis coefficients.
     chunk : int
@@ -137,13 +137,13 @@ class Condensation:
         ``q^T C q = (G q)^T u_f(q)[keep_rows]`` with ``u_f = -K_ff^{-1} K_fr q``, i.e.
         ``C = -sym(G^T (K_ff^{-1} K_fr)[keep_rows])``, from the rows kept during the condensation (no
         solve). Lets a sweep evaluate outer-surface measures of every eigenvector without lifting
-        any. ``g_rows``: shape (len(keep_rows), n_r), this rank's part. With a Ritz basis B the
+        any. ``g_rows``: shape (len(keep_rows), n_rod), this rank's part. With a Ritz basis B the
         kept rows are per basis coefficient and ``C`` is mapped back to rod dofs by ``B^+`` (exact
         for the deflections in span(B), which are the only ones this condensation produces)."""
         g_rows = g_rows.toarray() if sp.issparse(g_rows) else np.asarray(g_rows, dtype=float)
         if g_rows.shape[0] != self.keep_rows.size:
             raise ValueError(f"g has {g_rows.shape[0]} rows, the condensation kept {self.keep_rows.size}")
-        c = -(g_rows.T @ self._kept)  # (n_r, m)
+        c = -(g_rows.T @ self._kept)  # (n_rod, m)
         mpi = self.k_ff.getComm().tompi4py()
         if mpi.size > 1:
             c = mpi.allreduce(np.asarray(c))
@@ -179,21 +179,21 @@ def condensed_buckling_modes(s1, k_rod, k_g, eta: float, free_dofs, n_modes: int
 
     Parameters
     ----------
-    s1 : ndarray, shape (n_r, n_r) or (m, m) with a basis
+    s1 : ndarray, shape (n_rod, n_rod) or (m, m) with a basis
         Condensed matrix stiffness at eta = 1 (:class:`Condensation`).
-    k_rod, k_g : array_like, shape (n_r, n_r)
+    k_rod, k_g : array_like, shape (n_rod, n_rod)
         Rod bending and geometric stiffness (:class:`~fem_rodmatrix.rod.HermiteBeam`).
     eta : float
         Dimensionless matrix stiffness (Su et al. 2014, eq 1).
     free_dofs : array_like of int
         Rod dofs not fixed by the end conditions (ignored with a basis that already satisfies them).
-    basis : ndarray, shape (n_r, m), optional
+    basis : ndarray, shape (n_rod, m), optional
         Ritz basis (columns satisfy the rod end conditions).
 
     Returns
     -------
     EigenPairs
-        ``vectors`` of shape (n_r, n): full rod-dof vectors (zeros on the constrained dofs).
+        ``vectors`` of shape (n_rod, n): full rod-dof vectors (zeros on the constrained dofs).
     """
     k_rod = np.asarray(k_rod.todense() if sp.issparse(k_rod) else k_rod, dtype=float)
     k_g = np.asarray(k_g.todense() if sp.issparse(k_g) else k_g, dtype=float)
@@ -226,9 +226,9 @@ def _rod_blocks(k_rod, k_g, k_rr, eta: float, constrained: np.ndarray) -> tuple[
     return a_rr, k_g
 
 
-def _scaled_coupling(k_fr, k_ff: PETSc.Mat, n_r: int, constrained: np.ndarray, eta: float) -> sp.csr_matrix:
+def _scaled_coupling(k_fr, k_ff: PETSc.Mat, n_rod: int, constrained: np.ndarray, eta: float) -> sp.csr_matrix:
     """This rank's rows of ``eta K_fr`` with the constrained rod columns removed (explicit zeros dropped)."""
-    keep = np.ones(n_r)
+    keep = np.ones(n_rod)
     keep[constrained] = 0.0
     kfr_local = sp.csr_matrix(_local_rows(k_fr, k_ff) @ sp.diags(keep * eta))
     kfr_local.eliminate_zeros()
@@ -306,13 +306,13 @@ def full_system(k_ff, k_fr, k_rr, k_rod, k_g, eta: float, rod_constrained):
     k_ff = _as_petsc(k_ff)
     constrained = np.asarray(rod_constrained, dtype=int)
     a_rr, k_g = _rod_blocks(k_rod, k_g, k_rr, eta, constrained)
-    n_r = a_rr.shape[0]
-    kfr_local = _scaled_coupling(k_fr, k_ff, n_r, constrained, eta)
+    n_rod = a_rr.shape[0]
+    kfr_local = _scaled_coupling(k_fr, k_ff, n_rod, constrained, eta)
     if k_ff.getComm().tompi4py().size == 1:
         k, kg = _serial_pencil(k_ff, a_rr, k_g, kfr_local, eta)
     else:
         k, kg = _parallel_pencil(k_ff, a_rr, k_g, kfr_local, eta)
-    return k, kg, n_r
+    return k, kg, n_rod
 
 
 def sine_foundation_k_over_eta(s1, beam, n_values) -> np.ndarray:
@@ -325,7 +325,7 @@ def sine_foundation_k_over_eta(s1, beam, n_values) -> np.ndarray:
 
     ``q_n`` the Hermite interpolant of sin(n pi x), ``M`` the beam mass matrix. With pinned rod ends
     and sliding matrix ends the sines are exact modes and ``f_n = n^2 + k_n / n^2``.
-    ``s1`` is one lateral plane's block (n_r x n_r). Multiply by ``2 pi^4 (1 + nu)`` for K / G_m.
+    ``s1`` is one lateral plane's block (n_rod x n_rod). Multiply by ``2 pi^4 (1 + nu)`` for K / G_m.
     """
     s1 = np.asarray(s1, dtype=float)
     m = beam.mass()
