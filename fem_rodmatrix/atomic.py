@@ -89,13 +89,6 @@ def write_text(path, text: str, what: str = "", hint: str = "") -> Path:
     return write_bytes(path, text.encode("utf-8"), what, hint)
 
 
-def copy_file(source, path, what: str = "") -> Path:
-    """Copy ``source`` to ``path`` atomically."""
-    with atomic_path(path, what) as tmp:
-        shutil.copyfile(source, tmp)
-    return Path(path)
-
-
 def make_directory(path, what: str = "") -> Path:
     """``mkdir -p``; an ``OSError`` becomes :class:`OutputError`."""
     try:

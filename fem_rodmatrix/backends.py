@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import signal
 import threading
-import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -48,12 +47,9 @@ class SweepModel:
     """One case of a study, prepared: ``solve(eta, ends)`` with the case's mode count."""
 
     def __init__(self, study: StudySpec, case: CaseSpec):
-        t0 = time.perf_counter()
         self.study, self.case = study, case
-        entry = models.model_entry(case.model, "case.model")
         self.prepared = models.prepare(case.model, case_geometry(study, case), case_options(case))
         self.dofs = int(self.prepared.dofs)
-        self.prepare_time_s = time.perf_counter() - t0 if entry.finite_element else 0.0
 
     def solve(self, eta: float, ends: str) -> BucklingResult:
         """The model's :class:`~fem_rodmatrix.result.BucklingResult` at (eta, ends)."""

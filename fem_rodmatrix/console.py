@@ -26,6 +26,11 @@ def set_program(program: str) -> None:
     _state["program"] = program
 
 
+def program() -> str:
+    """The prefix set by :func:`set_program`."""
+    return _state["program"]
+
+
 def attach_log_file(path) -> None:
     """Mirror every message (whatever the verbosity) into ``path`` (appended, time-stamped)."""
     detach_log_file()

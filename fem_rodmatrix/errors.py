@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import math
 
 
@@ -85,6 +86,12 @@ def require_nonnegative_array(parameter: str, value):
     return x
 
 
+#: OSError numbers that say the file system cannot take the output (full, quota, read-only, failing),
+#: not that the user chose a wrong place
+FULL_OR_BROKEN_ERRNOS = frozenset(getattr(errno, name) for name in ("ENOSPC", "EDQUOT", "EROFS", "EIO")
+                                  if hasattr(errno, name))
+
+
 def require_writable_directory(parameter: str, path) -> None:
     """The directory ``path`` exists and is writable, or can be created: checked without leaving
     anything behind (a probe directory is made and removed in the nearest existing ancestor, which is
@@ -107,4 +114,8 @@ def require_writable_directory(parameter: str, path) -> None:
         probe = tempfile.mkdtemp(prefix=".write-test-", dir=ancestor)
         os.rmdir(probe)
     except OSError as exc:
+        if exc.errno in FULL_OR_BROKEN_ERRNOS:  # the choice was fine, the file system is not: exit 1
+            from .atomic import OutputError
+
+            raise OutputError(ancestor, exc) from None
         raise ParameterError(parameter, str(path), f"a writable directory ({ancestor}: {exc.strerror})") from None

@@ -92,8 +92,28 @@ def model_entry(name: str, parameter: str = "model") -> ModelEntry:
 
 def prepare(name: str, geometry: Geometry, options: ModelOptions | None = None, defaults: BucklingCase | None = None,
             parameter: str = "model") -> Any:
-    """Prepare model ``name`` for ``geometry`` (``defaults``: a BucklingCase giving default eta/ends)."""
-    return model_entry(name, parameter).load().prepare(geometry, options or ModelOptions(), defaults)
+    """Prepare model ``name`` for ``geometry`` (``defaults``: a BucklingCase giving default eta/ends);
+    an option the model would ignore is refused first (:func:`check_options`)."""
+    entry = model_entry(name, parameter)
+    options = options or ModelOptions()
+    check_options(name, options)
+    return entry.load().prepare(geometry, options, defaults)
+
+
+#: options an FE model does not read, with what it would silently do instead (the defaults pass)
+_FOREIGN_OPTIONS = {
+    "axisym": {"coupling": "surface for model axisym (the harmonic model resolves the rod radius)"},
+    "3d": {name: "unset for model 3d (a meridian-mesh option of the harmonic model)"
+           for name in ("n_x", "n_r", "refine", "cell")},
+}
+
+
+def check_options(name: str, options: ModelOptions) -> None:
+    """Refuse (ParameterError naming the option) a non-default option the model ``name`` ignores."""
+    defaults = ModelOptions()
+    for option, allowed in _FOREIGN_OPTIONS.get(name, {}).items():
+        if getattr(options, option) != getattr(defaults, option):
+            raise ParameterError(option, getattr(options, option), allowed)
 
 
 def mesh_spec(name: str, geometry: Geometry, options: ModelOptions | None = None) -> Any:

@@ -97,6 +97,7 @@ class BucklingResult:
     matrix: MatrixSpec = field(default_factory=MatrixSpec)
     mesh: tuple = ()  # ((key, value), ...)
     timings_s: tuple = ()  # ((stage, seconds), ...)
+    prepare_time_s: float = 0.0  # the model's one-off preparation (mesh .. condensation)
     warnings: tuple = ()
 
     def __post_init__(self):
@@ -167,6 +168,7 @@ class BucklingResult:
             "dofs": self.dofs,
             "residual_max": _num(self.residual_max),
             "wall_time_s": self.wall_time_s,
+            "prepare_time_s": self.prepare_time_s,
             "mesh": dict(self.mesh),
             "timings_s": dict(self.timings_s),
             "warnings": list(self.warnings),

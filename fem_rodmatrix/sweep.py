@@ -1,7 +1,8 @@
 """Resumable eta sweeps: one ``prepare`` (factorisation) per case, one cheap ``solve(eta, ends)``
 per point, each finished point appended to the journal at once.
 
-Run directory (``--out``, default ``runs/STUDY``; nothing is written outside it):
+Run directory (``--out``, default ``runs/STUDY``; nothing is written outside it but the shared mesh
+cache, :mod:`fem_rodmatrix.mesh.cache`):
 
 * ``study.json``: the resolved study; ``versions.json``: package versions;
 * ``results.jsonl``: the journal, one checksummed row per finished point (:mod:`fem_rodmatrix.journal`);
@@ -35,7 +36,7 @@ from . import backends, console
 from .analytic.foundation import k_from_eta
 from .analytic.reference import winkler_spectrum
 from .atomic import OutputError
-from .errors import ParameterError
+from .errors import FULL_OR_BROKEN_ERRNOS, ParameterError
 from .journal import REJECTED_FILE, Journal, describe_bad, read_journal, repair
 from .result import SCHEMA_VERSION, with_null_warning
 from .rundir import JOURNAL_FILE, STUDY_FILE, check_same_study, locked, output_path, set_aside, write_atomic
@@ -107,10 +108,9 @@ def _settings_columns(case) -> dict:
 
 
 def _make_row(study: StudySpec, case, ends: str, eta: float, prepared) -> dict:
-    """One sweep row: the result schema's per-point fields (``BucklingResult.point_fields``) with
-    the study context, the analytic reference columns, and the wall time of this point alone (the
-    preparation it shares with the case's other points is ``prepare_time_s``)."""
-    t0 = time.perf_counter()
+    """One sweep row: the result schema's per-point fields (``BucklingResult.point_fields``: its
+    ``wall_time_s`` is this point's solve, ``prepare_time_s`` the preparation the case's points
+    share) with the study context and the analytic reference columns."""
     result = prepared.solve(eta, ends)
     fields = result.point_fields()
     n_cr = int(fields["critical_n"] or 0)
@@ -121,8 +121,6 @@ def _make_row(study: StudySpec, case, ends: str, eta: float, prepared) -> dict:
         "matrix_radius_m": matrix.radius_m,
         "k_eq7": float(k_from_eta(eta, n_cr, study.rod, matrix, "eq7")) if n_cr else None,
         **_winkler_columns(study, ends, eta, case),
-        "wall_time_s": time.perf_counter() - t0,
-        "prepare_time_s": float(getattr(prepared, "prepare_time_s", 0.0)),
     }
     if row["delta_f_over_f_cr"] is None:
         row["warnings"] = row["warnings"] + ["fewer than two local modes found: Delta f/f_cr undefined"]
@@ -187,6 +185,8 @@ def _make_directory(out_dir: Path) -> None:
         probe.write_text("")
         probe.unlink()
     except OSError as exc:
+        if exc.errno in FULL_OR_BROKEN_ERRNOS:
+            raise OutputError(out_dir, exc) from None
         raise ParameterError("--out", str(out_dir), f"a writable directory ({exc.strerror})") from None
 
 
@@ -254,10 +254,11 @@ def _run_points(study: StudySpec, out_dir: Path, rows: list[dict], log, vtk: boo
             prepared = _prepare(study, case, log) if pending else None
             for ends, eta in pending:
                 row = _make_row(study, case, ends, eta, prepared)
-                rows.append(row)
                 if not ranks.root:
+                    rows.append(row)
                     continue
-                journal.append(row)
+                journal.append(row)  # first: a point counts as saved once its journal line is
+                rows.append(row)
                 _warn_row(row)
                 progress.step(f"{case.label:<34} {ends:<8} eta={eta:10.4g}  f_cr={_show(row['f_cr'])}  "
                               f"n_cr={row['critical_n'] or 0:<3d} df/f={_show(row['delta_f_over_f_cr'])}")
@@ -276,9 +277,11 @@ def _run_points(study: StudySpec, out_dir: Path, rows: list[dict], log, vtk: boo
         interrupted = SweepInterrupted(len(rows), total)
         console.notice(str(interrupted))
         raise interrupted from None
-    except BaseException:
+    except BaseException as exc:
         if ranks.root:
             _save_tables(rows, out_dir)
+            if isinstance(exc, (OutputError, OSError)):  # rank 0's own file work: the others compute on
+                ranks.abort_followers(exc)
         raise
     finally:
         if journal is not None:

@@ -53,6 +53,19 @@ class Ranks:
         return result
 
 
+    def abort_followers(self, exc: BaseException) -> None:
+        """Rank 0 failed in its own file work (a full disk, a render) while the other ranks compute on:
+        say why on stderr and stop every rank, which would otherwise wait for ever in their next
+        collective (errors of the computation itself happen on every rank and end them all normally).
+        Nothing to do in a serial run."""
+        if self.comm is None or self.comm.size == 1:
+            return
+        from . import console, lifecycle
+
+        console.notice(f"{console.program()}: error: {exc}")
+        lifecycle.abort_other_ranks(_status(exc))
+
+
 def _status(exc: BaseException) -> int:
     """The exit status the command gives for ``exc`` (ParameterError 2, Ctrl-C 130, else 1)."""
     from .errors import ParameterError

@@ -31,6 +31,8 @@ def test_import_loads_neither_scipy_nor_the_fe_stack():
     (lambda: frm.eta_sweep(frm.prepare("winkler"), [1e5, float("nan")]), "eta"),
     (lambda: frm.eta_sweep(frm.prepare("winkler"), []), "etas"),
     (lambda: frm.Geometry(outer="glued"), "outer"),
+    (lambda: frm.prepare("axisym", coupling="line"), "coupling"),  # was silently surface
+    (lambda: frm.prepare("3d", n_x=10), "n_x"),  # a meridian option the 3D model ignored
 ])
 def test_bad_input_is_a_parameter_error_naming_the_parameter(call, parameter):
     with pytest.raises(frm.ParameterError) as info:
@@ -45,7 +47,9 @@ def test_api_solve_equals_the_cli_json():
     api = frm.buckle(1e5, "clamped", model="axisym", level="coarse").to_json()
     data = json.loads(cli)
     assert data["schema_version"] == api["schema_version"] == frm.SCHEMA_VERSION
-    assert data["f_cr"] == api["f_cr"] and [m["f"] for m in data["modes"]] == [m["f"] for m in api["modes"]]
+    # same code, same machine, one thread: equal to round-off (MUMPS is deterministic here)
+    assert data["f_cr"] == pytest.approx(api["f_cr"], rel=1e-12)
+    assert [m["f"] for m in data["modes"]] == pytest.approx([m["f"] for m in api["modes"]], rel=1e-12)
 
 
 def test_run_study_then_read_results(tmp_path):

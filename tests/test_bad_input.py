@@ -234,6 +234,8 @@ CLI_CASES = [
     ("report-row-eta-null", ["report", f"{OUT}-row-eta-NoneType"], "row 1 has eta", "a result row with eta = null"),
     ("report-row-modes-text", ["report", f"{OUT}-row-modes-str"], "row 1 has modes", "a result row with modes = \"x\""),
     # issue 11: command-line options (buckle / winkler / cli)
+    ("buckle-3d-meridian-option", ["buckle", "--model", "3d", "--eta", "1e5", "--level", "coarse", "--n-x", "10"],
+     "n_x", "a harmonic-model mesh option with --model 3d (was silently ignored)"),
     ("option-abbreviation-et", ["buckle", "--et", "1e5"], "--eta", "--et for --eta: abbreviations are refused"),
     ("option-abbreviation-mode", ["buckle", "--eta", "1e5", "--mode", "3"], "--mode",
      "--mode for --modes: abbreviations are refused"),

@@ -86,3 +86,51 @@ def test_sweep_two_ranks_exits_with_the_serial_rows(tmp_path):
     assert len(runs[1]) == 8 and set(runs[2]) == set(runs[1])
     for key, f_cr in runs[1].items():
         assert runs[2][key] == pytest.approx(f_cr, rel=1e-6), key
+
+
+_FAILING_RANK0 = """
+import errno, os, sys
+from mpi4py import MPI
+from fem_rodmatrix.cli import main
+
+if MPI.COMM_WORLD.rank == 0:  # rank 0 alone writes: its disk fills up at the third journal row
+    original, rows = os.fsync, []
+
+    def fsync(fd):
+        if os.readlink(f"/proc/self/fd/{fd}").endswith("results.jsonl"):
+            rows.append(fd)
+            if len(rows) == 3:
+                raise OSError(errno.ENOSPC, "No space left on device")
+        original(fd)
+
+    os.fsync = fsync
+sys.exit(main(["sweep", "--study", sys.argv[1], "--out", sys.argv[2], "--no-report", "-q"]))
+"""
+
+_STUDY = """[study]
+name = "rank0-full"
+ends = ["pinned"]
+[eta]
+start = 5e4
+stop = 1e5
+points = 3
+[[case]]
+model = "axisym"
+mesh = "coarse"
+"""
+
+
+def test_a_full_disk_on_rank_0_mid_sweep_stops_every_rank(tmp_path):
+    """Rank 0 fails in its own file work while rank 1 is in the next collective solve: every rank
+    must stop (one error line, exit 1), not wait for ever (review of issue 11)."""
+    (tmp_path / "driver.py").write_text(_FAILING_RANK0)
+    (tmp_path / "s.toml").write_text(_STUDY)
+    command = [*_mpirun(), sys.executable, str(tmp_path / "driver.py"), str(tmp_path / "s.toml"), str(tmp_path / "out")]
+    try:
+        proc = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S, env=ENV, cwd=REPO)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"the 2-rank sweep did not stop within {TIMEOUT_S} s after rank 0's write failed")
+    assert proc.returncode != 0
+    errors = [line for line in proc.stderr.splitlines() if ": error: " in line]
+    assert errors and "no space left" in errors[0] and "results.jsonl" in errors[0], proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr, proc.stderr[-2000:]

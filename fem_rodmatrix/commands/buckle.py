@@ -189,7 +189,8 @@ def format_result(result) -> str:
     lines = [
         f"model {result.model} ({result.coupling}), eta = {result.eta:g}, ends {result.ends}, outer "
         f"{result.outer}, matrix ends {result.matrix_ends}, solver {result.solver}",
-        f"dofs {result.dofs}, wall time {result.wall_time_s:.2f} s, max residual {result.residual_max:.1e}",
+        f"dofs {result.dofs}, preparation {result.prepare_time_s:.2f} s, solve {result.wall_time_s:.2f} s, "
+        f"max residual {result.residual_max:.1e}",
         f"E_m = {matrix_youngs_modulus_pa(result.eta, result.rod):.6g} Pa; f in units of pi^2 E_r I_r / L^2 = "
         f"{result.rod.euler_load_n:.6g} N",
         f"f_cr = {_fmt(result.f_cr)} ({_fmt(result.f_cr * result.rod.euler_load_n)} N)   "

@@ -298,7 +298,7 @@ class PreparedModel:
         result = BucklingResult(
             model=d.name, coupling=d.coupling, eta=eta, ends=ends, outer=geometry.outer,
             matrix_ends=geometry.matrix_ends, modes=modes, dofs=self.dofs,
-            wall_time_s=sum(self.timings.values()) + time.perf_counter() - t_start,
+            wall_time_s=time.perf_counter() - t_start, prepare_time_s=sum(self.timings.values()),
             residual_max=float(np.max(attempt.residuals)), k_eff=self.k_eff(eta), solver=method,
             rod=geometry.rod, matrix=geometry.matrix, mesh=tuple(sorted(info.items())),
             timings_s=tuple(timings.items()))
