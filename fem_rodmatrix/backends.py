@@ -6,13 +6,12 @@ on rod dofs only), so one preparation serves both end conditions and every eta.
 
 Importing gmsh (4.8) resets SIGINT to the default action, which kills the process on Ctrl-C without
 letting the sweep save its tables: the registry loads the FE models with gmsh imported first and
-Python's handler put back, and every ``prepare`` restores it again (:func:`restore_sigint`).
+Python's handler put back, and every ``prepare`` restores it again
+(:func:`fem_rodmatrix.models.restore_sigint`).
 """
 
 from __future__ import annotations
 
-import signal
-import threading
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -68,15 +67,9 @@ def prepare(study: StudySpec, case: CaseSpec) -> SweepModel:
     try:
         return SweepModel(study, case)
     finally:
-        restore_sigint()
+        models.restore_sigint()
 
 
 def writes_mode_shapes(model: str) -> bool:
     """Whether prepared cases of ``model`` write VTK mode shapes (``write_vtk``)."""
     return models.model_entry(model, "case.model").writes_mode_shapes
-
-
-def restore_sigint() -> None:
-    """Ctrl-C raises KeyboardInterrupt again (gmsh's import sets SIGINT to SIG_DFL)."""
-    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is signal.SIG_DFL:
-        signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -126,10 +126,15 @@ def mesh_spec(name: str, geometry: Geometry, options: ModelOptions | None = None
 
 def _import_gmsh_keeping_sigint() -> None:
     """Import gmsh and put back the SIGINT handler its import replaces."""
-    before = signal.getsignal(signal.SIGINT)
     try:
         import gmsh  # noqa: F401
     except ImportError:  # the FE models say so when they need it
         pass
-    if threading.current_thread() is threading.main_thread() and before is not None:
-        signal.signal(signal.SIGINT, before)
+    restore_sigint()
+
+
+def restore_sigint() -> None:
+    """Ctrl-C raises KeyboardInterrupt again (gmsh's import, and gmsh.initialize, set SIGINT to
+    SIG_DFL, which kills the process without letting a sweep save its tables)."""
+    if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is signal.SIG_DFL:
+        signal.signal(signal.SIGINT, signal.default_int_handler)

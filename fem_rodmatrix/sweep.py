@@ -32,7 +32,7 @@ import time
 from contextlib import ExitStack
 from pathlib import Path
 
-from . import backends, console
+from . import backends, console, models
 from .analytic.foundation import k_from_eta
 from .analytic.reference import winkler_spectrum
 from .atomic import OutputError
@@ -167,7 +167,7 @@ def showcase_modes(prepared, case, targets: list[tuple], log=console.info, root:
         if root:
             directory.mkdir(parents=True, exist_ok=True)
         titles = prepared.write_vtk(directory, eta, ends)
-        backends.restore_sigint()
+        models.restore_sigint()
         if not root:
             continue
         # the render's own heading gives f, n, kind, eta and the rod ends of each mode: name the case only

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from .. import console, models
+from .. import console, lifecycle, models
 from ..config import (COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, eta_from_matrix_modulus,
                       matrix_youngs_modulus_pa)
 from ..errors import (ParameterError, require_choice, require_integer_at_least, require_nonnegative,
@@ -137,7 +137,7 @@ def run(args) -> int:
     precheck_resolution(case.rod, case.matrix, case.eta, case.ends, case.matrix_ends, n_axial, n_r)
     result = solve_from_args(args, case, solver)
     console.info(f"eigensolve: {dict(result.timings_s).get('eigen', 0.0):.2f} s")
-    if _rank() != 0:
+    if lifecycle.launched_rank() != 0:  # under mpirun only rank 0 prints
         return 0
     for w in result.warnings:
         console.warn(w)
@@ -173,15 +173,6 @@ def _check_mode_count(modes: int, n_axial: int, ends: str) -> None:
     if modes > cap:
         raise ParameterError("modes", modes, f"an integer in 2..{cap} (the free rod dofs of one plane with "
                              f"{n_axial} rod elements and {ends} ends; smaller rod elements allow more)")
-
-
-def _rank() -> int:
-    try:
-        from mpi4py import MPI
-
-        return MPI.COMM_WORLD.rank
-    except ImportError:  # pragma: no cover
-        return 0
 
 
 def format_result(result) -> str:
