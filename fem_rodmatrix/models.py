@@ -59,10 +59,12 @@ class ModelEntry:
     module: str
     finite_element: bool
     writes_mode_shapes: bool
+    meshes_with_gmsh: bool = False
 
     def load(self) -> ModuleType:
-        """The model's module (FE models: gmsh imported first, the SIGINT handler kept)."""
-        if self.finite_element:
+        """The model's module (gmsh imported first, the SIGINT handler kept, for a model that meshes
+        with it; the harmonic model's meridian mesh is built without gmsh, whose import costs 0.1 s)."""
+        if self.meshes_with_gmsh:
             _import_gmsh_keeping_sigint()
         return importlib.import_module(self.module)
 
@@ -73,7 +75,7 @@ MODELS: dict[str, ModelEntry] = {
     "axisym": ModelEntry("axisym", "harmonic meridian model (exact 3D physics for this axisymmetric geometry)",
                          "fem_rodmatrix.fem.axisym", finite_element=True, writes_mode_shapes=True),
     "3d": ModelEntry("3d", "gmsh cylinder, 3D elasticity, two-plane beam",
-                     "fem_rodmatrix.fem.solid3d", finite_element=True, writes_mode_shapes=True),
+                     "fem_rodmatrix.fem.solid3d", finite_element=True, writes_mode_shapes=True, meshes_with_gmsh=True),
 }
 
 
