@@ -257,12 +257,15 @@ def test_ctrl_c_saves_the_tables_and_says_how_to_resume(tmp_path, monkeypatch, c
     assert not (tmp_path / ".lock").exists()
 
 
-def test_gmsh_import_does_not_disable_ctrl_c():
-    """gmsh 4.8 sets SIGINT to SIG_DFL on import (Ctrl-C killed sweeps with exit 130 and no message)."""
-    code = ("import signal, sys; from fem_rodmatrix import models; models.model_entry('axisym').load(); "
+@pytest.mark.parametrize("model, gmsh_loaded", [("3d", True), ("axisym", False)])
+def test_gmsh_import_does_not_disable_ctrl_c(model, gmsh_loaded):
+    """gmsh 4.8 sets SIGINT to SIG_DFL on import (Ctrl-C killed sweeps with exit 130 and no message):
+    the model that meshes with gmsh loads it with the handler put back; the harmonic model, which
+    meshes without gmsh, does not import it at all (0.1 s of every harmonic run)."""
+    code = (f"import signal, sys; from fem_rodmatrix import models; models.model_entry({model!r}).load(); "
             "print('gmsh' in sys.modules, signal.getsignal(signal.SIGINT) is signal.default_int_handler)")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=120)
-    assert proc.stdout.split() == ["True", "True"], proc.stderr[-1000:]
+    assert proc.stdout.split() == [str(gmsh_loaded), "True"], proc.stderr[-1000:]
 
 
 def test_sigint_to_a_running_cli_sweep_exits_130_with_the_message(tmp_path):
