@@ -55,14 +55,19 @@ MAX_SLENDERNESS = 1e6
 
 @dataclass(frozen=True)
 class RodSpec:
-    """Rod on the axis: Young's modulus, radius and length."""
+    """Rod on the axis: Young's modulus, radius, length and Poisson ratio (``poisson``: only the
+    Timoshenko rod reads it, for ``G_r = E_r / (2 (1 + nu_r))``; -1 < nu_r <= 0.5)."""
 
     youngs_modulus_pa: float = 59e9
     radius_m: float = 101.5e-6
     length_m: float = 0.097
+    poisson: float = 0.3
 
     def __post_init__(self):
         require_positive("rod_youngs_modulus_pa", self.youngs_modulus_pa)
+        nu = require_open_interval("rod_poisson", self.poisson, -1.0, float("inf"))
+        if nu > 0.5:
+            raise ParameterError("rod_poisson", self.poisson, "in (-1, 0.5]")
         require_length_m("rod_radius_m", self.radius_m)
         require_length_m("length_m", self.length_m)
         if self.radius_m >= self.length_m:

@@ -29,6 +29,10 @@ if TYPE_CHECKING:
     from .solve.case import BucklingCase, Geometry
 
 
+#: rod theories of ``ModelOptions.rod_theory`` (docs/rod_theory.md)
+ROD_THEORIES = ("euler-bernoulli", "timoshenko")
+
+
 @dataclass(frozen=True)
 class ModelOptions:
     """Discretisation and solver choices of a prepared model (each model reads the ones it has).
@@ -36,7 +40,8 @@ class ModelOptions:
     ``level`` (coarse/default/fine), ``coupling`` (3d: surface/line), ``rod_element_size_m``
     (element length along the rod, m; overrides the level), ``n_x``/``n_r``/``refine``/``cell``
     (axisym meridian overrides: axial and radial element counts, uniform refinements, cell type),
-    ``formulation`` (mixed/displacement), ``method`` (condensed/full), ``foundation`` (winkler)."""
+    ``formulation`` (mixed/displacement), ``method`` (condensed/full), ``foundation`` (winkler),
+    ``rod_theory`` (euler-bernoulli/timoshenko; axisym only, docs/rod_theory.md)."""
 
     level: str = "default"
     coupling: str = "surface"
@@ -48,6 +53,7 @@ class ModelOptions:
     formulation: str = "mixed"
     method: str = "condensed"
     foundation: str = "exact-finite"
+    rod_theory: str = "euler-bernoulli"
 
 
 @dataclass(frozen=True)
@@ -106,7 +112,8 @@ def prepare(name: str, geometry: Geometry, options: ModelOptions | None = None, 
 _FOREIGN_OPTIONS = {
     "axisym": {"coupling": "surface for model axisym (the harmonic model resolves the rod radius)"},
     "3d": {name: "unset for model 3d (a meridian-mesh option of the harmonic model)"
-           for name in ("n_x", "n_r", "refine", "cell")},
+           for name in ("n_x", "n_r", "refine", "cell")}
+    | {"rod_theory": "euler-bernoulli for model 3d (the Timoshenko rod is wired in the harmonic model only)"},
 }
 
 

@@ -66,6 +66,10 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print the result as one JSON object on stdout")
     p.add_argument("--vtk", metavar="DIR", help="write the lowest modes for ParaView into DIR")
     add_rod_matrix_options(p)
+    choice_option(p, "--rod-theory", models.ROD_THEORIES, "rod theory (axisym only): euler-bernoulli, or "
+                  "timoshenko (shear-deformable, Cowper shear factor of a solid circle kappa = 6 (1 + nu_r) / "
+                  "(7 + 6 nu_r), 0.886 at nu_r = 0.3; tied to the matrix through the section rotation; with the "
+                  "geometric stiffness of the tilting section; see docs/rod_theory.md)", default="euler-bernoulli")
     mesh = p.add_argument_group("discretisation (both models)")
     choice_option(mesh, "--formulation", FORMULATIONS, "mixed (P2/P1 or Q2/Q1 displacement-pressure) or "
                   "displacement (P2/Q2 only; locks as nu -> 0.5)", default="mixed")
@@ -90,6 +94,7 @@ def case_from_args(args) -> tuple[BucklingCase, SolverSpec]:
     require_choice("matrix_ends", args.matrix_ends, MATRIX_ENDS)
     require_choice("coupling", args.coupling, COUPLINGS)
     require_choice("solver", args.solver, SOLVERS)
+    require_choice("rod_theory", args.rod_theory, models.ROD_THEORIES)
     require_integer_at_least("modes", args.modes, 2)
     require_open_interval("global_threshold", args.global_threshold, 0.0, float("inf"))
     rod, matrix = rod_matrix_from_args(args)
@@ -107,7 +112,8 @@ def model_options_from_args(args, solver) -> models.ModelOptions:
     """Registry options (mesh level and overrides, formulation, solver) from the parsed options."""
     return models.ModelOptions(level=args.level, coupling=args.coupling, rod_element_size_m=args.rod_element_size_m,
                                n_x=args.n_x, n_r=args.n_r, refine=args.refine, cell=args.cell,
-                               formulation=args.formulation or "mixed", method=solver.method)
+                               formulation=args.formulation or "mixed", method=solver.method,
+                               rod_theory=args.rod_theory)
 
 
 def solve_from_args(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult:
@@ -126,6 +132,9 @@ def run(args) -> int:
     if args.model == "axisym" and args.coupling != "surface":
         raise ParameterError("coupling", args.coupling, "surface for --model axisym (the harmonic model "
                              "resolves the rod radius)")
+    if args.model != "axisym" and args.rod_theory != "euler-bernoulli":
+        raise ParameterError("rod_theory", args.rod_theory, "euler-bernoulli for --model 3d (the Timoshenko rod "
+                             "is wired in the harmonic model only)")
     if args.vtk:  # refuse before the solve, and without creating anything
         from ..errors import require_writable_directory
 

@@ -12,7 +12,7 @@ _MATRIX_DEFAULTS = MatrixSpec()
 
 
 def add_rod_matrix_options(parser) -> None:
-    """--rod-youngs-modulus-pa, --rod-radius-m, --length-m, --matrix-radius-m, --matrix-poisson."""
+    """--rod-youngs-modulus-pa, --rod-radius-m, --length-m, --rod-poisson, --matrix-radius-m, --matrix-poisson."""
     group = parser.add_argument_group("rod and matrix (defaults: the paper's FE case, a Nitinol wire in "
                                       "an elastomer cylinder)")
     group.add_argument("--rod-youngs-modulus-pa", type=float, default=_ROD_DEFAULTS.youngs_modulus_pa,
@@ -21,6 +21,9 @@ def add_rod_matrix_options(parser) -> None:
                        help="rod radius a, in m (a < matrix radius R, L/a <= 1e6)")
     group.add_argument("--length-m", type=float, default=_ROD_DEFAULTS.length_m, metavar="M",
                        help="rod (and matrix) length L, in m")
+    group.add_argument("--rod-poisson", type=float, default=_ROD_DEFAULTS.poisson, metavar="NU",
+                       help=f"Poisson ratio nu_r of the rod, -1 < nu_r <= 0.5 (default {_ROD_DEFAULTS.poisson:g}); "
+                       "only the Timoshenko rod reads it (G_r = E_r / (2 (1 + nu_r)))")
     group.add_argument("--matrix-radius-m", type=float, default=_MATRIX_DEFAULTS.radius_m, metavar="M",
                        help="outer radius R of the matrix cylinder, in m")
     group.add_argument("--matrix-poisson", type=float, default=_MATRIX_DEFAULTS.poisson, metavar="NU",
@@ -77,7 +80,8 @@ def study_keys_help() -> str:
 
 def rod_matrix_from_args(args) -> tuple[RodSpec, MatrixSpec]:
     """Validated specs from the parsed options (raises ParameterError naming the bad one)."""
-    rod = RodSpec(args.rod_youngs_modulus_pa, args.rod_radius_m, args.length_m)
+    rod = RodSpec(args.rod_youngs_modulus_pa, args.rod_radius_m, args.length_m,
+                  getattr(args, "rod_poisson", _ROD_DEFAULTS.poisson))
     matrix = MatrixSpec(args.matrix_radius_m, args.matrix_poisson)
     matrix.check_contains(rod)
     return rod, matrix

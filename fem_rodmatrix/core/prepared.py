@@ -222,7 +222,8 @@ class PreparedModel:
         if self.basis_kind == "ritz" and ends != self.ritz_ends:
             raise ParameterError("ends", ends, f"{self.ritz_ends} (the Ritz basis of this model)")
         pairs = condensed_buckling_modes(self.s1, self.k_rod, self.k_g, eta, self.free_rod_dofs(ends), n_pairs,
-                                         basis=self.condensation.basis)
+                                         basis=self.condensation.basis,
+                                         inverted=getattr(self.discretisation, "kg_singular", False))
         return pairs.values, pairs.vectors, pairs.residuals, None
 
     def _full_eigenpairs(self, eta: float, ends: str, n_pairs: int):

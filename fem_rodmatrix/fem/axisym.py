@@ -26,6 +26,11 @@ Rod (Euler--Bernoulli, Hermite cubic, bending stiffness 1) tied to the hole r = 
 
 .. math:: V = w,\quad W = -w,\quad U = -a\,w'.
 
+With ``rod_theory="timoshenko"`` (docs/rod_theory.md) the rod is a
+:class:`~fem_rodmatrix.rod.timoshenko.TimoshenkoBeam` (dofs ``[w, psi]``) and the section rotates by
+its own rotation: ``U = -a psi`` (``section_rotation_matrix``), V and W still follow w; K_G carries
+the section term, and is singular on psi, so the condensed solve takes the inverted pencil.
+
 Boundary conditions (names shared with the 3D model, :mod:`fem_rodmatrix.solve.case`): matrix ends
 ``sliding`` (V = W = 0, U free), ``glued`` (all zero), ``free``; outer surface ``free``, ``sleeve``
 (V = W = 0), ``fixed``; rod ends ``pinned`` / ``clamped``. The matrix pre-stress from the overall
@@ -53,8 +58,10 @@ from ..core.stages import report_stage
 from ..errors import ParameterError, require_choice
 from ..mesh.groups import Group
 from ..mesh.meridian import MeridianMeshSpec, build_meridian_mesh
+from ..models import ROD_THEORIES
 from ..result import BucklingResult
 from ..rod.beam import HermiteBeam
+from ..rod.timoshenko import TimoshenkoBeam
 from ..solve.case import AXIAL, LATERAL, BucklingCase, Geometry, SolverSpec, as_geometry, constrained_faces
 
 if TYPE_CHECKING:
@@ -64,6 +71,7 @@ if TYPE_CHECKING:
 MODEL = "axisym"
 COUPLING = "surface"
 FORMULATIONS = ("mixed", "displacement")
+
 U_, V_, W_ = 0, 1, 2  # displacement components of the harmonic
 _COMPONENTS = {LATERAL: (V_, W_), AXIAL: (U_,)}
 
@@ -127,6 +135,11 @@ class AxisymDiscretisation:
         R = 1 cm) and its error grows like 1/(1 - 2 nu); measured, see tests/test_axisym.py.
     degree : int
         Displacement degree (2 by default).
+    rod_theory : {"euler-bernoulli", "timoshenko"}
+        ``timoshenko``: shear-deformable rod (Cowper kappa of a solid circle, ``G_r`` from
+        ``geometry.rod.poisson``), tied through its section rotation, K_G with the section term
+        ``(a^2/4) int psi'^2`` (the axial stress on the tilting section; issue 14 attributes ~30 % of
+        the fat-rod shift to it).
     """
 
     name = MODEL
@@ -134,15 +147,17 @@ class AxisymDiscretisation:
     planes = 1  # one plane of an exactly degenerate pair (plane "yz")
     twin_tolerances = (1e-3, 1e-2)  # unused with one plane
     refuses_full_at_zero_eta = False
+    kg_singular = False
 
     def __init__(self, geometry: Geometry, mesh: MeridianMeshSpec | None = None, *,
-                 formulation: str = "mixed", degree: int = 2):
+                 formulation: str = "mixed", degree: int = 2, rod_theory: str = "euler-bernoulli"):
         from mpi4py import MPI
 
         from ..dolfinx_compat import fem as fem_compat
         from ..solve.resolution import check_formulation
 
         require_choice("formulation", formulation, FORMULATIONS)
+        self.rod_theory = require_choice("rod_theory", rod_theory, ROD_THEORIES)
         check_formulation(formulation, geometry.matrix.poisson)
         mixed = formulation == "mixed"
         if degree not in (1, 2, 3) or isinstance(degree, bool):
@@ -156,9 +171,7 @@ class AxisymDiscretisation:
         self.timings = {}
         k1 = self._mesh_and_assembly(fem_compat)
         t0 = time.perf_counter()
-        self.beam = HermiteBeam.uniform(self.mesh_info["n_x"])
-        self.k_rod = self.beam.stiffness()
-        self.k_g = self.beam.geometric_stiffness()
+        self._build_rod()
         self._locate_dofs(fem_compat)
         self.blocks = self._partition(k1)
         self.timings["constraints"] = time.perf_counter() - t0
@@ -182,6 +195,26 @@ class AxisymDiscretisation:
         report_stage("assembly", self.timings["assembly"], f"{self.n_all} dofs")
         return k1
 
+    def _build_rod(self) -> None:
+        """beam, k_rod, k_g of the rod theory (uniform rod mesh: the axial meridian nodes)."""
+        n_x = self.mesh_info["n_x"]
+        if self.rod_theory == "euler-bernoulli":
+            self.beam = HermiteBeam.uniform(n_x)
+            self.k_rod, self.k_g = self.beam.stiffness(), self.beam.geometric_stiffness()
+            return
+        rod = self.geometry.rod
+        self.beam = TimoshenkoBeam.solid_circle(np.linspace(0.0, 1.0, n_x + 1), rod.length_m, rod.radius_m,
+                                                rod.poisson)
+        self.k_rod = self.beam.stiffness()
+        self.k_g = self.beam.geometric_stiffness(section_term=True)
+        self.kg_singular = True
+
+    def _section_rotation(self, x) -> sp.csr_matrix:
+        """Rows of the section rotation at ``x``: ``w'`` (Euler--Bernoulli), ``psi`` (Timoshenko)."""
+        if isinstance(self.beam, TimoshenkoBeam):
+            return self.beam.section_rotation_matrix(x)
+        return self.beam.interpolation_matrix(x, 1)
+
     # -- constraints -----------------------------------------------------------------------------
     def _locate_dofs(self, fem_compat) -> None:
         facets = {g: fem_compat.tagged_facets(self.facets, g) for g in Group if g in (
@@ -191,13 +224,14 @@ class AxisymDiscretisation:
         for g, f in facets.items():
             for c in (U_, V_, W_):
                 self.dofs_on[g, c] = fem_compat.component_dofs(self.space, self.mixed, c, f)
-        # tied dofs on r = a: V = w, W = -w, U = -a w'
+        # tied dofs on r = a: V = w, W = -w, U = -a w' (Timoshenko: U = -a psi)
         rows, tied = [], []
         a = self.geometry.a_over_l
         for comp, deriv, scale in ((V_, 0, 1.0), (W_, 0, -1.0), (U_, 1, -a)):
             dofs, xy = self.dofs_on[Group.ROD_SURFACE, comp]
             tied.append(dofs)
-            rows.append(scale * self.beam.interpolation_matrix(xy[:, 0], deriv))
+            p = self.beam.interpolation_matrix(xy[:, 0]) if deriv == 0 else self._section_rotation(xy[:, 0])
+            rows.append(scale * p)
         self.tied = np.concatenate(tied)
         self.tie = sp.vstack(rows).tocsr()  # tied dofs = tie @ rod dofs
         # Dirichlet dofs of the matrix ends and outer surface (the tie wins on r = a)
@@ -302,13 +336,15 @@ class AxisymDiscretisation:
 
 
 def prepare_model(case: Geometry | BucklingCase, mesh: MeridianMeshSpec | None = None, *,
-                  formulation: str = "mixed", degree: int = 2, method: str = "condensed") -> PreparedModel:
+                  formulation: str = "mixed", degree: int = 2, method: str = "condensed",
+                  rod_theory: str = "euler-bernoulli") -> PreparedModel:
     """The harmonic model of ``case`` prepared for solves (a BucklingCase also gives the default
     eta and ends of :meth:`~fem_rodmatrix.core.PreparedModel.solve`)."""
     require_choice("solver", method, ("condensed", "full"))
     defaults = case if isinstance(case, BucklingCase) else None
-    return PreparedModel(AxisymDiscretisation(as_geometry(case), mesh, formulation=formulation, degree=degree),
-                         method, defaults=defaults)
+    disc = AxisymDiscretisation(as_geometry(case), mesh, formulation=formulation, degree=degree,
+                                rod_theory=rod_theory)
+    return PreparedModel(disc, method, defaults=defaults)
 
 
 #: the name existing callers use: ``AxisymModel(case, mesh).solve(...)``
@@ -326,7 +362,8 @@ def prepare(geometry: Geometry, options, defaults: BucklingCase | None = None) -
     """Registry entry (:mod:`fem_rodmatrix.models`): the harmonic model of ``geometry``."""
     require_choice("formulation", options.formulation, FORMULATIONS)
     return prepare_model(defaults if defaults is not None else geometry, mesh_spec(geometry, options),
-                         formulation=options.formulation, method=options.method)
+                         formulation=options.formulation, method=options.method,
+                         rod_theory=options.rod_theory)
 
 
 def solve_buckling(case: BucklingCase, mesh: MeridianMeshSpec | None = None,

@@ -28,7 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 from petsc4py import PETSc
 
-from .eigen import EigenPairs, dense_buckling_modes
+from .eigen import EigenPairs, dense_buckling_modes, inverted_buckling_modes
 from .factorize import factorize
 from .linalg import petsc_local_csr, rod_layout, scipy_to_petsc
 
@@ -174,7 +174,7 @@ class Condensation:
 
 
 def condensed_buckling_modes(s1, k_rod, k_g, eta: float, free_dofs, n_modes: int,
-                             basis=None) -> EigenPairs:
+                             basis=None, inverted: bool = False) -> EigenPairs:
     r"""Lowest buckling pairs of ``(K_rod + eta S_1) q = lambda K_G q`` on the free rod dofs.
 
     Parameters
@@ -189,6 +189,10 @@ def condensed_buckling_modes(s1, k_rod, k_g, eta: float, free_dofs, n_modes: int
         Rod dofs not fixed by the end conditions (ignored with a basis that already satisfies them).
     basis : ndarray, shape (n_rod, m), optional
         Ritz basis (columns satisfy the rod end conditions).
+    inverted : bool
+        K_G only semi-definite on the free dofs (the Timoshenko rod: no K_G on the section
+        rotations): solve ``K_G q = mu S q`` for the largest mu
+        (:func:`~fem_rodmatrix.solve.eigen.inverted_buckling_modes`; S is SPD on the free dofs).
 
     Returns
     -------
@@ -201,12 +205,12 @@ def condensed_buckling_modes(s1, k_rod, k_g, eta: float, free_dofs, n_modes: int
         basis = np.asarray(basis, dtype=float)
         a = basis.T @ k_rod @ basis + eta * s1
         b = basis.T @ k_g @ basis
-        pairs = dense_buckling_modes(a, b, n_modes)
+        pairs = (inverted_buckling_modes if inverted else dense_buckling_modes)(a, b, n_modes)
         return EigenPairs(pairs.values, basis @ pairs.vectors, pairs.residuals)
     free = np.asarray(free_dofs, dtype=int)
     a = (k_rod + eta * s1)[np.ix_(free, free)]
     b = k_g[np.ix_(free, free)]
-    pairs = dense_buckling_modes(a, b, n_modes)
+    pairs = (inverted_buckling_modes if inverted else dense_buckling_modes)(a, b, n_modes)
     vec = np.zeros((k_rod.shape[0], pairs.vectors.shape[1]))
     vec[free] = pairs.vectors
     return EigenPairs(pairs.values, vec, pairs.residuals)

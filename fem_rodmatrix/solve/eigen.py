@@ -99,6 +99,28 @@ def dense_buckling_modes(a, b, n_modes: int) -> EigenPairs:
     return EigenPairs(values, vectors, relative_residuals(a, b, values, vectors))
 
 
+def inverted_buckling_modes(a, b, n_modes: int) -> EigenPairs:
+    """Lowest ``n_modes`` pairs of ``A x = lambda B x`` with ``A`` SPD and ``B`` only positive
+    semi-definite (the Timoshenko K_G, singular on the section rotations): the inverted pencil
+    ``B x = mu A x`` (symmetric-definite in A) for the largest ``mu``, ``lambda = 1 / mu``. Pairs with
+    ``mu <= 0`` (infinite lambda) are dropped. Vectors B-orthonormal as :func:`dense_buckling_modes`;
+    the residuals are those of the original pencil (:func:`relative_residuals`)."""
+    n_modes = require_integer_at_least("modes", n_modes, 1)
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    a = 0.5 * (a + a.T)
+    b = 0.5 * (b + b.T)
+    m = a.shape[0]
+    n = min(n_modes, m)
+    mu, vectors = sla.eigh(b, a, subset_by_index=[m - n, m - 1])
+    order = np.argsort(-mu)
+    mu, vectors = mu[order], vectors[:, order]
+    keep = mu > np.finfo(float).eps * max(float(mu[0]), 0.0) if mu.size else mu > 0
+    mu, vectors = mu[keep], vectors[:, keep] / np.sqrt(mu[keep])[None, :]
+    values = 1.0 / mu
+    return EigenPairs(values, vectors, relative_residuals(a, b, values, vectors))
+
+
 def _shift_invert_eps(k: PETSc.Mat, kg: PETSc.Mat, n_modes: int, tol: float, max_it: int, symmetric: bool):
     """Krylov--Schur EPS for ``K x = lambda K_G x`` with shift-and-invert at 0 (MUMPS LU); returns
     ``(eps, pc)``, ``pc`` the preconditioner holding the factorisation."""
