@@ -102,3 +102,22 @@ def test_cli_refuses(argv, capsys):
 
 def test_cli_timoshenko_runs(capsys):
     assert main(["-q", "buckle", "--eta", "1e5", "--level", "coarse", "--rod-theory", "timoshenko", "--json"]) == 0
+
+
+def test_full_solver_and_ritz_basis_agree():
+    """The full pencil (SLEPc shift-and-invert at 0, K_G singular on psi is harmless there) and a
+    Ritz basis of bare Timoshenko modes give the condensed forces."""
+    from fem_rodmatrix.core import PreparedModel
+    from fem_rodmatrix.fem.axisym import AxisymDiscretisation
+
+    rod = RodSpec(1e9, 1e-3, 0.1, 0.3)
+    g, spec = Geometry(rod=rod, matrix=MatrixSpec(0.01, 0.45)), MeridianMeshSpec(level="coarse")
+    eta = eta_from_matrix_modulus(1e5, rod)
+    model = prepare_model(g, spec, rod_theory="timoshenko")
+    for ends in ("pinned", "clamped"):
+        f_c, _ = forces(model, eta, ends)
+        full = model.solve(eta, ends, 4, method="full")
+        assert np.allclose([m.f for m in full.modes[:4]], f_c, rtol=1e-10, atol=0)
+    ritz = PreparedModel(AxisymDiscretisation(g, spec, rod_theory="timoshenko"), basis="ritz", ritz_ends="clamped")
+    f_r, _ = forces(ritz, eta, "clamped")
+    assert np.all(f_r >= f_c * (1 - 1e-12)) and np.max(f_r / f_c - 1) < 1e-3  # Rayleigh-Ritz: from above

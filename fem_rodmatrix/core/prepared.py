@@ -340,13 +340,15 @@ def ritz_basis(beam: HermiteBeam, ends: str, modes_per_plane: int, planes: int =
     every plane (shape ``(planes * n_b, planes * m)``; columns vanish on the constrained dofs)."""
     import scipy.sparse as sp
 
-    from ..solve.eigen import dense_buckling_modes
+    from ..solve.eigen import dense_buckling_modes, inverted_buckling_modes
 
     m = require_integer_at_least("ritz_modes", modes_per_plane, 1)
     free = beam.free_dofs(ends)
     k = beam.stiffness().toarray()[np.ix_(free, free)]
     g = beam.geometric_stiffness().toarray()[np.ix_(free, free)]
-    pairs = dense_buckling_modes(k, g, min(m, free.size))
+    # a Timoshenko beam (dofs [w, psi]): its K_G may be singular on psi, take the inverted pencil
+    solver = inverted_buckling_modes if hasattr(beam, "section_rotation_matrix") else dense_buckling_modes
+    pairs = solver(k, g, min(m, free.size))
     b1 = np.zeros((beam.ndofs, pairs.vectors.shape[1]))
     b1[free] = pairs.vectors
     return np.asarray(sp.block_diag([b1] * planes).todense())
