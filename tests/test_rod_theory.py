@@ -121,3 +121,12 @@ def test_full_solver_and_ritz_basis_agree():
     ritz = PreparedModel(AxisymDiscretisation(g, spec, rod_theory="timoshenko"), basis="ritz", ritz_ends="clamped")
     f_r, _ = forces(ritz, eta, "clamped")
     assert np.all(f_r >= f_c * (1 - 1e-12)) and np.max(f_r / f_c - 1) < 1e-3  # Rayleigh-Ritz: from above
+
+
+def test_the_result_says_which_rod_theory_produced_it():
+    from fem_rodmatrix import api
+
+    for theory in ("euler-bernoulli", "timoshenko"):
+        result = api.buckle(1e4, "pinned", model="axisym", level="coarse", rod_theory=theory)
+        assert dict(result.mesh)["rod_theory"] == theory
+        assert result.to_json()["mesh"]["rod_theory"] == theory

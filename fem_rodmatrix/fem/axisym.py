@@ -324,9 +324,10 @@ class AxisymDiscretisation:
         return tuple(res.warnings) + tuple(radial_warnings), info
 
     def mesh_description(self, resolution_info: dict, twin_split: float, basis: str = "rod-dofs") -> dict:
-        """Meridian mesh counts, degree, formulation and the resolution estimates (one plane: no twin
-        split; the basis is always the rod dofs' here)."""
-        return dict(self.mesh_info, degree=self.degree, formulation=self.formulation, **resolution_info)
+        """Meridian mesh counts, degree, formulation, rod theory and the resolution estimates (one
+        plane: no twin split; the basis is always the rod dofs' here)."""
+        return dict(self.mesh_info, degree=self.degree, formulation=self.formulation, rod_theory=self.rod_theory,
+                    **resolution_info)
 
     def write_modes(self, directory, result: BucklingResult, picks: list) -> list[Path]:
         """Revolved 3D fields and rod polylines (:mod:`fem_rodmatrix.post.vtk_axisym`)."""

@@ -370,7 +370,7 @@ class Solid3DDiscretisation:
         st = self.mesh_data.stats
         return {"variant": self.mesh_spec.variant, "cells": st.num_cells, "cell_type": st.cell_type,
                 "axial_elements": self.beam.n_elements, "rod_element_size": float(np.max(np.diff(self.beam.nodes))),
-                "degree": self.degree, "formulation": self.formulation, "basis": basis,
+                "degree": self.degree, "formulation": self.formulation, "basis": basis, "rod_theory": "euler-bernoulli",
                 "ranks": self.comm.size, "matrix_dofs_total": self.n_all, "twin_split_max": twin_split,
                 **resolution_info, **self.mesh_spec.as_dict()}
 
