@@ -65,9 +65,6 @@ class Discretisation(Protocol):
     timings: dict  #: preparation stage -> seconds
     twin_tolerances: tuple  #: (eigenvalue, span) tolerances of the y/z twin merge
     refuses_full_at_zero_eta: bool  #: the full pencil is refused at eta = 0
-    #: optional (default False): K_G is only semi-definite on the free rod dofs (Timoshenko rod), the
-    #: condensed eigensolve then takes the inverted pencil
-    kg_singular: bool
 
     @property
     def dofs(self) -> int:

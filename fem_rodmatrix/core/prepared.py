@@ -223,7 +223,7 @@ class PreparedModel:
             raise ParameterError("ends", ends, f"{self.ritz_ends} (the Ritz basis of this model)")
         pairs = condensed_buckling_modes(self.s1, self.k_rod, self.k_g, eta, self.free_rod_dofs(ends), n_pairs,
                                          basis=self.condensation.basis,
-                                         inverted=getattr(self.discretisation, "kg_singular", False))
+                                         inverted=self.beam.kg_singular)
         return pairs.values, pairs.vectors, pairs.residuals, None
 
     def _full_eigenpairs(self, eta: float, ends: str, n_pairs: int):
@@ -346,8 +346,7 @@ def ritz_basis(beam: HermiteBeam, ends: str, modes_per_plane: int, planes: int =
     free = beam.free_dofs(ends)
     k = beam.stiffness().toarray()[np.ix_(free, free)]
     g = beam.geometric_stiffness().toarray()[np.ix_(free, free)]
-    # a Timoshenko beam (dofs [w, psi]): its K_G may be singular on psi, take the inverted pencil
-    solver = inverted_buckling_modes if hasattr(beam, "section_rotation_matrix") else dense_buckling_modes
+    solver = inverted_buckling_modes if beam.kg_singular else dense_buckling_modes
     pairs = solver(k, g, min(m, free.size))
     b1 = np.zeros((beam.ndofs, pairs.vectors.shape[1]))
     b1[free] = pairs.vectors

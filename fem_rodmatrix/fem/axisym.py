@@ -147,7 +147,6 @@ class AxisymDiscretisation:
     planes = 1  # one plane of an exactly degenerate pair (plane "yz")
     twin_tolerances = (1e-3, 1e-2)  # unused with one plane
     refuses_full_at_zero_eta = False
-    kg_singular = False
 
     def __init__(self, geometry: Geometry, mesh: MeridianMeshSpec | None = None, *,
                  formulation: str = "mixed", degree: int = 2, rod_theory: str = "euler-bernoulli"):
@@ -207,13 +206,6 @@ class AxisymDiscretisation:
                                                 rod.poisson)
         self.k_rod = self.beam.stiffness()
         self.k_g = self.beam.geometric_stiffness(section_term=True)
-        self.kg_singular = True
-
-    def _section_rotation(self, x) -> sp.csr_matrix:
-        """Rows of the section rotation at ``x``: ``w'`` (Euler--Bernoulli), ``psi`` (Timoshenko)."""
-        if isinstance(self.beam, TimoshenkoBeam):
-            return self.beam.section_rotation_matrix(x)
-        return self.beam.interpolation_matrix(x, 1)
 
     # -- constraints -----------------------------------------------------------------------------
     def _locate_dofs(self, fem_compat) -> None:
@@ -230,7 +222,7 @@ class AxisymDiscretisation:
         for comp, deriv, scale in ((V_, 0, 1.0), (W_, 0, -1.0), (U_, 1, -a)):
             dofs, xy = self.dofs_on[Group.ROD_SURFACE, comp]
             tied.append(dofs)
-            p = self.beam.interpolation_matrix(xy[:, 0]) if deriv == 0 else self._section_rotation(xy[:, 0])
+            p = self.beam.interpolation_matrix(xy[:, 0]) if deriv == 0 else self.beam.section_rotation_matrix(xy[:, 0])
             rows.append(scale * p)
         self.tied = np.concatenate(tied)
         self.tie = sp.vstack(rows).tocsr()  # tied dofs = tie @ rod dofs

@@ -79,6 +79,9 @@ class HermiteBeam:
     * :meth:`point_springs` ``sum_i c_i w(x_i) v(x_i)`` (discrete springs).
     """
 
+    #: K_G positive definite on the free dofs (the Timoshenko rod's is singular on its rotations)
+    kg_singular = False
+
     def __init__(self, nodes):
         x = np.asarray(nodes, dtype=float).ravel()
         if x.size < 2 or not np.all(np.isfinite(x)):
@@ -228,6 +231,11 @@ class HermiteBeam:
         cols = 2 * e[:, None] + np.arange(4)[None, :]
         rows = np.repeat(np.arange(x.size), 4)
         return sp.csr_matrix((vals.ravel(), (rows, cols.ravel())), shape=(x.size, self.ndofs))
+
+    def section_rotation_matrix(self, x, derivative: int = 0) -> sp.csr_matrix:
+        """Rows of the section rotation at ``x``: for this rod the slope ``w'`` (sections stay normal
+        to the axis); the Timoshenko rod overrides it with its own rotation ``psi``."""
+        return self.interpolation_matrix(x, 1 + derivative)
 
     def evaluate(self, q, x, derivative: int = 0) -> np.ndarray:
         """``w^(derivative)(x)`` for dof vector(s) ``q`` of shape ``(ndofs,)`` or ``(ndofs, m)``."""

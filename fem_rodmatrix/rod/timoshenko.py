@@ -120,6 +120,10 @@ class TimoshenkoBeam(HermiteBeam):
     :meth:`section_rotation_matrix` instead.
     """
 
+    #: no K_G on psi without the section term, only semi-definite with it: eigensolves take the
+    #: inverted pencil (:func:`fem_rodmatrix.solve.eigen.inverted_buckling_modes`)
+    kg_singular = True
+
     def __init__(self, nodes, phi_total, radius=None):
         super().__init__(nodes)
         self.phi_total = require_nonnegative("phi_total", phi_total)
