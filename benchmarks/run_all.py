@@ -370,7 +370,7 @@ def _sweep_section(sw, sw_meta, targets) -> list[str]:
         "5 points (a fresh MUMPS factorisation of the whole pencil per eta). Reuse: `method='condensed'`, "
         "50 points. `single solve` = condensed preparation + one eta (what `fem-rodmatrix buckle` "
         "does). `core` = the dense eigenproblem of S(eta) alone (`condensed_buckling_modes`), without "
-        "what `AxisymModel.solve` / `Solid3DModel.solve` add per point (global/local participation "
+        "what `PreparedModel.solve` (`fem_rodmatrix/core`) adds per point (global/local participation "
         "from a precomputed rod-dof form, labels, K_eff, resolution check; no matrix field is lifted "
         "unless VTK is asked for).")
     rows = [_sweep_row(r, targets) for r in sw["rows"]]

@@ -301,5 +301,5 @@ def _save_tables(rows: list[dict], out_dir: Path) -> None:
 def _prepare(study: StudySpec, case, log):
     t0 = time.perf_counter()
     prepared = backends.prepare(study, case)
-    log(f"prepared {case.label}: {getattr(prepared, 'dofs', 0)} dofs in {time.perf_counter() - t0:.2f} s")
+    log(f"prepared {case.label}: {prepared.dofs} dofs in {time.perf_counter() - t0:.2f} s")
     return prepared
