@@ -158,20 +158,15 @@ def run(args) -> int:
 
 
 def _axial_and_radial_counts(args, case) -> tuple[int, int | None]:
-    """Rod elements along the axis and (axisym) radial layers of the mesh the options select, before
-    any mesh is built; checks the 3D mesh budget on the way."""
+    """Rod elements and (axisym) radial layers of the mesh the options select, before any mesh is
+    built (:func:`~fem_rodmatrix.commands.common.mesh_counts`)."""
+    from .common import mesh_counts
+
     options = models.ModelOptions(level=args.level, coupling=args.coupling, rod_element_size_m=args.rod_element_size_m,
                                   n_x=args.n_x, n_r=args.n_r, refine=args.refine, cell=args.cell)
-    if args.model == "axisym":  # MeridianMeshSpec checks the level (naming it "mesh level")
-        n_x, n_r = models.mesh_spec("axisym", case.geometry, options).counts(case.rod.length_m)[:2]
-        return int(n_x), int(n_r)
-    require_choice("level", args.level, LEVELS)
-    from ..mesh.spec import resolve_sizes
-    from .common import check_3d_mesh_budget
-
-    spec = models.mesh_spec("3d", case.geometry, options)
-    check_3d_mesh_budget(case.rod, case.matrix, spec)
-    return int(resolve_sizes(case.rod, case.matrix, spec, warn=False).axial_layers), None
+    if args.model != "axisym":  # MeridianMeshSpec checks the harmonic level itself ("mesh level")
+        require_choice("level", args.level, LEVELS)
+    return mesh_counts(args.model, case.geometry, options)
 
 
 def _check_mode_count(modes: int, n_axial: int, ends: str) -> None:

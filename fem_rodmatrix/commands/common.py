@@ -114,6 +114,22 @@ def check_3d_mesh_budget(rod, matrix, spec, parameter: str = "rod_element_size_m
                              f"{sizes.axial_layers} axial layers; raise the element sizes)")
 
 
+def mesh_counts(model: str, geometry, options, parameter: str = "rod_element_size_m") -> tuple[int, int | None]:
+    """Rod elements along the axis and (harmonic model) radial layers of the mesh ``options`` select
+    for ``model`` (the registry's mesh spec, nothing meshed); the 3D mesh budget is checked on the
+    way, a refusal naming ``parameter``."""
+    from .. import models
+
+    spec = models.mesh_spec(model, geometry, options)
+    if model == "axisym":
+        n_axial, n_radial = spec.counts(geometry.rod.length_m)[:2]
+        return int(n_axial), int(n_radial)
+    from ..mesh.spec import resolve_sizes
+
+    check_3d_mesh_budget(geometry.rod, geometry.matrix, spec, parameter=parameter)
+    return int(resolve_sizes(geometry.rod, geometry.matrix, spec, warn=False).axial_layers), None
+
+
 def precheck_resolution(rod, matrix, eta: float, ends: str, matrix_ends: str, n_axial: int,
                         n_r: int | None = None) -> None:
     """Refuse, before any mesh is built, rod elements (and harmonic radial layers ``n_r``) that cannot

@@ -33,14 +33,16 @@ def preflight(study) -> None:
     :func:`~fem_rodmatrix.commands.common.precheck_resolution` (the check ``buckle`` makes before
     meshing) runs for each rod end at the case's largest eta, so a sweep is not stopped half-way by a
     point its mesh cannot resolve."""
-    from .common import precheck_resolution
+    from ..backends import case_geometry, case_options
+    from .common import mesh_counts, precheck_resolution
 
     for index, case in enumerate(study.cases):
         eta = float(max(study.eta_values(case)))
         if case.model == "winkler" or eta <= 0:
             continue
         matrix = study.matrix_for(case)
-        n_axial, n_radial = _mesh_counts(study, case, index)
+        n_axial, n_radial = mesh_counts(case.model, case_geometry(study, case), case_options(case),
+                                        parameter=f"case.{index}.rod_element_size_m")
         for ends in study.ends:
             try:
                 precheck_resolution(study.rod, matrix, eta, ends, case.matrix_ends, n_axial, n_radial)
@@ -48,23 +50,6 @@ def preflight(study) -> None:
                 raise ParameterError(f"case.{index}.mesh", case.mesh,
                                      f"a mesh that resolves eta = {eta:.4g} ({case.label}, {ends} rod): {exc.allowed}"
                                      ) from None
-
-
-def _mesh_counts(study, case, index: int) -> tuple[int, int | None]:
-    """(rod elements, harmonic radial layers or None for 3D) of an FE case, its mesh validated; the
-    mesh spec is the registry's (:func:`fem_rodmatrix.models.mesh_spec`), the one the sweep builds."""
-    from .. import models
-    from ..backends import case_geometry, case_options
-
-    rod, matrix = study.rod, study.matrix_for(case)
-    spec = models.mesh_spec(case.model, case_geometry(study, case), case_options(case))
-    if case.model == "axisym":
-        return spec.counts(rod.length_m)
-    from ..mesh.spec import resolve_sizes
-    from .common import check_3d_mesh_budget
-
-    check_3d_mesh_budget(rod, matrix, spec, parameter=f"case.{index}.rod_element_size_m")
-    return resolve_sizes(rod, matrix, spec, warn=False).axial_layers, None
 
 
 def run(args) -> int:
