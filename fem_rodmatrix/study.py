@@ -27,7 +27,7 @@ import numpy as np
 from .analytic.winkler import MODES_MAX
 from .config import COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
 from .errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative, require_positive
-from .models import model_names
+from .models import ROD_THEORIES, model_names
 from .rundir import safe_name
 
 MODELS = model_names()  # the registry's (fem_rodmatrix.models)
@@ -60,6 +60,7 @@ class CaseSpec:
     modes: int = 6
     eta_values: tuple | None = None  # this case's own eta list (else the study grid)
     label: str = ""
+    rod_theory: str = "euler-bernoulli"  # axisym only (as buckle --rod-theory; docs/rod_theory.md)
 
     def __post_init__(self):
         require_choice("case.model", self.model, MODELS)
@@ -68,6 +69,10 @@ class CaseSpec:
         require_choice("case.matrix_ends", self.matrix_ends, MATRIX_ENDS)
         require_choice("case.mesh", self.mesh, MESH_LEVELS)
         require_choice("case.foundation", self.foundation, WINKLER_FOUNDATIONS)
+        require_choice("case.rod_theory", self.rod_theory, ROD_THEORIES)
+        if self.model != "axisym" and self.rod_theory != "euler-bernoulli":
+            raise ParameterError("case.rod_theory", self.rod_theory, f"euler-bernoulli for model {self.model} (the "
+                                 "Timoshenko rod is wired in the harmonic model only)")
         modes = require_integer_at_least("case.modes", self.modes, 2)
         if modes > MODES_MAX:
             raise ParameterError("case.modes", self.modes, f"an integer in 2..{MODES_MAX}")
@@ -92,7 +97,8 @@ class CaseSpec:
         coupling = f"-{self.coupling}" if self.model == "3d" else ""
         size = f"-h{self.rod_element_size_m:g}" if self.rod_element_size_m else ""
         radius = f"-R{self.matrix_radius_m:g}" if self.matrix_radius_m else ""
-        return f"{self.model}{coupling}-{self.outer}-{self.matrix_ends}-{self.mesh}{size}{radius}"
+        theory = "-timoshenko" if self.rod_theory == "timoshenko" else ""
+        return f"{self.model}{coupling}-{self.outer}-{self.matrix_ends}-{self.mesh}{size}{radius}{theory}"
 
 
 def _eta_list(name, values) -> tuple:
@@ -190,9 +196,19 @@ class StudySpec:
         """The fully resolved study as plain data (written beside the results)."""
         return {
             "name": self.name, "description": self.description, "rod": asdict(self.rod),
-            "matrix": asdict(self.matrix), "ends": list(self.ends), "eta": asdict(self.eta),
-            "cases": [asdict(c) for c in self.cases],
+            "matrix": stored_fields(self.matrix), "ends": list(self.ends), "eta": asdict(self.eta),
+            "cases": [stored_fields(c) for c in self.cases],
         }
+
+
+#: fields added after studies were first run, with the default that reproduces the earlier behaviour:
+#: left out of stored studies and point ids at that default, so earlier run directories still resume
+_LATER_FIELDS = {"rod_theory": "euler-bernoulli"}
+
+
+def stored_fields(spec) -> dict:
+    """``asdict(spec)`` without the :data:`_LATER_FIELDS` that hold their default."""
+    return {k: v for k, v in asdict(spec).items() if k not in _LATER_FIELDS or v != _LATER_FIELDS[k]}
 
 
 def _settings(case: CaseSpec) -> dict:
@@ -217,7 +233,7 @@ def _refuse_duplicate_cases(cases) -> None:
 
 def point_id(study: StudySpec, case: CaseSpec, ends: str, eta: float) -> str:
     """Hash of everything that determines one result: resumable sweeps skip ids already stored."""
-    key = {"rod": asdict(study.rod), "matrix": asdict(study.matrix), "case": asdict(case) | {"eta_values": None},
+    key = {"rod": asdict(study.rod), "matrix": stored_fields(study.matrix), "case": stored_fields(case) | {"eta_values": None},
            "ends": ends, "eta": eta_key(eta)}
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
 
