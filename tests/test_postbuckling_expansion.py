@@ -134,3 +134,36 @@ def test_vectorised_and_refusals():
     for bad in (-1.0, np.nan, np.inf, "a"):
         with pytest.raises(ParameterError):
             pinned_winkler_postbuckling(1, bad)
+
+
+def test_axial_springs_rederived_with_sympy():
+    # Axial springs K_a on the slip d(s) = x(s) - (1 - Delta) s of the material point against the
+    # matrix that moves with the loading: with x(s) = s - int_0^s (1 - sqrt(1 - w'^2)) and w = A sin(n pi s),
+    # d = Delta s - int_0^s w'^2 / 2 + O(A^4), Pi gains K_a int d^2 / 2 (O(A^4)); P from dPi/dA = 0 as
+    # above, and the rod's end force F = P - dPi/dDelta_m = P - K_a int d s ds
+    sp = pytest.importorskip("sympy")
+    from fem_rodmatrix.analytic.postbuckling_expansion import rod_end_force_slope
+
+    amp, s, t, force = sp.symbols("A s t P", real=True)
+    k, k_a = sp.symbols("K K_a", nonnegative=True)
+    n = sp.symbols("n", integer=True, positive=True)
+    a = n * sp.pi
+    w = amp * sp.sin(a * s)
+    w1, w2 = sp.diff(w, s), sp.diff(w, s, 2)
+    shortening = amp**2 * a**2 / 4 + 3 * amp**4 * a**4 / 64  # int (1 - sqrt(1 - w'^2)) to A^4 (test above)
+    bent = sp.integrate((w1**2 / 2).subs(s, t), (t, 0, s))
+    slip = sp.expand(amp**2 * a**2 / 4 * s - bent)
+    axial = sp.simplify(sp.integrate(sp.expand(k_a * slip**2 / 2), (s, 0, 1)))
+    bending = amp**2 * (a**4 + k) / 4 + amp**4 * a**6 / 16  # int w''^2 / (2 (1 - w'^2)) + K w^2 / 2 to A^4
+    energy = bending + axial - force * shortening
+    p_of_a = sp.solve(sp.expand(sp.diff(energy, amp) / amp), force)[0]
+    platen = sp.simplify(sp.integrate(sp.expand(k_a * slip * s), (s, 0, 1)))
+    p_2 = sp.series(p_of_a, amp, 0, 4).removeO().coeff(amp, 2)
+    f_2 = sp.simplify(p_2 - platen.coeff(amp, 2))
+    for n_value, k_value, ka_value in [(1, 0.0, 10.0), (3, 100.0, 1e3), (5, 1e4, 3e4)]:
+        subs = {n: n_value, k: k_value, k_a: ka_value}
+        delta_2 = (n_value * np.pi) ** 2 / 4
+        total = pinned_winkler_postbuckling(n_value, k_value, ka_value)
+        assert total[1] == pytest.approx(float(p_2.subs(subs)), rel=1e-12)
+        assert rod_end_force_slope(n_value, k_value, ka_value) == pytest.approx(float(f_2.subs(subs)) / delta_2,
+                                                                                  rel=1e-12)

@@ -43,23 +43,39 @@ import numpy as np
 from ..errors import require_integer_at_least, require_nonnegative_array
 
 
-def pinned_winkler_postbuckling(n, K):
+def pinned_winkler_postbuckling(n, K, K_axial=0.0):
     """(P_c, P_2, Delta_2, slope) of the n-half-wave branch of the pinned inextensible rod on a
     Winkler foundation K (module docstring; Koiter's single-mode expansion, exact to this order):
 
-        P_c = a^2 + K / a^2,  P_2 = (a^4 - 3 K) / 8,  Delta_2 = a^2 / 4,
-        slope = dP/dDelta = a^2 / 2 - 3 K / (2 a^2),   a = n pi,
+        P_c = a^2 + K / a^2,  P_2 = (a^4 - 3 K) / 8 + K_a / 32,  Delta_2 = a^2 / 4,
+        slope = dP/dDelta = a^2 / 2 - 3 K / (2 a^2) + K_a / (8 a^2),   a = n pi,
 
     so that P = P_c + P_2 A^2 and Delta = Delta_2 A^2 to leading order in the amplitude A of
-    sin(n pi s). ``K`` >= 0, scalar (floats returned) or array (arrays of its shape).
+    sin(n pi s). ``K_axial`` (K_a >= 0, a scalar): axial springs on the slip of the material point
+    against the uniformly compressed matrix, ``d(s) = Delta s - int_0^s (1 - cos theta)
+    = -A^2 a sin(2 a s) / 8 + O(A^4)``, which adds ``K_a int d^2 / 2 = K_a a^2 A^4 / 256`` to Pi.
+    ``K`` >= 0, scalar (floats returned) or array (arrays of its shape).
     """
     n = require_integer_at_least("n", n, 1)
     k = require_nonnegative_array("K", K)
+    k_axial = float(require_nonnegative_array("K_axial", K_axial))
     a2 = (n * np.pi) ** 2
     p_c = a2 + k / a2
-    p_2 = (a2 * a2 - 3.0 * k) / 8.0
+    p_2 = (a2 * a2 - 3.0 * k) / 8.0 + k_axial / 32.0
     delta_2 = np.full_like(k, a2 / 4.0)
     slope = p_2 / delta_2
     if k.ndim == 0:
         return float(p_c), float(p_2), float(delta_2), float(slope)
     return p_c, p_2, delta_2, slope
+
+
+def rod_end_force_slope(n, K, K_axial):
+    """dF/dDelta at the bifurcation of the force F on the rod's end alone, with axial springs K_a.
+
+    P of :func:`pinned_winkler_postbuckling` is conjugate to Delta with the matrix moving with the
+    loading (x = (1 - Delta) s), so it also holds the matrix platens' share,
+    ``dPi/dDelta_m = int K_a d s ds = K_a A^2 / 16`` (with ``int_0^1 s sin(2 a s) ds = -1 / (2 a)``);
+    the rod's end carries ``F = P - K_a A^2 / 16``, slope ``a^2 / 2 - 3 K / (2 a^2) - K_a / (8 a^2)``:
+    the axial foundation steepens the total load but softens the rod's."""
+    _, _, delta_2, slope = pinned_winkler_postbuckling(n, K, K_axial)
+    return slope - K_axial / 16.0 / delta_2

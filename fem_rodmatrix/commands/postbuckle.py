@@ -12,7 +12,7 @@ MAX_SEEDS = 1000
 
 
 def register(subparsers) -> None:
-    from ..postbuckle.case import ENDS, POSTBUCKLE_FOUNDATIONS
+    from ..postbuckle.case import AXIAL, ENDS, POSTBUCKLE_FOUNDATIONS
 
     p = subparsers.add_parser(
         "postbuckle",
@@ -41,6 +41,11 @@ def register(subparsers) -> None:
                   "exact for sliding matrix ends), axisym or 3d (the condensed harmonic or 3D FE model, meshed with the rod's "
                   "elements); default "
                   "radial-springs with --k, exact-finite with --eta", default=None)
+    choice_option(p, "--axial", AXIAL, "the matrix's resistance to the axial slip of the rod's material points: "
+                  "auto (matrix for every matrix foundation, free for radial-springs), matrix, free", default="auto")
+    p.add_argument("--axial-k", type=float, default=0.0, metavar="K_A", help="axial springs of --foundation "
+                   "radial-springs, in the units of --k (pi^4 k_a E_r I_r / L^4 per unit length; default 0: axially free "
+                   "as in the paper)")
     p.add_argument("--strain", type=float, default=0.05, help="final end shortening / L (0 < strain <= 0.3)")
     p.add_argument("--report-strains", default="0.03,0.05", metavar="S1,S2", help="strains at which the shape "
                    "is measured (comma-separated, each <= --strain)")
@@ -85,7 +90,7 @@ def spec_from_args(args):
                           outer=args.outer, n_elements=args.elements, max_strain=args.strain,
                           report_strains=_strains(args.report_strains),
                           imperfection_amplitude=args.imperfection_amplitude, seed=args.seed,
-                          max_step=args.max_step, fe_level=args.level)
+                          max_step=args.max_step, fe_level=args.level, axial=args.axial, axial_k=args.axial_k)
 
 
 def run(args) -> int:

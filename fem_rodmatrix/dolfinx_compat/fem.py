@@ -101,12 +101,13 @@ def tagged_facets(tags, value: int) -> np.ndarray:
     return tags.indices[tags.values == int(value)]
 
 
-def vector_space(mesh, degree: int = 2, mixed: bool = False):
+def vector_space(mesh, degree: int = 2, mixed: bool = False, components: int = 3):
     """Vector Lagrange space of ``degree`` with 3 components (the harmonic amplitudes (U, V, W) on
     the 2D meridian mesh, or the displacement on the 3D mesh; Q``degree`` on quadrilaterals and
-    hexahedra); with ``mixed`` also a scalar pressure of degree - 1 (Taylor--Hood)."""
+    hexahedra; ``components = 2``: the axisymmetric (U, V)); with ``mixed`` also a scalar pressure of
+    degree - 1 (Taylor--Hood)."""
     cell = mesh.ufl_cell()
-    ve = ufl.VectorElement("Lagrange", cell, degree, dim=3)
+    ve = ufl.VectorElement("Lagrange", cell, degree, dim=components)
     if not mixed:
         return dolfinx.fem.FunctionSpace(mesh, ve)
     pe = ufl.FiniteElement("Lagrange", cell, degree - 1)

@@ -5,11 +5,21 @@ Foundations: ``radial-springs`` (constant k, Su et al. 2014 units), the analytic
 ``eq7`` / ``eq8`` / ``exact-infinite`` / ``exact-finite`` (one k_n per half-wave count from eta), and
 ``axisym`` / ``3d``: the condensed harmonic or 3D FE model (one factorisation; its rod nodes are
 this rod's nodes).
+
+Axial (``axial``): the matrix foundations also resist the axial slip of the rod's material points
+(``matrix``, the default for them; ``free`` switches it off): ``exact-finite`` by the exact
+axisymmetric response at the matrix radius, ``eq7`` / ``eq8`` / ``exact-infinite`` by that of an
+unbounded matrix (:mod:`fem_rodmatrix.analytic.foundation_axial`), ``axisym`` and ``3d`` by the
+n = 0 harmonic FE condensation on the harmonic model's meridian mesh (:mod:`fem_rodmatrix.fem.axisym_axial`;
+the 3D model's rod has no axial dofs, the scene is axisymmetric). Radial springs are axially free
+(the paper's rod simulations) unless ``axial_k`` gives axial springs.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+
+import weakref
 
 import numpy as np
 
@@ -21,6 +31,7 @@ from . import foundation as fd
 FE_FOUNDATIONS = ("axisym", "3d")
 POSTBUCKLE_FOUNDATIONS = ("radial-springs", *ANALYTIC_FOUNDATIONS, *FE_FOUNDATIONS)
 ENDS = ("pinned", "clamped")
+AXIAL = ("auto", "matrix", "free")
 #: largest end shortening: beyond ~30 % a pinned elastica's ends approach each other (Delta = 2 L at
 #: the figure-eight); the foundation is linear and the matrix strain small, so the model is meant for a few %
 MAX_STRAIN = 0.3
@@ -49,6 +60,8 @@ class PostbuckleSpec:
     seed: int = 0
     max_step: float = 2e-3
     fe_level: str = "default"
+    axial: str = "auto"
+    axial_k: float = 0.0
 
     def __post_init__(self):
         require_choice("ends", self.ends, ENDS)
@@ -67,6 +80,23 @@ class PostbuckleSpec:
         require_integer_at_least("imperfection_modes", self.imperfection_modes, 1)
         require_integer_at_least("seed", self.seed, 0)
         require_positive("max_step", self.max_step)
+        self._check_axial()
+
+    def _check_axial(self) -> None:
+        require_choice("axial", self.axial, AXIAL)
+        require_nonnegative("axial_k", self.axial_k)
+        springs = self.foundation == "radial-springs"
+        if springs and self.axial == "matrix":
+            raise ParameterError("axial", self.axial, "auto or free for foundation radial-springs (axial springs: "
+                                 "axial_k)")
+        if self.axial_k and not springs:
+            raise ParameterError("axial_k", self.axial_k, "0 for a matrix foundation (its axial stiffness follows from "
+                                 "eta; axial_k is for radial-springs)")
+
+    @property
+    def axially_bonded(self) -> bool:
+        """Whether the matrix resists the rod's axial slip (``axial``, auto = every matrix foundation)."""
+        return self.foundation != "radial-springs" and self.axial != "free"
 
     def _check_stiffness(self) -> None:
         if self.foundation == "radial-springs":
@@ -91,10 +121,23 @@ class PostbuckleSpec:
         return 1.0 / (1.0 + self.rod.poisson)
 
 
-def build_foundation(spec: PostbuckleSpec, fe_model=None) -> tuple[fd.LateralFoundation, object]:
+def build_foundation(spec: PostbuckleSpec, fe_model=None) -> tuple[fd.Foundation, object]:
     """(foundation, prepared FE model or None) for the spec; ``fe_model``: a harmonic model prepared
     for this geometry and rod mesh to re-use (its S_1 does not depend on eta: one factorisation
     serves every eta of a study)."""
+    lateral, prepared = _lateral_foundation(spec, fe_model)
+    if spec.foundation == "radial-springs":
+        if spec.axial_k:
+            lateral = lateral.with_axial(fd.axial_springs(spec.n_elements, spec.axial_k), f"springs, k_a = {spec.axial_k:g}")
+        return lateral, prepared
+    if not spec.axially_bonded:
+        return lateral, prepared
+    if prepared is None:
+        return lateral.with_axial(_analytic_axial(spec), "exact axisymmetric slip response"), None
+    return lateral.with_axial(spec.eta * _fe_axial_s1(spec, prepared), "n = 0 harmonic FE"), prepared
+
+
+def _lateral_foundation(spec: PostbuckleSpec, fe_model) -> tuple[fd.Foundation, object]:
     n = spec.n_elements
     if spec.foundation == "radial-springs":
         return fd.radial_springs(n, spec.k), None
@@ -113,6 +156,30 @@ def build_foundation(spec: PostbuckleSpec, fe_model=None) -> tuple[fd.LateralFou
             console.warn(f"the 3D foundation's two planes differ by {dropped:.1%} (mesh asymmetry); their mean is used")
         return found, prepared
     return fd.from_hermite(spec.eta * s1, n, f"axisym FE, eta = {spec.eta:g}"), prepared
+
+
+def _analytic_axial(spec: PostbuckleSpec) -> np.ndarray:
+    """``eta K_a(n) / pi^4`` per half-wave count on the sine transform (module docstring)."""
+    from ..analytic.foundation_axial import axial_k_per_eta
+
+    finite = spec.foundation == "exact-finite"
+    k_a = axial_k_per_eta(np.arange(1, spec.n_elements), spec.rod.length_m, spec.rod.radius_m,
+                          spec.matrix.radius_m if finite else None, spec.matrix.poisson,
+                          spec.outer if finite else "infinite")
+    return fd.sine_diagonal(spec.n_elements, spec.eta * k_a / np.pi ** 4, "axial").matrix
+
+
+#: S_a per unit eta of each prepared FE model (it depends on the geometry and rod mesh only)
+_AXIAL_S1 = weakref.WeakKeyDictionary()
+
+
+def _fe_axial_s1(spec: PostbuckleSpec, prepared) -> np.ndarray:
+    from ..fem.axisym_axial import axial_s1
+
+    if prepared not in _AXIAL_S1:
+        harmonic = prepared if spec.foundation == "axisym" else prepare_fe(replace(spec, foundation="axisym"))
+        _AXIAL_S1[prepared] = axial_s1(harmonic)
+    return _AXIAL_S1[prepared]
 
 
 def prepare_fe(spec: PostbuckleSpec):

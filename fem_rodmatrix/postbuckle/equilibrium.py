@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import linalg
 
-from .foundation import LateralFoundation
+from .foundation import Foundation
 from .kirchhoff import Hessian, RodEnergy
 from .tangent import Tangent
 
@@ -39,7 +39,7 @@ class Problem:
     node coordinates (y, z)."""
 
     rod: RodEnergy
-    foundation: LateralFoundation
+    foundation: Foundation
     load: np.ndarray
     rtol: float = 1e-9
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
@@ -59,19 +59,30 @@ class Problem:
         x[:, 0] = np.linspace(0.0, 1.0 - shortening, self.n_nodes)
         return x
 
+    def slips(self, x: np.ndarray) -> np.ndarray:
+        """Axial slips ``d_i = x_i - (1 - Delta) s_i`` of the nodes against the compressed matrix
+        (``1 - Delta`` is the held far end's x)."""
+        return x[:, 0] - x[-1, 0] * np.linspace(0.0, 1.0, self.n_nodes)
+
     def energy(self, x: np.ndarray, load: np.ndarray | None = None) -> float:
         lateral = x[:, 1:]
         load = self.load if load is None else load
-        return self.rod.energy(x) + self.foundation.energy(lateral) - float(np.sum(load * lateral))
+        foundation = self.foundation.energy(lateral) + self.foundation.axial_energy(self.slips(x))
+        return self.rod.energy(x) + foundation - float(np.sum(load * lateral))
 
     def gradient_hessian(self, x: np.ndarray, load: np.ndarray | None = None) -> tuple[np.ndarray, Hessian]:
+        """Gradient and Hessian in the node coordinates. The matrix's compression ``1 - Delta`` is
+        the loading's, not a rod dof: the axial term differentiates the slips at fixed Delta, so the
+        end force carries the matrix's pull on the end node and nothing of the matrix's own load."""
         load = self.load if load is None else load
         g, h = self.rod.gradient_hessian(x)
-        k = self.foundation.matrix
-        diagonal = self.foundation.diagonal
-        for plane in (1, 2):
-            idx = np.arange(plane, 3 * self.n_nodes, 3)
-            g[idx] += k @ x[:, plane] - load[:, plane - 1]
+        f = self.foundation
+        parts = [(plane, f.matrix, f.diagonal, x[:, plane], load[:, plane - 1]) for plane in (1, 2)]
+        if f.axial is not None:
+            parts.append((0, f.axial, f.axial_diagonal, self.slips(x), 0.0))
+        for component, k, diagonal, values, dead_load in parts:
+            idx = np.arange(component, 3 * self.n_nodes, 3)
+            g[idx] += k @ values - dead_load
             if diagonal is not None:
                 h.add_diagonal(idx, diagonal)
             else:
