@@ -29,6 +29,9 @@ $(STAMP_APT):
 
 $(STAMP_PIP): $(STAMP_APT) pyproject.toml constraints.txt
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[dev]'
+	@# PARDISO (pypardiso + MKL wheels, ~1 GB) where it installs; without it the solver falls back to MUMPS
+	@$(PY) -m pip install -q --disable-pip-version-check --only-binary=:all: -e '.[pardiso]' \
+	  || echo "PARDISO (pypardiso/MKL) did not install: the factorisations use MUMPS"
 	@$(PY) -c "import numpy, scipy; assert numpy.__file__.startswith('/usr/'), numpy.__file__; assert scipy.__file__.startswith('/usr/'), scipy.__file__"
 	@touch $@
 

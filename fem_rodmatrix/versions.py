@@ -2,7 +2,9 @@
 
 Package versions are read from the installed metadata without importing anything (importing
 dolfinx on one MPI rank alone would start PETSc there, gmsh's import resets SIGINT, and importing
-gmsh costs 0.4 s); the PETSc and SLEPc library versions are added when this process has loaded them.
+gmsh costs 0.4 s); the PETSc and SLEPc library versions are added when this process has loaded them,
+and the linear solver of K_ff (``linear_solver``: ``pardiso`` or ``mumps``, ``linear_solver_threads``)
+once the solver module is loaded: the last factorisation's, or the configured choice before any.
 """
 
 from __future__ import annotations
@@ -11,16 +13,20 @@ import re
 import sys
 from pathlib import Path
 
-PACKAGES = ("fem_rodmatrix", "numpy", "scipy", "dolfinx", "petsc4py", "slepc4py", "gmsh")
+PACKAGES = ("fem_rodmatrix", "numpy", "scipy", "dolfinx", "petsc4py", "slepc4py", "gmsh", "pypardiso", "mkl",
+            "threadpoolctl")
 
 
 def software_versions() -> dict:
     """``{package: version}`` for :data:`PACKAGES`, plus ``petsc``/``slepc`` (the C libraries) when
-    loaded; "not installed" for a missing package."""
+    loaded and the linear solver of K_ff (see the module docstring); "not installed" for a missing package."""
     out = {name: _version(name) for name in PACKAGES}
     for key, module, attribute in (("petsc", "petsc4py.PETSc", "PETSc"), ("slepc", "slepc4py.SLEPc", "SLEPc")):
         if module in sys.modules:
             out[key] = ".".join(map(str, sys.modules[module].Sys.getVersion()))
+    factorize = sys.modules.get("fem_rodmatrix.solve.factorize")
+    if factorize is not None:
+        out.update(factorize.linear_solver_record())
     return out
 
 

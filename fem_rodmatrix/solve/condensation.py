@@ -15,6 +15,8 @@ K_G lives on the rod dofs only, so the condensed pencil ``S(eta) q = lambda K_G 
 finite eigenvalues of the full pencil, and the matrix part of an eigenvector is recovered by
 ``u_f = -K_ff^{-1} K_fr q`` (independent of eta). One factorisation of K_ff (MUMPS) serves a whole
 eta sweep; S_1 costs one solve per rod dof (``n_rod`` right-hand sides, done in column chunks).
+The factorisation is PARDISO's or MUMPS's (:func:`~fem_rodmatrix.solve.factorize.factorize` chooses);
+the multi-right-hand-side solves, the kept rows and the lifts all use it.
 
 A Ritz basis ``B`` of rod deflections (columns in rod-dof space) can replace the rod dofs:
 ``S_1 -> B^T S_1 B`` costs ``B.shape[1]`` right-hand sides instead of ``n_rod`` (``basis=`` argument).
@@ -62,19 +64,22 @@ class Condensation:
         Ritz basis of rod deflections; then ``S1`` is ``B^T S_1 B`` (m x m) and ``lift`` takes
         basis coefficients.
     chunk : int
-        Right-hand sides per MUMPS multi-RHS solve.
+        Right-hand sides per multi-RHS solve.
     keep_rows : array_like of int, optional
         This rank's rows (local indices in the layout of K_ff) of ``K_ff^{-1} K_fr`` to keep, e.g.
         the outer-surface dofs: :meth:`response_form` then measures the lifted response there
         without another solve.
-    factorisation : PETSc.KSP, optional
-        An existing factorisation of the same ``k_ff`` (another condensation's ``ksp``): re-used, so
-        a second basis costs only its right-hand sides (``factorisation`` time 0).
+    factorisation : optional
+        An existing factorisation of the same ``k_ff`` (another condensation's ``factorisation``,
+        :func:`~fem_rodmatrix.solve.factorize.factorize`): re-used, so a second basis costs only its
+        right-hand sides (``factorisation`` time 0).
 
     Attributes
     ----------
     S1 : ndarray
         Symmetric condensed matrix stiffness (replicated on all ranks).
+    factorisation : MumpsFactorisation or PardisoFactorisation
+        The factorisation of ``k_ff`` (``name``: ``mumps`` or ``pardiso``, ``threads``).
     timings : dict
         Wall time in seconds of ``factorisation`` (absent when re-used) and ``condensation``.
     """
@@ -94,7 +99,7 @@ class Condensation:
         self.basis = basis
         self._kfr_local = sp.csr_matrix(kfr_local)
         t0 = time.perf_counter()
-        self.ksp = factorize(self.k_ff, factor) if factorisation is None else factorisation
+        self.factorisation = factorize(self.k_ff, factor) if factorisation is None else factorisation
         t1 = time.perf_counter()
         m = self._kfr_local.shape[1]
         schur = np.zeros((m, m))
@@ -114,23 +119,16 @@ class Condensation:
         self.timings = ({} if factorisation is not None else {"factorisation": t1 - t0}) | {"condensation": t2 - t1}
 
     def solve_columns(self, rhs_local) -> np.ndarray:
-        """``K_ff^{-1} B`` for a block of right-hand sides (one MUMPS multi-RHS solve with the
-        existing factorisation). ``rhs_local``: this rank's rows of B (the layout of K_ff), shape
+        """``K_ff^{-1} B`` for a block of right-hand sides (one multi-RHS solve with the existing
+        factorisation). ``rhs_local``: this rank's rows of B (the layout of K_ff), shape
         (n_local, m); returns this rank's rows of the solution."""
-        comm = self.k_ff.getComm()
-        block = np.asfortranarray(rhs_local, dtype=float)
-        n_loc, m = block.shape
-        n_f = self.k_ff.getSize()[0]
-        b = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, m)), array=block, comm=comm)
-        x = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, m)), comm=comm)
-        x.setUp()
-        b.assemble()
-        x.assemble()
-        self.ksp.getPC().getFactorMatrix().matSolve(b, x)
-        out = x.getDenseArray().copy()
-        b.destroy()
-        x.destroy()
-        return out
+        return self.factorisation.solve_block(rhs_local)
+
+    @property
+    def ksp(self):
+        """The factorisation (:attr:`factorisation`), under the name of the MUMPS KSP it replaced
+        (``core/prepared.py`` and the benchmarks pass it back as ``factorisation=``)."""
+        return self.factorisation
 
     def response_form(self, g_rows) -> np.ndarray:
         r"""Rod-dof matrix ``C`` of a linear functional of the lifted matrix response on the kept rows:
@@ -159,10 +157,9 @@ class Condensation:
     def lift(self, q) -> PETSc.Vec:
         """Matrix dofs of the static response to rod dofs (or basis coefficients) q:
         ``u_f = -K_ff^{-1} K_fr q`` (eta-independent). Returns a vector laid out like K_ff."""
-        rhs = self.k_ff.createVecRight()
-        rhs.getArray()[:] = -(self._kfr_local @ np.asarray(q, dtype=float))
+        rhs = -(self._kfr_local @ np.asarray(q, dtype=float))
         u = self.k_ff.createVecRight()
-        self.ksp.solve(rhs, u)
+        u.setArray(self.factorisation.solve_block(rhs.reshape(-1, 1))[:, 0])
         return u
 
     def stiffness(self, eta: float, k_rod) -> np.ndarray:

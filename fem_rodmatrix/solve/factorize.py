@@ -1,36 +1,225 @@
-"""Direct factorisations of the matrix block K_ff (MUMPS through PETSc) and the check that one
-succeeded: PETSc reports a failed MUMPS factorisation only as a diverged solve with an infinite
-solution, so every factorisation here is followed by :func:`check_mumps`."""
+r"""Direct factorisations of the matrix block K_ff (MKL PARDISO or MUMPS), chosen once per process,
+and the checks that one succeeded.
+
+Choice (:func:`configure`, or the environment variables ``FEM_RODMATRIX_LINEAR_SOLVER`` =
+auto|mumps|pardiso and ``FEM_RODMATRIX_THREADS`` = N): ``auto`` takes PARDISO (threaded, shared
+memory; :mod:`fem_rodmatrix.solve.pardiso`) when it is installed and K_ff's communicator has one
+rank, else MUMPS (distributed, through PETSc; on one rank with ``threads`` OpenBLAS threads set by
+threadpoolctl). Threads default to the cores this process may use on one MPI rank, 1 per rank
+under ``mpirun``. docs/benchmarks.md ("Factorisation of K_ff") has the measurements behind it.
+
+Every factorisation is followed by a residual check (:func:`check_residual`): PETSc reports a
+failed MUMPS factorisation only as a diverged solve with an infinite solution, and PARDISO with
+MKL's default settings returns a factor of the saddle-point block that is wrong by 1e-2 without
+any error; a Schur complement built from either would be garbage.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import os
+
+import numpy as np
 from petsc4py import PETSc
 
+from ..errors import ParameterError, require_choice, require_integer_at_least
 
-def factorize(k_ff: PETSc.Mat, factor: str = "cholesky") -> PETSc.KSP:
-    """Direct MUMPS factorisation of a symmetric matrix (``cholesky`` = LDL^T, also for the
-    indefinite mixed u-p matrix; ``lu`` for a general one), wrapped as a preonly KSP.
+LINEAR_SOLVERS = ("auto", "mumps", "pardiso")
+ENV_SOLVER = "FEM_RODMATRIX_LINEAR_SOLVER"
+ENV_THREADS = "FEM_RODMATRIX_THREADS"
+
+#: largest relative residual ``||K_ff x - b|| / ||b||`` of a random right-hand side after a
+#: factorisation. Measured: 2.8e-12 (PARDISO with matching) and 1.5e-12 (MUMPS) on the coarse 3D
+#: K_ff, ~1e-15 on the harmonic one; PARDISO with MKL's defaults 1.9e-2. 1e-8 is above round-off
+#: by more than the growth of the condition number over the mesh levels (~h^-2, x16 coarse -> fine)
+#: and far below a wrong factor.
+RESIDUAL_LIMIT = 1e-8
+
+_config = {"linear_solver": None, "threads": None}  # None: from the environment
+_record: dict = {}  # the last factorisation's solver and threads
+_seen: set = set()  # keys of the messages shown once
+
+
+def configure(linear_solver: str = "auto", threads: int | None = None) -> None:
+    """Choose the solver of every later factorisation (``auto``, ``mumps``, ``pardiso``) and its
+    threads (``None``: the default, see the module docstring). Overrides the environment variables."""
+    _config["linear_solver"] = require_choice("linear_solver", linear_solver, LINEAR_SOLVERS)
+    _config["threads"] = None if threads is None else require_integer_at_least("threads", threads, 1)
+
+
+def _settings() -> tuple[str, int | None]:
+    """(solver choice, threads or None) from :func:`configure`, else the environment."""
+    choice = _config["linear_solver"]
+    if choice is None:
+        choice = require_choice(ENV_SOLVER, os.environ.get(ENV_SOLVER, "auto").strip().lower(), LINEAR_SOLVERS)
+    threads = _config["threads"]
+    if threads is None and os.environ.get(ENV_THREADS, "").strip():
+        text = os.environ[ENV_THREADS].strip()
+        if not text.isdigit():
+            raise ParameterError(ENV_THREADS, text, "an integer >= 1")
+        threads = require_integer_at_least(ENV_THREADS, int(text), 1)
+    return choice, threads
+
+
+def choose(ranks: int) -> tuple[str, int]:
+    """(solver, threads) for a matrix on a communicator of ``ranks`` ranks. ``pardiso`` asked for
+    where it cannot run is refused (:class:`~fem_rodmatrix.errors.ParameterError`)."""
+    from .pardiso import unavailable_reason
+
+    choice, threads = _settings()
+    reason = unavailable_reason()
+    if choice == "pardiso" and (reason or ranks > 1):
+        why = f"not installed here ({reason})" if reason else f"shared-memory only, the matrix is on {ranks} ranks"
+        raise ParameterError("linear_solver", "pardiso", f"auto or mumps: PARDISO is {why}")
+    if choice == "auto":
+        choice = "pardiso" if reason is None and ranks == 1 else "mumps"
+        if reason is not None and _once("no-pardiso"):
+            from .. import console
+
+            console.debug(f"PARDISO unavailable ({reason}): factorising with MUMPS")
+    if threads is None:
+        threads = len(os.sched_getaffinity(0)) if ranks == 1 and _world_size() == 1 else 1
+    return choice, threads
+
+
+def _once(key: str) -> bool:
+    """True the first time ``key`` is seen in this process."""
+    first = key not in _seen
+    _seen.add(key)
+    return first
+
+
+def _world_size() -> int:
+    return PETSc.COMM_WORLD.getSize()
+
+
+def linear_solver_record() -> dict:
+    """``{"linear_solver": name, "linear_solver_threads": "N"}`` of the last factorisation in this
+    process, or of the configured choice for a one-rank run before any (for the result metadata)."""
+    if not _record:
+        name, threads = choose(_world_size())
+        return {"linear_solver": name, "linear_solver_threads": str(threads)}
+    return dict(_record)
+
+
+def factorize(k_ff: PETSc.Mat, factor: str = "cholesky"):
+    """Factorise K_ff with the configured solver (:func:`choose`) and check the factor
+    (:func:`check_residual`). ``factor``: ``cholesky`` (LDL^T, also for the indefinite mixed u-p
+    block) or ``lu``. A PARDISO factor that fails (an error, or its residual check) under ``auto``
+    is replaced by MUMPS's, with a warning; asked for explicitly, the failure is raised. Returns a
+    :class:`MumpsFactorisation` or :class:`~fem_rodmatrix.solve.pardiso.PardisoFactorisation`
+    (``solve_block``, ``destroy``, ``name``, ``threads``)."""
+    name, threads = choose(k_ff.getComm().getSize())
+    if name == "pardiso":
+        try:
+            return _checked(k_ff, _pardiso(k_ff, factor, threads))
+        except RuntimeError as exc:
+            if _settings()[0] == "pardiso":
+                raise
+            from .. import console
+
+            console.warn(f"{exc}; factorising with MUMPS instead", key="pardiso-failed")
+    return _checked(k_ff, MumpsFactorisation(k_ff, factor, threads))
+
+
+def _pardiso(k_ff: PETSc.Mat, factor: str, threads: int):
+    from .linalg import petsc_local_csr
+    from .pardiso import PardisoFactorisation
+
+    return PardisoFactorisation(petsc_local_csr(k_ff), factor, threads)
+
+
+def _checked(k_ff: PETSc.Mat, fact):
+    """``fact`` after its residual check, recorded as the last factorisation (destroyed if it fails)."""
+    try:
+        check_residual(k_ff, fact)
+    except RuntimeError:
+        fact.destroy()
+        raise
+    _record.update(linear_solver=fact.name, linear_solver_threads=str(fact.threads))
+    return fact
+
+
+def check_residual(k_ff: PETSc.Mat, fact, limit: float = RESIDUAL_LIMIT) -> float:
+    """Relative residual ``||K_ff x - b||_2 / ||b||_2`` of ``x = fact.solve_block(b)`` for a random
+    ``b`` (uniform in [-1, 1), seeded per rank); raises RuntimeError above ``limit``. Returns it."""
+    rank = k_ff.getComm().getRank()
+    b = k_ff.createVecLeft()
+    r0, r1 = b.getOwnershipRange()
+    b.setArray(np.random.default_rng(20261221 + rank).uniform(-1.0, 1.0, r1 - r0))
+    x = k_ff.createVecRight()
+    x.setArray(fact.solve_block(b.getArray().reshape(-1, 1))[:, 0])
+    r = k_ff.createVecLeft()
+    k_ff.mult(x, r)
+    r.axpy(-1.0, b)
+    residual = r.norm() / b.norm()
+    if not residual <= limit:  # also NaN
+        raise RuntimeError(f"{fact.name} factorisation of the matrix block is wrong: relative residual "
+                           f"{residual:.2e} of a random right-hand side (limit {limit:.0e}); try the other "
+                           f"linear solver ({ENV_SOLVER}=mumps or pardiso)")
+    return residual
+
+
+class MumpsFactorisation:
+    """MUMPS factorisation through PETSc (a preonly KSP), with ``threads`` OpenBLAS threads in the
+    factorisation and the solves (threadpoolctl; without it, whatever OPENBLAS_NUM_THREADS says).
 
     MUMPS sizes its workspace from the analysis plus ICNTL(14) percent; the pivoting of the
     indefinite u-p matrix in parallel can exceed that (INFOG(1) = -9 in about 1 of 4 ``mpirun -n 2``
     coarse 3D runs): then the factorisation is repeated with the margin doubled (20 -> 40 -> 80 -> 160 %).
     INFOG is global, so every rank takes the same decision."""
-    margin = None  # MUMPS's own default first
-    for _ in range(4):
-        ksp = _factorize_once(k_ff, factor, margin)
-        info = int(ksp.getPC().getFactorMatrix().getMumpsInfog(1))
-        if info not in (-8, -9) or margin == 160:
-            break
-        ksp.destroy()
-        margin = 40 if margin is None else 2 * margin
-        from .. import console
 
-        console.debug(f"MUMPS workspace too small (INFOG(1) = {info}): factorising again with ICNTL(14) = {margin} %")
-    check_mumps(ksp.getPC().getFactorMatrix())
-    return ksp
+    name = "mumps"
+
+    def __init__(self, k_ff: PETSc.Mat, factor: str, threads: int):
+        self.k_ff, self.threads = k_ff, int(threads)
+        margin = None  # MUMPS's own default first
+        with self._blas_threads():
+            for _ in range(4):
+                self.ksp = _mumps_ksp(k_ff, factor, margin)
+                info = int(self.ksp.getPC().getFactorMatrix().getMumpsInfog(1))
+                if info not in (-8, -9) or margin == 160:
+                    break
+                self.ksp.destroy()
+                margin = 40 if margin is None else 2 * margin
+                from .. import console
+
+                console.debug(f"MUMPS workspace too small (INFOG(1) = {info}): factorising again with ICNTL(14) = {margin} %")
+        check_mumps(self.ksp.getPC().getFactorMatrix())
+
+    def _blas_threads(self):
+        try:
+            from threadpoolctl import threadpool_limits
+        except ImportError:
+            return contextlib.nullcontext()
+        return threadpool_limits(limits=self.threads, user_api="blas")
+
+    def solve_block(self, rhs_local) -> np.ndarray:
+        """``K_ff^{-1} B`` for this rank's rows of B (layout of K_ff), shape (n_local, m): one MUMPS
+        multi-right-hand-side solve (``MatMatSolve``); returns this rank's rows of the solution."""
+        comm = self.k_ff.getComm()
+        block = np.asfortranarray(rhs_local, dtype=float)
+        n_loc, m = block.shape
+        n_f = self.k_ff.getSize()[0]
+        b = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, m)), array=block, comm=comm)
+        x = PETSc.Mat().createDense(((n_loc, n_f), (PETSc.DECIDE, m)), comm=comm)
+        x.setUp()
+        b.assemble()
+        x.assemble()
+        with self._blas_threads():
+            self.ksp.getPC().getFactorMatrix().matSolve(b, x)
+        out = x.getDenseArray().copy()
+        b.destroy()
+        x.destroy()
+        return out
+
+    def destroy(self) -> None:
+        """Free the MUMPS factor."""
+        self.ksp.destroy()
 
 
-def _factorize_once(k_ff: PETSc.Mat, factor: str, workspace_margin_percent: int | None) -> PETSc.KSP:
+def _mumps_ksp(k_ff: PETSc.Mat, factor: str, workspace_margin_percent: int | None) -> PETSc.KSP:
+    """A preonly KSP holding the MUMPS factorisation (``cholesky`` = LDL^T, ``lu``)."""
     ksp = PETSc.KSP().create(k_ff.getComm())
     ksp.setOperators(k_ff)
     ksp.setType(PETSc.KSP.Type.PREONLY)
