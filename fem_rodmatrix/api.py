@@ -38,7 +38,8 @@ class ResultList(list):
 def prepare(model: str = "axisym", geometry: Geometry | None = None, **options):
     """A prepared model (``winkler``, ``axisym`` or ``3d``) of ``geometry`` (default: the paper's FE
     case); ``options`` are :class:`~fem_rodmatrix.models.ModelOptions` fields (``level``,
-    ``coupling``, ``rod_element_size_m``, ``formulation``, ``method``, ``foundation``, ...). Its
+    ``coupling``, ``rod_element_size_m``, ``formulation``, ``method``, ``foundation``, ``rod_theory``
+    (``euler-bernoulli`` or ``timoshenko``: axisym and winkler, docs/rod_theory.md), ...). Its
     ``solve(eta, ends, n_modes=6)`` returns a :class:`~fem_rodmatrix.result.BucklingResult`; the FE
     models expose the condensed foundation ``foundation_s1`` and ``condensed_stiffness(eta)``."""
     unknown = sorted(set(options) - set(ModelOptions.__dataclass_fields__))

@@ -435,3 +435,86 @@ def stiffness_over_shear_exact_finite(
     if np.any(fin):
         result[fin] = _finite_stiffness(A[fin], B[fin], nu, outer, _force_hole_traction)
     return result.reshape(shape)
+
+
+# --------------------------------------------------------------------------------------------
+# the section rotating by its own angle (Timoshenko rod): the 2x2 hole-work form
+# --------------------------------------------------------------------------------------------
+def _hole_solutions(a, b, nu, outer):
+    """Coefficients of the translation ``(V, W, U) = (1, -1, 0)`` and rotation ``(0, 0, -q a)`` hole
+    motions, and the basis values at the hole: ``(coef (N, 2, n_c), hole (N, 6, n_c))``."""
+    if np.all(np.isinf(b)):
+        hole = _basis_fields(a, nu, "K", a)
+        m = hole[:, 0:3, :]
+    else:
+        m, _, k_in, i_in = _finite_system(a, b, nu, outer)
+        hole = np.concatenate([k_in, i_in], axis=-1)
+    size = m.shape[-1]
+    rhs_t = np.zeros((a.size, size))
+    rhs_t[:, 0], rhs_t[:, 1] = 1.0, -1.0
+    rhs_r = np.zeros((a.size, size))
+    rhs_r[:, 2] = -a
+    coef = np.stack([_solve_equilibrated(m, rhs_t), _solve_equilibrated(m, rhs_r)], axis=1)
+    return coef, hole
+
+
+def hole_work_matrix(q_times_a, q_times_R, nu, outer) -> np.ndarray:
+    r"""K/G as a 2x2 form in the hole motion ``(t, s)``: ``u_r = t sin(qx) cos(theta)``,
+    ``u_theta = -t sin(qx) sin(theta)``, ``u_x = -q a s cos(qx) cos(theta)`` (``s`` the section
+    rotation in units of the Euler--Bernoulli one ``q t``; ``t = s`` is
+    :func:`stiffness_over_shear_exact_finite`).
+
+    .. math:: M_{ij} = -\pi\,qa\,[S^{(j)}_{rr} V^{(i)} + S^{(j)}_{r\theta} W^{(i)} + S^{(j)}_{rx} U^{(i)}]_{qr = qa},
+
+    the hole-traction work of motion ``j`` on motion ``i`` (Clapeyron; symmetric by Betti's
+    theorem, which the tests check). Returns shape ``broadcast + (2, 2)``. Scalar ``q_times_a``,
+    ``q_times_R`` only through broadcasting; ``q_times_R`` all finite or all ``inf``. The sum of the
+    entries cancels as ``q R -> 0`` with a free outer surface: use :func:`rotation_split` there.
+    """
+    qa_b, qr_b, nu = _checked_finite_inputs(q_times_a, q_times_R, nu, outer)
+    a, b = qa_b.ravel().astype(float), qr_b.ravel().astype(float)
+    _require_uniform_infinity(b)
+    coef, hole = _hole_solutions(a, b, nu, outer)
+    s = np.einsum("nij,nmj->nmi", hole[:, 3:6, :], coef)  # (N, motion j, traction rr/rt/rx)
+    m = np.empty((a.size, 2, 2))
+    m[:, 0, :] = -np.pi * a[:, None] * (s[:, :, 0] - s[:, :, 1])  # on the translation (1, -1, 0)
+    m[:, 1, :] = np.pi * a[:, None] ** 2 * s[:, :, 2]  # on the rotation (0, 0, -qa)
+    return m.reshape(qa_b.shape + (2, 2))
+
+
+def rotation_split(q_times_a, q_times_R, nu, outer) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""``(K_EB, X, Y)`` / G with ``K(t, s) / G = K_EB t^2 + 2 X t (s - t) + Y (s - t)^2``: the hole
+    motion of :func:`hole_work_matrix` written as the Euler--Bernoulli motion ``t`` plus an extra
+    section rotation ``s - t``.
+
+    ``K_EB`` = :func:`stiffness_over_shear_exact_finite` (accurate as ``q R -> 0``),
+    ``X = pi (qa)^2 S_rx^EB(qa)`` (the Euler--Bernoulli field's hole shear traction working on the
+    extra rotation), ``Y = pi (qa)^2 S_rx^rot(qa)`` (the rotation alone). Limit ``q -> 0`` of ``Y``
+    (sleeve or free, ``sigma_rx(R) = 0``): anti-plane shear ``u_x = U(r) cos(theta)``, ``U = A r +
+    B / r``, ``Y / (qa)^2 -> pi (R^2 - a^2) / (R^2 + a^2)`` (:func:`uniform_rotation_stiffness`).
+    """
+    qa_b, qr_b, nu = _checked_finite_inputs(q_times_a, q_times_R, nu, outer)
+    a, b = qa_b.ravel().astype(float), qr_b.ravel().astype(float)
+    _require_uniform_infinity(b)
+    coef, hole = _hole_solutions(a, b, nu, outer)
+    s_rx = np.einsum("nj,nmj->nm", hole[:, 5, :], coef)  # (N, motion): translation, rotation
+    k_eb = stiffness_over_shear_exact_finite(a, b, nu, outer)
+    x = np.pi * a**2 * (s_rx[:, 0] + s_rx[:, 1])
+    y = np.pi * a**2 * s_rx[:, 1]
+    shape = qa_b.shape
+    return k_eb.reshape(shape), x.reshape(shape), y.reshape(shape)
+
+
+def uniform_rotation_stiffness(a_over_R) -> float:
+    r"""``2 E_len / (G a^2 beta^2) = pi (1 - (a/R)^2) / (1 + (a/R)^2)``: every section turned by the
+    same angle ``beta`` (``u_x = -a beta cos(theta)`` on the hole, no deflection; the ``q = 0`` term of
+    the Timoshenko rod's cosine series). Anti-plane shear, ``U = A r + B / r`` with ``U(a) = -a beta``
+    and ``U'(R) = 0`` (``sigma_rx = 0``: sleeve and free alike); ``2 E_len = -pi a G U'(a) U(a)``.
+    ``a_over_R = 0`` is the unbounded matrix (``pi``)."""
+    ratio = require_open_interval("a_over_R", a_over_R, -1e-300, 1.0) ** 2
+    return float(np.pi * (1.0 - ratio) / (1.0 + ratio))
+
+
+def _require_uniform_infinity(b: np.ndarray) -> None:
+    if np.any(np.isinf(b)) and not np.all(np.isinf(b)):
+        raise ParameterError("q_times_R", "a mix of finite values and inf", "all finite or all inf")

@@ -108,3 +108,48 @@ def clamped_forces(phi, g2=0.0, n_modes: int = 4) -> np.ndarray:
     sym = [float(clamped_symmetric_force(m, phi, g2)) for m in range(1, n_modes + 1)]
     anti = [clamped_antisymmetric_force(m, phi, g2) for m in range(1, n_modes + 1)]
     return np.sort(np.array(sym + anti))[:n_modes]
+
+
+def pinned_force_tied(n, phi, k_eb, k_x=0.0, k_y=0.0, g2=0.0) -> np.ndarray:
+    r"""``f_n`` of a pinned Timoshenko rod on a foundation that also resists the section rotation.
+
+    The foundation energy of ``w = t sin(q x)``, ``psi = q s cos(q x)`` is
+    ``pi^4 / 2 [k_EB t^2 + 2 k_X t (s - t) + k_Y (s - t)^2]`` (k units: per-mode arrays like ``n``;
+    ``k_EB`` the Euler--Bernoulli ``k_n``, ``s = t`` the rigid normal section;
+    :func:`fem_rodmatrix.analytic.foundation_exact.rotation_split`). ``k_x = k_y = 0`` is the Winkler
+    bed on ``w`` (:func:`pinned_force`). With ``a = pi^4 (k_EB - 2 k_X + k_Y)``, ``b = pi^4 (k_X - k_Y)``,
+    ``c = pi^4 k_Y`` the energy of ``(w, psi) = (sin, B cos)`` is, times 2 / (1/2),
+    ``[1 B] [[q^2/phi + a - lam q^2, -q/phi + b/q], [.., q^2 + 1/phi + c/q^2 - lam g2 q^2]] [1 B]^T``;
+    its determinant times ``phi`` is the quadratic (exact in the continuum, no division by ``phi``)::
+
+        phi g2 q^4 lam^2 - q^2 [1 + phi q^2 + phi c / q^2 + g2 (q^2 + phi a)] lam
+            + q^4 + pi^4 k_EB + phi [a q^2 + pi^8 (k_EB k_Y - k_X^2) / q^2] = 0,
+
+    smaller root; with ``b = c = 0`` it is the quadratic of the module docstring. ``phi = 0``:
+    ``lam = (q^4 + pi^4 k_EB) / (q^2 (1 + g2 q^2))``.
+    """
+    n = np.asarray(n, dtype=float)
+    if np.any(n <= 0):
+        raise ParameterError("n", n, "half-wave counts >= 1")
+    phi = require_nonnegative("phi_total", phi)
+    g2 = require_nonnegative("section term g2", g2)
+    k_eb, k_x, k_y = (np.asarray(v, dtype=float) for v in (k_eb, k_x, k_y))
+    if np.any(~np.isfinite(k_eb)) or np.any(k_eb < 0) or np.any(~np.isfinite(k_y)) or np.any(k_y < 0):
+        raise ParameterError("k", (k_eb, k_y), "finite k_EB >= 0 and k_Y >= 0")
+    q = n * np.pi
+    q2 = q * q
+    p4 = np.pi**4
+    a, c = p4 * (k_eb - 2.0 * k_x + k_y), p4 * k_y
+    qa = g2 * phi * q2 * q2
+    qb = q2 * (1.0 + phi * q2 + phi * c / q2 + g2 * (q2 + phi * a))
+    qc = q2 * q2 + p4 * k_eb + phi * (a * q2 + p4 * p4 * (k_eb * k_y - k_x**2) / q2)
+    lam = 2.0 * qc / (qb + np.sqrt(np.maximum(qb * qb - 4.0 * qa * qc, 0.0)))
+    return lam / np.pi**2
+
+
+def shear_limit_force(phi, g2=0.0) -> float:
+    r"""``sup_n`` of the bare pinned force: ``1 / (pi^2 max(phi, g2))`` (the quadratic tends to
+    ``q^4 (1 - lam phi)(1 - lam g2)`` as ``q -> inf``): shear buckling at vanishing wavelength, where
+    no beam theory holds. ``inf`` for ``phi = g2 = 0``."""
+    top = max(require_nonnegative("phi_total", phi), require_nonnegative("section term g2", g2))
+    return np.inf if top == 0.0 else 1.0 / (np.pi**2 * top)

@@ -30,7 +30,8 @@ import functools
 import numpy as np
 from scipy import linalg, optimize, special
 
-from ..errors import ParameterError, require_integer_at_least, require_nonnegative, require_nonnegative_array
+from ..errors import (ParameterError, require_integer_at_least, require_nonnegative, require_nonnegative_array,
+                      require_positive)
 from .spectrum import Spectrum, sorted_spectrum
 
 FAMILIES = ("symmetric", "antisymmetric")
@@ -354,3 +355,139 @@ def clamped_degeneracy_k(count: int = 4) -> np.ndarray:
         lo, g_lo = hi, g_hi
         step = max(1.0, 0.02 * hi)
     return np.array(roots)
+
+
+# ------------------------------------------------------------------------- clamped: Timoshenko rod
+def _dirichlet_basis(size: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``d_j = P_{j+2} - P_j`` (zero at x = +-1, parity of j) and ``d_j' = (2j + 3) P_{j+1}``, j < size."""
+    p = np.empty((size + 2, x.size))
+    p[0], p[1] = 1.0, x
+    for n in range(1, size + 1):
+        p[n + 1] = ((2 * n + 1) * x * p[n] - n * p[n - 1]) / (n + 1)
+    j = np.arange(size)[:, None]
+    return p[2:] - p[:-2], (2 * j + 3) * p[1:-1]
+
+
+def _timoshenko_blocks(size: int, phi: float, g2: float, n_sine: int):
+    """Galerkin matrices of the clamped Timoshenko rod on ``w = sum u_j d_j``, ``psi = sum v_j d_j``
+    (``size`` and ``size - 1`` functions, x = 2 s - 1, exact by Gauss quadrature), and the sine and
+    cosine projections ``b_n = 2 int w sin(n pi s)``, ``c_n = 2 int psi cos(n pi s)`` (n <= n_sine),
+    ``c_0 = int psi``: ``(K_rod, K_G, (Pb, Pc, z))`` on ``[u; v]``.
+
+    ``K_rod = int psi_s^2 + (1/phi) int (w_s - psi)^2``, ``K_G = int w_s^2 + g2 int psi_s^2``."""
+    x, wq = special.roots_legendre(2 * ((max(size + 12, n_sine + size + 20) + 1) // 2))
+    w, dw = _dirichlet_basis(size, x)
+    p, dp = w[:-1], dw[:-1]
+    nw = size
+    gram = lambda a, b: (a * wq) @ b.T  # noqa: E731  int_-1^1 a b dx
+    k = np.zeros((2 * nw - 1, 2 * nw - 1))
+    k[:nw, :nw] = 2.0 / phi * gram(dw, dw)
+    k[:nw, nw:] = -1.0 / phi * gram(dw, p)
+    k[nw:, :nw] = k[:nw, nw:].T
+    k[nw:, nw:] = 2.0 * gram(dp, dp) + 0.5 / phi * gram(p, p)
+    g = np.zeros_like(k)
+    g[:nw, :nw] = 2.0 * gram(dw, dw)
+    g[nw:, nw:] = 2.0 * g2 * gram(dp, dp)
+    n = np.arange(1, n_sine + 1)[:, None]
+    arg = n * np.pi * 0.5 * (x + 1.0)
+    pb = (np.sin(arg) * wq) @ w.T
+    pc = (np.cos(arg) * wq) @ p.T
+    return k, g, (pb, pc, 0.5 * (p @ wq))
+
+
+def _tied_foundation(blocks, k_tied, k_rotation: float, mass) -> np.ndarray:
+    r"""``pi^4 / 2 sum_n [k_EB b^2 + 2 k_X b (s - b) + k_Y (s - b)^2]_n + k_0 c_0^2`` on ``[u; v]``,
+    ``s_n = c_n / (n pi)`` (:func:`fem_rodmatrix.analytic.timoshenko.pinned_force_tied`)."""
+    pb, pc, z = blocks
+    k_eb, k_x, k_y = (np.asarray(v, dtype=float) for v in k_tied)
+    ps = pc / (np.pi * np.arange(1, pc.shape[0] + 1))[:, None]
+    top = 0.5 * np.pi**4
+    nw = pb.shape[1]
+    f = np.zeros((nw + ps.shape[1],) * 2)
+    f[:nw, :nw] = top * (pb.T * (k_eb - 2.0 * k_x + k_y)) @ pb + mass
+    f[:nw, nw:] = top * (pb.T * (k_x - k_y)) @ ps
+    f[nw:, :nw] = f[:nw, nw:].T
+    f[nw:, nw:] = top * (ps.T * k_y) @ ps + k_rotation * np.outer(z, z)
+    return f
+
+
+def clamped_timoshenko_spectrum(phi: float, g2: float = 0.0, k: float = 0.0, k_tied=None,
+                                k_rotation: float = 0.0, n_modes: int = 8, basis_size: int | None = None) -> Spectrum:
+    r"""Clamped Timoshenko rod (``w = psi = 0`` at both ends) by Ritz--Galerkin, both families:
+
+    .. math:: \int \psi'^2 + \frac{1}{\varphi}\int (w' - \psi)^2 + F(w, \psi)
+              = \lambda \Big(\int w'^2 + g_2 \int \psi'^2\Big),
+
+    ``F`` the constant bed ``pi^4 k int w^2`` or, with ``k_tied = (k_EB, k_X, k_Y)`` (arrays, n =
+    1..N), the sine-diagonal foundation of :func:`_tied_foundation` plus ``k_rotation (int psi)^2``
+    (the uniform section rotation, :func:`fem_rodmatrix.analytic.foundation_exact.uniform_rotation_stiffness`).
+    ``w`` and ``psi`` in the Dirichlet Legendre basis (degrees 2..size + 1 and 2..size): ``psi = w'``
+    is representable, so no shear locking. ``K_G`` is singular on ``psi`` when ``g2 = 0``: the
+    inverted pencil ``K_G q = (1 / lambda) K q`` is solved (largest ``1 / lambda``). Labels: the
+    dominant sine of ``w`` in ``int w'^2``, as :func:`_dominant_sines`. ``phi > 0`` (0 is
+    :func:`clamped_galerkin_spectrum`); ``basis_size`` None: 3 n + 24 for the highest pinned count
+    n of the same bed (at least 40).
+    """
+    from .timoshenko import pinned_force, pinned_force_tied
+
+    phi = require_positive("phi_total", phi)
+    g2 = require_nonnegative("section term g2", g2)
+    n_modes = require_n_modes(n_modes)
+    n_sine = 0 if k_tied is None else np.asarray(k_tied[0]).size
+    if basis_size is None:
+        n = np.arange(1, (n_sine or 2 * (int(require_k(k) ** 0.25) + n_modes + 2)) + 1)
+        f_p = (pinned_force(n, phi, require_k(k), g2) if k_tied is None
+               else pinned_force_tied(n, phi, *k_tied, g2=g2))
+        basis_size = max(40, 3 * (int(np.max(n[np.argsort(f_p)[:n_modes]])) + 1) + 24)
+    basis_size = require_integer_at_least("basis_size", basis_size, 4)
+    k_mat, g_mat, blocks = _timoshenko_blocks(basis_size, phi, g2, max(n_sine, basis_size + 2))
+    mass = 0.5 * np.pi**4 * require_k(k) * _dirichlet_gram(basis_size)
+    if k_tied is None:
+        k_mat[:basis_size, :basis_size] += mass
+    else:
+        k_mat += _tied_foundation((blocks[0][:n_sine], blocks[1][:n_sine], blocks[2]), k_tied,
+                                  require_nonnegative("k_rotation", k_rotation), mass)
+    return _timoshenko_families(k_mat, g_mat, blocks[0], basis_size, n_modes, n_sine, phi, g2)
+
+
+def _dirichlet_gram(size: int) -> np.ndarray:
+    """``int_-1^1 d_i d_j dx`` (so ``int_0^1 w^2 ds`` is half of it)."""
+    x, wq = special.roots_legendre(size + 12)
+    d = _dirichlet_basis(size, x)[0]
+    return (d * wq) @ d.T
+
+
+def _timoshenko_families(k_mat, g_mat, pb, size, n_modes, n_sine, phi, g2) -> Spectrum:
+    """Lowest ``n_modes`` of both families (symmetric: w of even index, psi of odd), labelled."""
+    forces, shares, labels = [], [], []
+    index = np.concatenate([np.arange(size), np.arange(size - 1)])
+    is_w = np.arange(index.size) < size
+    for fam, w_parity in zip(FAMILIES, (0, 1)):
+        sel = np.flatnonzero(np.where(is_w, index % 2 == w_parity, index % 2 != w_parity))
+        m = min(n_modes, sel.size)
+        mu, vec = linalg.eigh(g_mat[np.ix_(sel, sel)], k_mat[np.ix_(sel, sel)],
+                              subset_by_index=[sel.size - m, sel.size - 1])
+        full = np.zeros((index.size, m))
+        full[sel] = vec
+        forces.append(1.0 / (np.pi**2 * mu))
+        n = np.arange(1, pb.shape[0] + 1)
+        shares.append(((pb @ full[:size]) * n[:, None]) ** 2)
+        labels += [fam] * m
+    forces = np.concatenate(forces)
+    order = np.argsort(forces)[:n_modes]
+    lowest = forces[order]
+    if not np.all(lowest > 0):
+        raise ParameterError("k", "this foundation",
+                             f"one the Galerkin solve resolves (it gave f = {lowest.min():.6g})")
+    if n_sine and lowest[-1] > _bare_pinned_bound(n_sine + 1, phi, g2):
+        raise ParameterError("k_tied", f"{n_sine} terms", f"more terms (f = {lowest[-1]:.6g} is above the bare "
+                             f"force of n = {n_sine + 1}, where the sines without foundation begin)")
+    half_waves = np.argmax(np.concatenate(shares, axis=1)[:, order], axis=0) + 1
+    return Spectrum(lowest, half_waves, tuple(labels[i] for i in order))
+
+
+def _bare_pinned_bound(n: int, phi: float, g2: float) -> float:
+    """The bare pinned Timoshenko force of n half-waves: below every f_m, m >= n, on any bed >= 0."""
+    from .timoshenko import pinned_force
+
+    return float(pinned_force(n, phi, 0.0, g2))

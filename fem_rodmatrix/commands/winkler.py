@@ -6,6 +6,7 @@ from ..analytic.foundation import DEFAULT_FOUNDATION, FOUNDATIONS, OUTER_FOR_FOU
 from ..config import ROD_ENDS
 from ..analytic.winkler import MODES_MAX
 from ..errors import ParameterError, require_choice
+from ..models import ROD_THEORIES
 from .common import add_rod_matrix_options, choice_option, print_json, require_count, rod_matrix_from_args
 
 
@@ -32,6 +33,11 @@ def register(subparsers) -> None:
                   "(default: sleeve)")
     choice_option(p, "--k-mode", K_MODES, "for --eta: per-mode (each mode its own K_n) or critical (one k from "
                   "the critical mode, the paper's Fig 6A axis) (default: per-mode)")
+    choice_option(p, "--rod-theory", ROD_THEORIES, "rod theory: euler-bernoulli, or timoshenko (shear flexibility "
+                  "with Cowper's kappa of a solid circle, 6 (1 + nu_r) / (7 + 6 nu_r), and the geometric stiffness "
+                  "of the tilting section; on the exact foundations tied through the section rotation, as the "
+                  "harmonic model's; reads --rod-radius-m, --length-m and --rod-poisson also with --k; see "
+                  "docs/rod_theory.md)", default="euler-bernoulli")
     p.add_argument("--modes", type=int, default=6, help=f"number of modes to report, 2 to {MODES_MAX}")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_rod_matrix_options(p)
@@ -59,22 +65,24 @@ def run(args) -> int:
     from ..config import matrix_youngs_modulus_pa, require_eta
 
     require_choice("ends", args.ends, ROD_ENDS)
+    rod_theory = require_choice("rod_theory", args.rod_theory, ROD_THEORIES)
     foundation, outer, k_mode = _eta_only_options(args)
     n_modes = require_count("modes", args.modes, 2, MODES_MAX)
     rod, matrix = rod_matrix_from_args(args)
     if args.k is not None:
         k = winkler.require_k(args.k)
-        spectrum: Spectrum = reference.spectrum_for_k(args.ends, k, n_modes)
+        spectrum: Spectrum = reference.spectrum_for_k(args.ends, k, n_modes, rod, rod_theory)
         eta = None
     else:
         eta = require_eta(args.eta)
         if eta == 0.0:
             raise ParameterError("eta", eta, "> 0 with --eta (use --k 0 for the bare rod)")
         spectrum, k = reference.winkler_spectrum(
-            eta, args.ends, rod, matrix, foundation, outer, k_mode, n_modes
+            eta, args.ends, rod, matrix, foundation, outer, k_mode, n_modes, rod_theory=rod_theory
         )
     out = {
         "ends": args.ends,
+        "rod_theory": rod_theory,
         "k": float(k),
         "eta": eta,
         "f_cr": spectrum.f_cr,
@@ -88,7 +96,7 @@ def run(args) -> int:
     if args.json:
         print_json(out)
         return 0
-    print(f"ends={args.ends}  k={out['k']:.6g}" + (f"  eta={eta:.6g}" if eta is not None else ""))
+    print(f"ends={args.ends}  rod={rod_theory}  k={out['k']:.6g}" + (f"  eta={eta:.6g}" if eta is not None else ""))
     print(f"f_cr = {spectrum.f_cr:.8g}  (n = {spectrum.critical_n})   Delta f / f_cr = "
           f"{spectrum.delta_f_over_f_cr:.6g}")
     print("   f            n   family")
