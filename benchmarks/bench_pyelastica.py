@@ -13,7 +13,7 @@ PyElastica centreline::
     .venv/bin/python benchmarks/bench_pyelastica.py --reuse                      # table from the JSON
 
 Paper values (Table S2, b/a at 5 % strain): k = 2450 -> 0.05 (mode 7, planar), k = 1764 -> 0.34
-(mode 6/7). Our solver's numbers go in ``our_solver_row`` (left for the post-buckling solver).
+(mode 6/7). ``our_solver_row`` runs our solver on the same case in this process.
 
 Measured 2026-12-21 (peer defaults: dt 1e-7 s, damping 200 /s, rotary inertia x100, imperfection
 1e-3 r over sine modes 1-12, seed 0, hold 50 ms at 1.01 epsilon_cr, then (tau/T)^2 to 5 %), ramp time T
@@ -104,12 +104,25 @@ def peer_row(k_dim: float, result: dict) -> dict:
     return row
 
 
-def our_solver_row(k_dim: float) -> dict | None:
-    """PLACEHOLDER for the main developer: our post-buckling solver on the same case (pinned,
-    radial springs, 203 elements, same rod, same report strains). Return
-    {"ba_0.03": ..., "ba_0.05": ..., "wall_to_5pct_s": ..., "force_5pct_n": ...} (SI) or None.
-    Only ``fem_rodmatrix.postbuckle.shape`` is imported by this benchmark so far."""
-    return None
+def our_solver_row(k_dim: float) -> dict:
+    """Our post-buckling solver on the same case: the study table_s2's rod and settings (pinned,
+    radial springs, 203 elements, report strains 3 and 5 %), seed 0; b/a and half-waves by the same
+    ``postbuckle.shape`` functions as the peer's, wall time of ``run_case`` in this process."""
+    from dataclasses import replace
+
+    from fem_rodmatrix.postbuckle.run import run_case
+    from fem_rodmatrix.postbuckle.study import load_study
+
+    spec = replace(load_study("table_s2").base, k=k_dim)
+    t0 = time.perf_counter()
+    result = run_case(spec)
+    wall_s = time.perf_counter() - t0
+    row = {"wall_to_5pct_s": wall_s}
+    for state in result["states"]:
+        key = f"{state['strain']:g}"
+        row[f"ba_{key}"], row[f"n_{key}"] = shape_measures(state["nodes_m"])
+    row["force_5pct_n"] = result["states"][-1]["end_force_n"]
+    return row
 
 
 def table(rows: list[dict]) -> str:
