@@ -301,6 +301,11 @@ CLI_CASES = [
      "points.paper_b_over_a", "a reference column of the wrong length"),
     ("pb-study-unknown-key", ["postbuckle", "--study", "pb_unknown_key.toml", "--out", OUT], "postbuckle.strains",
      "a misspelt settings key"),
+    ("pb-axial-matrix-with-springs", ["postbuckle", "--k", "100", "--axial", "matrix"], "axial",
+     "a matrix axial foundation on radial springs (no eta)"),
+    ("pb-axial-k-with-matrix", ["postbuckle", "--eta", "1e5", "--axial-k", "10"], "axial_k",
+     "axial springs on a matrix foundation"),
+    ("pb-unknown-axial", ["postbuckle", "--k", "100", "--axial", "bonded"], "axial", "unknown axial choice"),
 ]
 
 
