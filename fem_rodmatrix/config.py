@@ -110,19 +110,38 @@ class RodSpec:
 
 @dataclass(frozen=True)
 class MatrixSpec:
-    """Matrix cylinder around the rod: outer radius and Poisson ratio (E_m comes from eta)."""
+    """Matrix cylinder around the rod: outer radius and Poisson ratio (E_m comes from eta), and where
+    the rod lies in it (docs/scenes.md).
+
+    ``rod_offset_m``: eccentricity e of the rod's centre from the cylinder axis, along +y (0: the
+    concentric, axisymmetric scene; e > 0 needs the 3D model; 0 <= e < R - a)."""
 
     radius_m: float = 0.01
     poisson: float = 0.495
+    rod_offset_m: float = 0.0
 
     def __post_init__(self):
         require_length_m("matrix_radius_m", self.radius_m)
         require_open_interval("matrix_poisson", self.poisson, -1.0, 0.5)
+        try:
+            require_nonnegative("rod_offset_m", self.rod_offset_m)
+        except ParameterError:
+            raise ParameterError("rod_offset_m", self.rod_offset_m, "a length in [0, matrix_radius_m - rod_radius_m) "
+                                 "m (the eccentricity of the rod's centre from the matrix axis)") from None
+
+    @property
+    def axisymmetric(self) -> bool:
+        """True for the concentric cylinder (the scene the harmonic and Winkler models solve)."""
+        return self.rod_offset_m == 0.0
 
     def check_contains(self, rod: RodSpec) -> None:
-        """The rod must fit inside the matrix: a < R."""
+        """The rod must fit inside the matrix: a < R, and e + a < R for an off-axis rod."""
         if rod.radius_m >= self.radius_m:
             raise ParameterError("rod_radius_m", rod.radius_m, f"< matrix_radius_m = {self.radius_m}")
+        if self.rod_offset_m + rod.radius_m >= self.radius_m:
+            raise ParameterError("rod_offset_m", self.rod_offset_m, f"in [0, {self.radius_m - rod.radius_m:.6g}) m "
+                                 f"(e + a < R: the rod of radius a = {rod.radius_m:g} m must lie inside the matrix "
+                                 f"of radius R = {self.radius_m:g} m)")
 
 
 def matrix_youngs_modulus_pa(eta, rod: RodSpec):

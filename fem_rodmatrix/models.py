@@ -105,7 +105,21 @@ def prepare(name: str, geometry: Geometry, options: ModelOptions | None = None, 
     entry = model_entry(name, parameter)
     options = options or ModelOptions()
     check_options(name, options)
+    check_scene(name, geometry)
     return entry.load().prepare(geometry, options, defaults)
+
+
+#: models that solve the concentric, axisymmetric scene only (the 3D model solves every scene)
+AXISYMMETRIC_MODELS = ("axisym", "winkler")
+
+
+def check_scene(name: str, geometry: Geometry) -> None:
+    """Refuse (ParameterError naming the scene field) a scene model ``name`` cannot represent: the
+    harmonic and Winkler models are axisymmetric, so an off-axis rod needs the 3D model."""
+    matrix = geometry.matrix
+    if name in AXISYMMETRIC_MODELS and not matrix.axisymmetric:
+        raise ParameterError("rod_offset_m", matrix.rod_offset_m, f"0 for model {name} (it solves the concentric, "
+                             "axisymmetric scene; an off-axis rod needs model 3d)")
 
 
 #: options an FE model does not read, with what it would silently do instead (the defaults pass)
@@ -130,6 +144,7 @@ def mesh_spec(name: str, geometry: Geometry, options: ModelOptions | None = None
     entry = model_entry(name)
     if not entry.finite_element:
         raise ParameterError("model", name, "an FE model (" + ", ".join(model_names(True)) + ")")
+    check_scene(name, geometry)
     return importlib.import_module(entry.module).mesh_spec(geometry, options or ModelOptions())
 
 

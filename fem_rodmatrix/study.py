@@ -27,7 +27,7 @@ import numpy as np
 from .analytic.winkler import MODES_MAX
 from .config import COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
 from .errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative, require_positive
-from .models import ROD_THEORIES, model_names
+from .models import AXISYMMETRIC_MODELS, ROD_THEORIES, model_names
 from .rundir import safe_name
 
 MODELS = model_names()  # the registry's (fem_rodmatrix.models)
@@ -175,8 +175,12 @@ class StudySpec:
             require_choice("study.ends", e, ROD_ENDS)
             if e in self.ends[:index]:
                 raise ParameterError("study.ends", list(self.ends), f"each end condition once ({e} is repeated)")
-        for case in self.cases:
-            self.matrix_for(case).check_contains(self.rod)
+        for index, case in enumerate(self.cases):
+            matrix = self.matrix_for(case)
+            matrix.check_contains(self.rod)
+            if case.model in AXISYMMETRIC_MODELS and not matrix.axisymmetric:
+                raise ParameterError(f"case.{index}.model", case.model, "3d for an off-axis rod (matrix.rod_offset_m "
+                                     f"= {matrix.rod_offset_m:g} m; the harmonic and Winkler models are axisymmetric)")
         _refuse_duplicate_cases(self.cases)
         total = len(self.ends) * sum(len(self.eta_values(c)) for c in self.cases)
         if total > MAX_POINTS:
@@ -196,18 +200,19 @@ class StudySpec:
         """The fully resolved study as plain data (written beside the results)."""
         return {
             "name": self.name, "description": self.description, "rod": asdict(self.rod),
-            "matrix": stored_fields(self.matrix), "ends": list(self.ends), "eta": asdict(self.eta),
-            "cases": [stored_fields(c) for c in self.cases],
+            "matrix": asdict(self.matrix), "ends": list(self.ends), "eta": asdict(self.eta),
+            "cases": [asdict(c) for c in self.cases],
         }
 
 
 #: fields added after studies were first run, with the default that reproduces the earlier behaviour:
-#: left out of stored studies and point ids at that default, so earlier run directories still resume
-_LATER_FIELDS = {"rod_theory": "euler-bernoulli"}
+#: left out of point ids at that default, so the rows of earlier runs keep their ids (the stored
+#: study.json names every field: the report rebuilds the specs from it)
+_LATER_FIELDS = {"rod_theory": "euler-bernoulli", "rod_offset_m": 0.0}
 
 
-def stored_fields(spec) -> dict:
-    """``asdict(spec)`` without the :data:`_LATER_FIELDS` that hold their default."""
+def _key_fields(spec) -> dict:
+    """``asdict(spec)`` without the :data:`_LATER_FIELDS` that hold their default (point ids)."""
     return {k: v for k, v in asdict(spec).items() if k not in _LATER_FIELDS or v != _LATER_FIELDS[k]}
 
 
@@ -233,7 +238,7 @@ def _refuse_duplicate_cases(cases) -> None:
 
 def point_id(study: StudySpec, case: CaseSpec, ends: str, eta: float) -> str:
     """Hash of everything that determines one result: resumable sweeps skip ids already stored."""
-    key = {"rod": asdict(study.rod), "matrix": stored_fields(study.matrix), "case": stored_fields(case) | {"eta_values": None},
+    key = {"rod": asdict(study.rod), "matrix": _key_fields(study.matrix), "case": _key_fields(case) | {"eta_values": None},
            "ends": ends, "eta": eta_key(eta)}
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
 

@@ -1,14 +1,132 @@
-"""Scenes of issue 16 (docs/scenes.md): study cases choosing the rod theory; more below per scene.
+"""Scenes of issue 16 (docs/scenes.md): the off-axis rod; study cases choosing the rod theory.
 
-Each expected value names its source beside it; the FE cases run on coarse or shrunk meshes.
+Each expected value names its source beside it. The 3D cases run on one small structured mesh family
+(10 rod elements, eta = 1e4, critical n = 3; ~23k dofs, ~10 s a preparation here), so the fast part
+of this file is three preparations.
 """
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
+from fem_rodmatrix import models
+from fem_rodmatrix.cli import main
+from fem_rodmatrix.config import MatrixSpec, RodSpec
 from fem_rodmatrix.errors import ParameterError
+from fem_rodmatrix.solve.case import BucklingCase, Geometry
 from fem_rodmatrix.study import CaseSpec, load_study, point_id
+
+ROD = RodSpec()
+RADIUS_M = 0.01  # the paper's matrix radius R (sleeve)
+ETA = 1e4
+#: offsets of the quadratic check: R/16 and R/8 (e / R small; R/4 is in docs/scenes.md)
+OFFSETS_M = (0.0, RADIUS_M / 16, RADIUS_M / 8)
+
+
+def small_spec(matrix: MatrixSpec):
+    """10 rod elements (h = L/10: n = 3 spans 3.3 elements, a-priori error < 0.1 %), far field L/10."""
+    from fem_rodmatrix.fem.solid3d import mesh_spec_3d
+
+    h = ROD.length_m / 10
+    return mesh_spec_3d("coarse", "surface", matrix, rod_element_size_m=h, far_field_size_m=h, n_max=3,
+                        elements_per_half_wavelength=3)
+
+
+@pytest.fixture(scope="module")
+def offset_results():
+    """e -> (BucklingResult at ETA, pinned, sleeve, sliding ends) on the small mesh family."""
+    from fem_rodmatrix.fem.solid3d import Solid3DModel
+
+    out = {}
+    for e in OFFSETS_M:
+        matrix = MatrixSpec(radius_m=RADIUS_M, rod_offset_m=e)
+        out[e] = Solid3DModel(BucklingCase(eta=ETA, matrix=matrix), small_spec(matrix)).solve(ETA, "pinned", n_modes=4)
+    return out
+
+
+def plane_mode(result, n: int, plane: str) -> float:
+    """f of the n-half-wave mode in ``plane`` (y: along the offset, z: across it)."""
+    (f,) = [m.f for m in result.modes if m.n == n and m.plane == plane]
+    return f
+
+
+# -- off-axis rod: refusals ---------------------------------------------------------------------------
+@pytest.mark.parametrize("offset, allowed", [(-1e-3, r"in \[0, matrix_radius_m - rod_radius_m\)"),
+                                             (float("nan"), r"in \[0, matrix_radius_m - rod_radius_m\)"),
+                                             (0.0099, r"in \[0, 0.0098985\) m \(e \+ a < R")])
+def test_offset_outside_the_matrix_is_refused(offset, allowed):
+    with pytest.raises(ParameterError, match="rod_offset_m.*" + allowed):
+        Geometry(matrix=MatrixSpec(radius_m=RADIUS_M, rod_offset_m=offset))
+
+
+def test_offset_refusals_on_the_command_line_write_nothing(capsys, tmp_path):
+    vtk = tmp_path / "vtk"
+    for argv, message in (
+            (["--rod-offset-m=-0.001"], "invalid rod_offset_m = -0.001: allowed a length in [0, "),
+            (["--rod-offset-m", "0.0099"], "invalid rod_offset_m = 0.0099: allowed in [0, 0.0098985) m"),
+            (["--rod-offset-m", "0.0025", "--model", "axisym"], "allowed 0 for model axisym"),
+            (["--rod-offset-m", "0.0025", "--model", "3d", "--coupling", "line"], "surface for an off-axis rod")):
+        assert main(["buckle", "--eta", "1e4", "--vtk", str(vtk), *argv]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and message in err, err
+    assert not vtk.exists()
+
+
+def test_axisymmetric_models_refuse_an_offset():
+    geometry = Geometry(matrix=MatrixSpec(rod_offset_m=0.002))
+    for name in ("axisym", "winkler"):
+        with pytest.raises(ParameterError, match=f"rod_offset_m.*0 for model {name}"):
+            models.prepare(name, geometry)
+    with pytest.raises(ParameterError, match=r"case\.0\.model.*3d for an off-axis rod"):
+        load_study("template", ["matrix.rod_offset_m=0.002"])  # case 0 of template is winkler
+
+
+# -- off-axis rod: physics ----------------------------------------------------------------------------
+def test_small_offset_recovers_the_concentric_result(offset_results):
+    """e -> 0: f(e) is even in e on this mesh family (mirror-symmetric meshes), so the Richardson
+    limit (4 f(e) - f(2e)) / 3 of each plane's critical mode removes the e^2 term and must give the
+    concentric mesh's twin f to O(e^4) (measured 5e-6 relative; 3e-5 allowed). The concentric 3D f
+    itself is the harmonic model's (independent, exact 3D for this scene; default meridian mesh,
+    converged to 1e-5 against the fine one) to the 3D cross-section's mesh error (measured +3.4e-4;
+    1e-3 allowed)."""
+    f0 = plane_mode(offset_results[0.0], 3, "yz")
+    e1, e2 = OFFSETS_M[1:]
+    for plane in ("y", "z"):
+        limit = (4 * plane_mode(offset_results[e1], 3, plane) - plane_mode(offset_results[e2], 3, plane)) / 3
+        assert limit == pytest.approx(f0, rel=3e-5), plane
+    harmonic = models.prepare("axisym", Geometry(matrix=MatrixSpec(radius_m=RADIUS_M))).solve(ETA, "pinned")
+    assert f0 == pytest.approx(harmonic.f_cr, rel=1e-3)
+
+
+def test_offset_shift_is_quadratic_in_e(offset_results):
+    """f(e) - f(0) for e and 2e: ratio 4 for a shift ~ e^2 (an odd, linear term is forbidden by the
+    mirror symmetry e -> -e; it would give 2, a cubic 8). The e^4 term moves the ratio by
+    12 (c4 / c2) e^2: measured 4.035 at (R/16, R/8) in both planes and 4.146 at (R/8, R/4), the 4x
+    growth of that term; 0.1 allowed (~3x the measured deviation)."""
+    f0 = plane_mode(offset_results[0.0], 3, "yz")
+    e1, e2 = OFFSETS_M[1:]
+    for plane in ("y", "z"):
+        ratio = (plane_mode(offset_results[e2], 3, plane) - f0) / (plane_mode(offset_results[e1], 3, plane) - f0)
+        assert ratio == pytest.approx(4.0, abs=0.1), plane
+
+
+def test_critical_mode_deflects_across_the_offset(offset_results):
+    """The mirror symmetry z -> -z makes every mode deflect exactly along (0 deg) or across (90 deg)
+    the offset; the critical one is across it (measured f_z < f_y at every e > 0: 20.3217 < 20.3333
+    at R/16). Physically: the rod nearer the held sleeve on +y finds the thin matrix wall between
+    them stiffest when it moves towards it (squeezing the nearly incompressible ligament), less when
+    it slides parallel to it; both planes stiffen against the concentric rod."""
+    f0 = plane_mode(offset_results[0.0], 3, "yz")
+    for e in OFFSETS_M[1:]:
+        result = offset_results[e]
+        angles = dict(result.mesh)["mode_plane_angles_deg"]
+        assert len(angles) == len(result.modes)
+        for mode, angle in zip(result.modes, angles):
+            assert angle == pytest.approx({"y": 0.0, "z": 90.0}[mode.plane], abs=1e-4)
+        assert result.modes[0].plane == "z" and result.f_cr == plane_mode(result, 3, "z")
+        assert f0 < plane_mode(result, 3, "z") < plane_mode(result, 3, "y")
+        assert dict(result.mesh)["rod_offset_m"] == e
 
 
 # -- study cases choose the rod theory ----------------------------------------------------------------
@@ -28,8 +146,8 @@ def test_case_rod_theory_in_a_study_file_names_the_case():
 
 
 def test_point_ids_of_earlier_studies_are_unchanged_by_the_new_field():
-    """A case at the default rod theory keeps the point id it had before the field existed (the
-    hash of the earlier key, recomputed here from the same recipe), so earlier runs resume."""
+    """A case at the default rod theory and a concentric matrix keep the point id they had before
+    those fields existed (the hash of the earlier key, recomputed here from the same recipe)."""
     import hashlib
     import json
     from dataclasses import asdict
@@ -41,7 +159,6 @@ def test_point_ids_of_earlier_studies_are_unchanged_by_the_new_field():
            "case": old, "ends": "pinned", "eta": 1e5}
     expected = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
     assert point_id(study, case, "pinned", 1e5) == expected
-    assert "rod_theory" not in study.resolved()["cases"][0]
 
 
 @pytest.mark.xfail(strict=True, reason="backends.case_options (not this helper's file) does not pass "

@@ -15,7 +15,7 @@ from ..config import (COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, 
                       matrix_youngs_modulus_pa)
 from ..errors import (ParameterError, require_choice, require_integer_at_least, require_nonnegative,
                       require_open_interval)
-from .common import add_rod_matrix_options, choice_option, print_json, rod_matrix_from_args
+from .common import add_rod_matrix_options, add_scene_options, choice_option, print_json, rod_matrix_from_args
 
 if TYPE_CHECKING:
     from ..result import BucklingResult
@@ -66,6 +66,7 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print the result as one JSON object on stdout")
     p.add_argument("--vtk", metavar="DIR", help="write the lowest modes for ParaView into DIR")
     add_rod_matrix_options(p)
+    add_scene_options(p)
     choice_option(p, "--rod-theory", models.ROD_THEORIES, "rod theory (axisym only): euler-bernoulli, or "
                   "timoshenko (shear-deformable, Cowper shear factor of a solid circle kappa = 6 (1 + nu_r) / "
                   "(7 + 6 nu_r), 0.886 at nu_r = 0.3; tied to the matrix through the section rotation; with the "
@@ -180,7 +181,10 @@ def _check_mode_count(modes: int, n_axial: int, ends: str) -> None:
 
 
 def format_result(result) -> str:
-    """Human-readable table of a BucklingResult."""
+    """Human-readable table of a BucklingResult (an off-axis scene adds each mode's plane angle to the
+    offset direction, 0 = along it)."""
+    mesh = dict(result.mesh)
+    angles = mesh.get("mode_plane_angles_deg")
     lines = [
         f"model {result.model} ({result.coupling}), eta = {result.eta:g}, ends {result.ends}, outer "
         f"{result.outer}, matrix ends {result.matrix_ends}, solver {result.solver}",
@@ -191,10 +195,15 @@ def format_result(result) -> str:
         f"f_cr = {_fmt(result.f_cr)} ({_fmt(result.f_cr * result.rod.euler_load_n)} N)   "
         f"Delta f/f_cr = {_fmt(result.delta_f_over_f_cr)}   critical n = {result.critical_n}",
         "",
-        f"{'f':>12} {'n':>3} {'plane':>5} {'kind':>6} {'symmetry':>13} {'participation':>13}",
+        f"{'f':>12} {'n':>3} {'plane':>5} {'kind':>6} {'symmetry':>13} {'participation':>13}"
+        + (f" {'angle_deg':>9}" if angles else ""),
     ]
-    for m in result.modes:
-        lines.append(f"{m.f:12.6f} {m.n:3d} {m.plane:>5} {m.kind:>6} {m.symmetry:>13} {m.participation:13.3e}")
+    if angles:
+        lines.insert(1, f"scene: rod offset e = {mesh['rod_offset_m']:g} m along +y; angle_deg = angle of the mode's "
+                     "deflection to the offset direction (0 along it, 90 across it)")
+    for k, m in enumerate(result.modes):
+        lines.append(f"{m.f:12.6f} {m.n:3d} {m.plane:>5} {m.kind:>6} {m.symmetry:>13} {m.participation:13.3e}"
+                     + (f" {angles[k]:9.2f}" if angles else ""))
     if result.k_eff:
         lines += ["", f"{'n':>3} {'k_eff':>12} {'K_eff/G_m':>10}"]
         lines += [f"{k.n:3d} {k.k:12.4f} {k.K_over_G:10.5f}" for k in result.k_eff[:10]]

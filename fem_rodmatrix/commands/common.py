@@ -82,9 +82,18 @@ def rod_matrix_from_args(args) -> tuple[RodSpec, MatrixSpec]:
     """Validated specs from the parsed options (raises ParameterError naming the bad one)."""
     rod = RodSpec(args.rod_youngs_modulus_pa, args.rod_radius_m, args.length_m,
                   getattr(args, "rod_poisson", _ROD_DEFAULTS.poisson))
-    matrix = MatrixSpec(args.matrix_radius_m, args.matrix_poisson)
+    matrix = MatrixSpec(args.matrix_radius_m, args.matrix_poisson, getattr(args, "rod_offset_m", 0.0))
     matrix.check_contains(rod)
     return rod, matrix
+
+
+def add_scene_options(parser) -> None:
+    """--rod-offset-m: the scene options of the 3D model (docs/scenes.md)."""
+    group = parser.add_argument_group("scene (3d model only; docs/scenes.md)")
+    group.add_argument("--rod-offset-m", type=float, default=_MATRIX_DEFAULTS.rod_offset_m, metavar="E",
+                       help="eccentricity e of the rod's centre from the matrix axis, along +y, in m (0 <= e < R - a; "
+                       "default 0: the concentric rod). Modes then come apart in the two lateral planes: the result "
+                       "gives each mode's plane as the angle of its deflection to the offset direction")
 
 
 #: largest 3D mesh accepted, in P2 displacement dofs. Measured peak memory (docs/benchmarks.md): the
@@ -143,8 +152,9 @@ def precheck_resolution(rod, matrix, eta: float, ends: str, matrix_ends: str, n_
         return
     n_cr = critical_n_estimate(eta, rod, matrix)
     boundary = winkler_balance_n(eta, rod, matrix) if (ends != "pinned" or matrix_ends != "sliding") else None
+    gap_m = matrix.radius_m - matrix.rod_offset_m - rod.radius_m  # the thinnest matrix wall beside the rod
     check_resolution([1.0 / n_axial], [n_cr], boundary_n=boundary, poisson=matrix.poisson, length_m=rod.length_m,
-                     gap_over_l=(matrix.radius_m - rod.radius_m) / rod.length_m)
+                     gap_over_l=gap_m / rod.length_m)
     if n_r is not None:
         check_radial_resolution(n_r, matrix.radius_m / rod.radius_m, half_wave_count=n_cr,
                                 a_over_l=rod.radius_m / rod.length_m)

@@ -52,14 +52,14 @@ coupling drift, surface convergence) is measured in docs/benchmarks.md, "3D mode
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
 
 from ..core import Blocks, OuterForms, PreparedModel
-from ..core.prepared import BASES, ritz_basis  # noqa: F401  (ritz_basis: part of this module's API)
+from ..core.prepared import BASES, Solution, ritz_basis  # noqa: F401  (ritz_basis: part of this module's API)
 from ..core.stages import max_time, report_stage
 from ..errors import ParameterError, require_choice
 from ..mesh.groups import Group
@@ -76,6 +76,7 @@ X_, Y_, Z_ = 0, 1, 2
 #: (relative eigenvalue gap, span residual) below which two pairs are one y/z twin
 TWIN_TOL_STRUCTURED = (1e-3, 1e-2)
 TWIN_TOL_UNSTRUCTURED = (5e-2, 0.5)
+NO_TWINS = (0.0, 0.0)
 _COMPONENTS = {LATERAL: (Y_, Z_), AXIAL: (X_,)}
 #: measured (eta = 1e5, sleeve, pinned): line f_cr 70.50 coarse / 63.18 default against surface 63.36 coarse
 LINE_COUPLING_WARNING = (
@@ -202,13 +203,14 @@ class Solid3DDiscretisation:
         rows, tied, fixed = [], [], []
         if self.coupling == "surface":
             holes = np.asarray(mesh_data.hole_facets, dtype=np.int32)
+            y_c = mesh_data.sizes.hole_centre_y
             for c in (X_, Y_, Z_):
                 dofs, xyz = fem_compat.component_dofs(self.space, self.mixed, c, fdim, holes)
                 x = np.clip(xyz[:, 0], 0.0, 1.0)
                 tied.append(dofs)
-                if c == X_:  # u_x = -(y w_y' + z w_z')
+                if c == X_:  # u_x = -((y - y_c) w_y' + z w_z'), about the rod's own centre (y_c, 0)
                     p1 = self.beam.interpolation_matrix(x, 1)
-                    rows.append(sp.hstack([-sp.diags(xyz[:, 1]) @ p1, -sp.diags(xyz[:, 2]) @ p1]))
+                    rows.append(sp.hstack([-sp.diags(xyz[:, 1] - y_c) @ p1, -sp.diags(xyz[:, 2]) @ p1]))
                 else:
                     p0 = self.beam.interpolation_matrix(x, 0)
                     z = sp.csr_matrix(p0.shape)
@@ -291,14 +293,40 @@ class Solid3DDiscretisation:
         return int(self.part.n_free_global + self.n_rod_dofs)
 
     @property
+    def axisymmetric(self) -> bool:
+        """Whether the scene is the concentric cylinder (lateral modes come as y/z twins)."""
+        return self.geometry.matrix.axisymmetric
+
+    @property
     def twin_tolerances(self) -> tuple[float, float]:
         """(eigenvalue, span) tolerances of the y/z twin merge: tight on the structured O-grid, whose
         90-degree symmetry makes twins exact to round-off; loose on tetrahedral meshes (``line``,
         ``surface-tet``), whose asymmetry splits twins by up to ~1-2 % on coarse meshes (measured:
-        split 0.3-1.2 %, span residual 0.01-0.37 for twins vs > 0.99 for distinct shapes)."""
+        split 0.3-1.2 %, span residual 0.01-0.37 for twins vs > 0.99 for distinct shapes). A scene
+        without the axial symmetry (off-axis rod) has no twins: nothing is merged (0, 0), so its
+        modes in and across the offset direction are reported apart, however close their f."""
+        if not self.axisymmetric:
+            return NO_TWINS
         if self.mesh_spec.variant == "surface-hex":
             return TWIN_TOL_STRUCTURED
         return TWIN_TOL_UNSTRUCTURED
+
+    def mode_plane_angles_deg(self, q: np.ndarray) -> list[float]:
+        r"""Angle (degrees, in [0, 90]) between each mode's dominant deflection direction and the
+        offset direction +y (columns of ``q``: rod dofs ``[y-plane | z-plane]``).
+
+        The direction is the principal axis of ``M = [[<w_y, w_y>, <w_y, w_z>], [<w_z, w_y>,
+        <w_z, w_z>]]`` in the K_G inner product ``<u, v> = int u' v'``:
+        ``theta = 1/2 atan2(2 M_yz, M_yy - M_zz)``, folded into [0, 90] (a direction and its opposite,
+        and its mirror image in z = 0, are one plane): 0 = in the offset direction, 90 = across it."""
+        nb = self.beam.ndofs
+        g = self.beam.cached("K_G_dense", lambda: self.beam.geometric_stiffness().toarray())
+        qy, qz = q[:nb], q[nb:]
+        myy = np.einsum("ij,ij->j", qy, g @ qy)
+        mzz = np.einsum("ij,ij->j", qz, g @ qz)
+        myz = np.einsum("ij,ij->j", qy, g @ qz)
+        theta = np.degrees(0.5 * np.arctan2(2.0 * myz, myy - mzz))
+        return [float(t) for t in np.abs(theta)]
 
     # -- fields and participation ----------------------------------------------------------------
     def full_field(self, q: np.ndarray, u_free_local: np.ndarray) -> np.ndarray:
@@ -369,7 +397,9 @@ class Solid3DDiscretisation:
     def mesh_description(self, resolution_info: dict, twin_split: float, basis: str = "rod-dofs") -> dict:
         """Mesh variant and sizes, cells, rod elements, degree, formulation, basis, ranks, dofs."""
         st = self.mesh_data.stats
-        return {"variant": self.mesh_spec.variant, "cells": st.num_cells, "cell_type": st.cell_type,
+        scene = {} if self.axisymmetric else {"rod_offset_m": self.geometry.matrix.rod_offset_m,
+                                              "offset_direction": "+y"}
+        return scene | {"variant": self.mesh_spec.variant, "cells": st.num_cells, "cell_type": st.cell_type,
                 "axial_elements": self.beam.n_elements, "rod_element_size": float(np.max(np.diff(self.beam.nodes))),
                 "degree": self.degree, "formulation": self.formulation, "basis": basis, "rod_theory": "euler-bernoulli",
                 "ranks": self.comm.size, "matrix_dofs_total": self.n_all, "twin_split_max": twin_split,
@@ -411,8 +441,25 @@ def prepare_model(case: Geometry | BucklingCase, mesh: MeshSpec | None = None, *
     defaults = case if isinstance(case, BucklingCase) else None
     discretisation = Solid3DDiscretisation(as_geometry(case), mesh, formulation=formulation, degree=degree,
                                            comm=comm, mesh_data=mesh_data, use_cache=use_cache)
-    return PreparedModel(discretisation, method, basis=basis, ritz_modes=ritz_modes, defaults=defaults,
-                         ritz_ends=defaults.ends if defaults is not None else None)
+    return Solid3DPrepared(discretisation, method, basis=basis, ritz_modes=ritz_modes, defaults=defaults,
+                           ritz_ends=defaults.ends if defaults is not None else None)
+
+
+class Solid3DPrepared(PreparedModel):
+    """A prepared 3D model whose results of a scene without the axial symmetry (off-axis rod) also
+    give each mode's plane: ``mesh["mode_plane_angles_deg"]`` (one per reported mode, in their order;
+    :meth:`Solid3DDiscretisation.mode_plane_angles_deg`: 0 = deflecting along the offset, +y)."""
+
+    def solve_with_vectors(self, *args, **kwargs) -> Solution:
+        solution = super().solve_with_vectors(*args, **kwargs)
+        d = self.discretisation
+        if d.axisymmetric:
+            return solution
+        result = solution.result
+        # no twins are merged in such a scene: the k-th distinct mode is the k-th eigenpair
+        angles = d.mode_plane_angles_deg(solution.rod_vectors[:, :len(result.modes)])
+        mesh = dict(result.mesh) | {"mode_plane_angles_deg": angles}
+        return replace(solution, result=replace(result, mesh=tuple(sorted(mesh.items()))))
 
 
 #: the name existing callers use: ``Solid3DModel(case, mesh).solve(eta, ends)``

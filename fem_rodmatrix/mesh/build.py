@@ -106,7 +106,7 @@ def cache_parameters(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, sizes: Re
     """Everything the mesh depends on (dimensionless: a mesh for a scaled geometry is the same)."""
     import gmsh
 
-    params = {"variant": spec.variant, "sizes": asdict(sizes), "geometry_order": spec.geometry_order,
+    params = {"variant": spec.variant, "sizes": sizes.cache_fields(), "geometry_order": spec.geometry_order,
               "gmsh": gmsh.__version__}
     if spec.coupling == "surface":
         params["elements_around_hole"] = spec.elements_around_hole

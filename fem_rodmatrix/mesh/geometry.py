@@ -56,8 +56,8 @@ def _set_background_size(expression: str) -> None:
     gmsh.model.mesh.field.setAsBackgroundMesh(field)
 
 
-def _classify_surfaces(surfaces, outer_radius: float, hole_radius: float) -> dict:
-    """Map each OCC surface to its Group by its bounding box."""
+def _classify_surfaces(surfaces, outer_radius: float, hole_radius: float, hole_centre_y: float = 0.0) -> dict:
+    """Map each OCC surface to its Group by its bounding box (the hole: y in centre +- a)."""
     groups: dict = {Group.END_X0: [], Group.END_XL: [], Group.OUTER: [], Group.ROD_SURFACE: []}
     for dim, tag in surfaces:
         x0, y0, _, x1, y1, _ = gmsh.model.getBoundingBox(dim, tag)
@@ -65,11 +65,16 @@ def _classify_surfaces(surfaces, outer_radius: float, hole_radius: float) -> dic
             groups[Group.END_X0 if abs(x0) < _BBOX_TOL else Group.END_XL].append(tag)
         elif abs(y1 - outer_radius) < _BBOX_TOL and abs(y0 + outer_radius) < _BBOX_TOL:
             groups[Group.OUTER].append(tag)
-        elif hole_radius > 0 and abs(y1 - hole_radius) < _BBOX_TOL:
+        elif hole_radius > 0 and _is_hole_span(y0, y1, hole_radius, hole_centre_y):
             groups[Group.ROD_SURFACE].append(tag)
         else:
             raise RuntimeError(f"unclassified surface {tag} with bounding box {(x0, y0, x1, y1)}")
     return groups
+
+
+def _is_hole_span(y0: float, y1: float, hole_radius: float, hole_centre_y: float) -> bool:
+    """Whether the bounding-box span [y0, y1] is the hole's, centre +- a."""
+    return abs(y1 - hole_centre_y - hole_radius) < _BBOX_TOL and abs(y0 - hole_centre_y + hole_radius) < _BBOX_TOL
 
 
 def _add_groups(volumes, surface_groups: dict, curves=()) -> None:
@@ -109,37 +114,40 @@ def add_line_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
 
 
 def add_surface_tet_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
-    """Cylinder with a hole of radius a, graded tetrahedra."""
+    """Cylinder with a hole of radius a centred at (y, z) = (e, 0), graded tetrahedra."""
     occ = gmsh.model.occ
+    a, yc = sizes.hole_radius, sizes.hole_centre_y
     outer = occ.addCylinder(0, 0, 0, 1, 0, 0, sizes.outer_radius)
-    hole = occ.addCylinder(0, 0, 0, 1, 0, 0, sizes.hole_radius)
+    hole = occ.addCylinder(0, yc, 0, 1, 0, 0, a)
     occ.cut([(3, outer)], [(3, hole)])
     occ.synchronize()
     volumes = [tag for _, tag in gmsh.model.getEntities(3)]
-    _add_groups(volumes, _classify_surfaces(gmsh.model.getEntities(2), sizes.outer_radius,
-                                            sizes.hole_radius))
+    _add_groups(volumes, _classify_surfaces(gmsh.model.getEntities(2), sizes.outer_radius, a, yc))
     for dim, tag in gmsh.model.getEntities(1):
         _, y0, _, _, y1, _ = gmsh.model.getBoundingBox(dim, tag)
-        if abs(y1 - sizes.hole_radius) < _BBOX_TOL and abs(y0 + sizes.hole_radius) < _BBOX_TOL:
+        if _is_hole_span(y0, y1, a, yc):
             gmsh.model.mesh.setTransfiniteCurve(tag, spec.elements_around_hole + 1)
     _size_field_options()
     g = sizes.grading - 1.0
-    a = sizes.hole_radius
-    _set_background_size(
-        f"Min({sizes.size_at_rod!r} + {g!r} * Max(Sqrt(y*y + z*z) - {a!r}, 0), {sizes.far_size!r})")
+    _set_background_size(f"Min({sizes.size_at_rod!r} + {g!r} * Max(Sqrt((y - {yc!r})^2 + z*z) - {a!r}, 0), "
+                         f"{sizes.far_size!r})")
     _generate(3, spec)
 
 
 def add_surface_structured_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
-    """O-grid annulus extruded along x: hexahedra or split-prism tetrahedra."""
+    """O-grid annulus extruded along x: hexahedra or split-prism tetrahedra. The hole's centre is
+    (y, z) = (e, 0); its four corner points at 0, 90, 180, 270 degrees about that centre join the
+    outer circle's at the same angles, so the mesh is mirror-symmetric about z = 0 for any e (and
+    about y = 0 too for e = 0, with the 90-degree symmetry that makes y/z twins exact)."""
     geo = gmsh.model.geo
     hexes = spec.structured_cell == "hexahedron"
-    a, R = sizes.hole_radius, sizes.outer_radius
+    a, R, yc = sizes.hole_radius, sizes.outer_radius, sizes.hole_centre_y
     centre = geo.addPoint(0, 0, 0)
+    hole_centre = geo.addPoint(0, yc, 0) if yc else centre
     angles = [k * math.pi / 2 for k in range(4)]
-    p_hole = [geo.addPoint(0, a * math.cos(t), a * math.sin(t)) for t in angles]
+    p_hole = [geo.addPoint(0, yc + a * math.cos(t), a * math.sin(t)) for t in angles]
     p_out = [geo.addPoint(0, R * math.cos(t), R * math.sin(t)) for t in angles]
-    arcs_hole = [geo.addCircleArc(p_hole[k], centre, p_hole[(k + 1) % 4]) for k in range(4)]
+    arcs_hole = [geo.addCircleArc(p_hole[k], hole_centre, p_hole[(k + 1) % 4]) for k in range(4)]
     arcs_out = [geo.addCircleArc(p_out[k], centre, p_out[(k + 1) % 4]) for k in range(4)]
     radials = [geo.addLine(p_hole[k], p_out[k]) for k in range(4)]  # oriented outwards
     sectors = []
