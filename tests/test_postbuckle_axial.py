@@ -126,3 +126,16 @@ def test_axial_options_refused(kwargs, parameter):
     with pytest.raises(ParameterError) as err:
         PostbuckleSpec(**kwargs)
     assert err.value.parameter == parameter
+
+
+def test_study_settings_reach_the_spec():
+    """[postbuckle] axial / axial_k of a study file become the cases' settings (and are validated)."""
+    from fem_rodmatrix.postbuckle.study import study_from_dict
+
+    study = study_from_dict({"study": {"name": "ax"}, "postbuckle": {"axial_k": 25.0}, "points": {"k": [100, 200]}})
+    assert study.base.axial_k == 25.0
+    found, _ = build_foundation(study.base)
+    np.testing.assert_allclose(np.diag(found.axial), np.pi ** 4 * 25.0 * fd.trapezoid_weights(200))
+    with pytest.raises(ParameterError) as err:
+        study_from_dict({"study": {"name": "ax"}, "postbuckle": {"axial": "matrix"}, "points": {"k": [100]}})
+    assert err.value.parameter == "axial"
