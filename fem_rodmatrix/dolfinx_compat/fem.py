@@ -182,3 +182,20 @@ def interpolate_displacement(space, mixed: bool, fn) -> np.ndarray:
     else:
         f.interpolate(fn)
     return f.x.array.copy()
+
+
+def tag_cells(mesh, marker, value: int = 1, other: int = 0):
+    """Cell MeshTags: ``value`` where ``marker(midpoints)`` (midpoints shape (3, n)) holds, else
+    ``other`` (0.5: ``dolfinx.mesh.compute_midpoints`` + ``meshtags``; unchanged in 0.9)."""
+    tdim = mesh.topology.dim
+    n_cells = mesh.topology.index_map(tdim).size_local
+    cells = np.arange(n_cells, dtype=np.int32)
+    midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
+    values = np.where(marker(midpoints.T), int(value), int(other)).astype(np.int32)
+    return dolfinx.mesh.meshtags(mesh, tdim, cells, values)
+
+
+def measure_dx_tagged(mesh, quadrature_degree: int, cell_tags):
+    """``dx`` whose ``dx(tag)`` integrates over the cells of one tag."""
+    return ufl.Measure("dx", domain=mesh, subdomain_data=cell_tags,
+                       metadata={"quadrature_degree": int(quadrature_degree)})
