@@ -71,15 +71,28 @@ def choose(ranks: int) -> tuple[str, int]:
     if choice == "pardiso" and (reason or ranks > 1):
         why = f"not installed here ({reason})" if reason else f"shared-memory only, the matrix is on {ranks} ranks"
         raise ParameterError("linear_solver", "pardiso", f"auto or mumps: PARDISO is {why}")
-    if choice == "auto":
-        choice = "pardiso" if reason is None and ranks == 1 else "mumps"
-        if reason is not None and _once("no-pardiso"):
-            from .. import console
+    if choice == "auto" and reason is not None and _once("no-pardiso"):
+        from .. import console
 
-            console.debug(f"PARDISO unavailable ({reason}): factorising with MUMPS")
-    if threads is None:
-        threads = len(os.sched_getaffinity(0)) if ranks == 1 and _world_size() == 1 else 1
-    return choice, threads
+        console.debug(f"PARDISO unavailable ({reason}): factorising with MUMPS")
+    return _resolved(choice, ranks), _threads(threads, ranks)
+
+
+def _resolved(choice: str, ranks: int) -> str:
+    """``auto`` made concrete: PARDISO where it is installed and the matrix is on one rank."""
+    from .pardiso import unavailable_reason
+
+    if choice != "auto":
+        return choice
+    return "pardiso" if unavailable_reason() is None and ranks == 1 else "mumps"
+
+
+def _threads(threads: int | None, ranks: int) -> int:
+    """The threads asked for, else the cores this process may use when it is alone (one rank of
+    K_ff and of the whole run), else 1 (under ``mpirun`` every rank has its own core)."""
+    if threads is not None:
+        return threads
+    return len(os.sched_getaffinity(0)) if ranks == 1 and _world_size() == 1 else 1
 
 
 def _once(key: str) -> bool:
@@ -95,11 +108,13 @@ def _world_size() -> int:
 
 def linear_solver_record() -> dict:
     """``{"linear_solver": name, "linear_solver_threads": "N"}`` of the last factorisation in this
-    process, or of the configured choice for a one-rank run before any (for the result metadata)."""
-    if not _record:
-        name, threads = choose(_world_size())
-        return {"linear_solver": name, "linear_solver_threads": str(threads)}
-    return dict(_record)
+    process, or before any the configured choice for a matrix on all ranks of the run (for the result
+    metadata)."""
+    if _record:
+        return dict(_record)
+    choice, threads = _settings()
+    ranks = _world_size()
+    return {"linear_solver": _resolved(choice, ranks), "linear_solver_threads": str(_threads(threads, ranks))}
 
 
 def factorize(k_ff: PETSc.Mat, factor: str = "cholesky"):

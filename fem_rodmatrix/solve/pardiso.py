@@ -66,13 +66,22 @@ def mkl_version() -> str:
 
 
 def _upper_with_diagonal(a: sp.csr_matrix) -> sp.csr_matrix:
-    """Upper triangle of ``a`` with every diagonal entry stored (explicit zeros where ``a`` has
-    none), as PARDISO's symmetric matrix types require."""
-    u = sp.triu(a, format="coo")
-    missing = np.setdiff1d(np.arange(a.shape[0]), u.row[u.row == u.col])
-    rows, cols = np.concatenate([u.row, missing]), np.concatenate([u.col, missing])
-    data = np.concatenate([u.data, np.zeros(missing.size)])
-    return sp.csr_matrix((data, (rows, cols)), shape=a.shape)
+    """Upper triangle of ``a`` (CSR, sorted indices) with every diagonal entry stored (explicit
+    zeros where ``a`` has none), as PARDISO's symmetric matrix types require. Masks the CSR arrays
+    directly (scipy's ``triu`` goes through COO: 4x slower on the 3D K_ff)."""
+    n = a.shape[0]
+    rows = np.repeat(np.arange(n, dtype=a.indices.dtype), np.diff(a.indptr))
+    keep = a.indices >= rows
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(rows[keep], minlength=n))])
+    upper = sp.csr_matrix((a.data[keep], a.indices[keep], indptr), shape=a.shape)
+    has_diagonal = np.zeros(n, dtype=bool)
+    has_diagonal[rows[keep & (a.indices == rows)]] = True
+    if has_diagonal.all():
+        return upper
+    missing = np.flatnonzero(~has_diagonal)
+    coo = upper.tocoo()
+    rows, cols = np.concatenate([coo.row, missing]), np.concatenate([coo.col, missing])
+    return sp.csr_matrix((np.concatenate([coo.data, np.zeros(missing.size)]), (rows, cols)), shape=a.shape)
 
 
 class PardisoFactorisation:
@@ -98,6 +107,7 @@ class PardisoFactorisation:
         import pypardiso
 
         a = sp.csr_matrix(a, dtype=float)
+        a.sort_indices()
         self.threads = int(threads)
         if not np.diff(a.indptr).all():  # PARDISO would crash on it (pypardiso refuses)
             raise RuntimeError("PARDISO cannot factorise the matrix block: it has an empty row (a dof "
