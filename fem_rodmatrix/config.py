@@ -108,17 +108,28 @@ class RodSpec:
         return math.pi**2 * self.bending_stiffness_nm2 / self.length_m**2
 
 
+#: cross-sections of the matrix: the cylinder r <= R, or the block |y| <= W_y, |z| <= W_z
+MATRIX_SHAPES = ("cylinder", "block")
+
+
 @dataclass(frozen=True)
 class MatrixSpec:
-    """Matrix cylinder around the rod: outer radius and Poisson ratio (E_m comes from eta), and where
-    the rod lies in it (docs/scenes.md).
+    """Matrix around the rod: its cross-section, Poisson ratio (E_m comes from eta) and where the rod
+    lies in it (docs/scenes.md).
 
-    ``rod_offset_m``: eccentricity e of the rod's centre from the cylinder axis, along +y (0: the
-    concentric, axisymmetric scene; e > 0 needs the 3D model; 0 <= e < R - a)."""
+    ``shape``: ``cylinder`` (radius ``radius_m``) or ``block`` (half-widths ``block_half_width_m``
+    along y and ``block_half_width_z_m`` along z; the first defaults to ``radius_m``, the second to
+    the first: a square). For a block, ``radius_m`` is set to the inscribed half-width min(W_y, W_z)
+    (what the a-priori estimates read as R). ``rod_offset_m``: eccentricity e of the rod's centre
+    from the matrix axis, along +y (0 <= e < W_y - a, the cylinder's W_y being R). The concentric
+    cylinder is the axisymmetric scene of the harmonic and Winkler models; every other needs model 3d."""
 
     radius_m: float = 0.01
     poisson: float = 0.495
     rod_offset_m: float = 0.0
+    shape: str = "cylinder"
+    block_half_width_m: float | None = None
+    block_half_width_z_m: float | None = None
 
     def __post_init__(self):
         require_length_m("matrix_radius_m", self.radius_m)
@@ -128,20 +139,55 @@ class MatrixSpec:
         except ParameterError:
             raise ParameterError("rod_offset_m", self.rod_offset_m, "a length in [0, matrix_radius_m - rod_radius_m) "
                                  "m (the eccentricity of the rod's centre from the matrix axis)") from None
+        if self.shape not in MATRIX_SHAPES:
+            raise ParameterError("matrix_shape", self.shape, "one of " + ", ".join(MATRIX_SHAPES))
+        if self.shape == "cylinder":
+            for name in ("block_half_width_m", "block_half_width_z_m"):
+                if getattr(self, name) is not None:
+                    raise ParameterError(name, getattr(self, name), "unset for matrix_shape cylinder (a block's "
+                                         "half-width; set matrix_shape block)")
+            return
+        w_y = self.radius_m if self.block_half_width_m is None else require_length_m("block_half_width_m",
+                                                                                     self.block_half_width_m)
+        w_z = w_y if self.block_half_width_z_m is None else require_length_m("block_half_width_z_m",
+                                                                             self.block_half_width_z_m)
+        for name, value in (("block_half_width_m", w_y), ("block_half_width_z_m", w_z), ("radius_m", min(w_y, w_z))):
+            object.__setattr__(self, name, value)
+
+    @property
+    def half_widths_m(self) -> tuple[float, float]:
+        """(W_y, W_z): the block's half-widths, (R, R) for the cylinder."""
+        if self.shape == "block":
+            return self.block_half_width_m, self.block_half_width_z_m
+        return self.radius_m, self.radius_m
 
     @property
     def axisymmetric(self) -> bool:
         """True for the concentric cylinder (the scene the harmonic and Winkler models solve)."""
-        return self.rod_offset_m == 0.0
+        return self.shape == "cylinder" and self.rod_offset_m == 0.0
+
+    @property
+    def quarter_turn_symmetric(self) -> bool:
+        """True when a 90-degree turn about the rod maps the scene onto itself (concentric cylinder,
+        centred square block): every lateral mode then comes as a degenerate y/z pair."""
+        w_y, w_z = self.half_widths_m
+        return self.rod_offset_m == 0.0 and w_y == w_z
+
+    def wall_gap_m(self, rod: RodSpec) -> float:
+        """The thinnest matrix wall between the rod's surface and the outer surface."""
+        w_y, w_z = self.half_widths_m
+        return min(w_y - self.rod_offset_m, w_z) - rod.radius_m
 
     def check_contains(self, rod: RodSpec) -> None:
-        """The rod must fit inside the matrix: a < R, and e + a < R for an off-axis rod."""
+        """The rod must fit inside the matrix: a < R (a < W_z for a block), and e + a < W_y."""
         if rod.radius_m >= self.radius_m:
             raise ParameterError("rod_radius_m", rod.radius_m, f"< matrix_radius_m = {self.radius_m}")
-        if self.rod_offset_m + rod.radius_m >= self.radius_m:
-            raise ParameterError("rod_offset_m", self.rod_offset_m, f"in [0, {self.radius_m - rod.radius_m:.6g}) m "
-                                 f"(e + a < R: the rod of radius a = {rod.radius_m:g} m must lie inside the matrix "
-                                 f"of radius R = {self.radius_m:g} m)")
+        w_y = self.half_widths_m[0]
+        if self.rod_offset_m + rod.radius_m >= w_y:
+            what, symbol = ("radius", "R") if self.shape == "cylinder" else ("half-width", "W_y")
+            raise ParameterError("rod_offset_m", self.rod_offset_m, f"in [0, {w_y - rod.radius_m:.6g}) m "
+                                 f"(e + a < {symbol}: the rod of radius a = {rod.radius_m:g} m must lie inside "
+                                 f"the matrix of {what} {symbol} = {w_y:g} m)")
 
 
 def matrix_youngs_modulus_pa(eta, rod: RodSpec):

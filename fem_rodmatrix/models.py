@@ -115,9 +115,14 @@ AXISYMMETRIC_MODELS = ("axisym", "winkler")
 
 def check_scene(name: str, geometry: Geometry) -> None:
     """Refuse (ParameterError naming the scene field) a scene model ``name`` cannot represent: the
-    harmonic and Winkler models are axisymmetric, so an off-axis rod needs the 3D model."""
+    harmonic and Winkler models are axisymmetric, so a block or an off-axis rod needs the 3D model."""
     matrix = geometry.matrix
-    if name in AXISYMMETRIC_MODELS and not matrix.axisymmetric:
+    if name not in AXISYMMETRIC_MODELS:
+        return
+    if matrix.shape != "cylinder":
+        raise ParameterError("matrix_shape", matrix.shape, f"cylinder for model {name} (it solves the concentric, "
+                             "axisymmetric scene; a block needs model 3d)")
+    if matrix.rod_offset_m != 0.0:
         raise ParameterError("rod_offset_m", matrix.rod_offset_m, f"0 for model {name} (it solves the concentric, "
                              "axisymmetric scene; an off-axis rod needs model 3d)")
 

@@ -25,11 +25,13 @@ OFFSETS_M = (0.0, RADIUS_M / 16, RADIUS_M / 8)
 
 
 def small_spec(matrix: MatrixSpec):
-    """10 rod elements (h = L/10: n = 3 spans 3.3 elements, a-priori error < 0.1 %), far field L/10."""
+    """10 rod elements (h = L/10: n = 3 spans 3.3 elements, a-priori error < 0.1 %), far field L/10
+    (times R / 1 cm beyond R = 1 cm, as :func:`~fem_rodmatrix.fem.solid3d.mesh_spec_3d` scales it)."""
     from fem_rodmatrix.fem.solid3d import mesh_spec_3d
 
     h = ROD.length_m / 10
-    return mesh_spec_3d("coarse", "surface", matrix, rod_element_size_m=h, far_field_size_m=h, n_max=3,
+    far = h * max(1.0, matrix.radius_m / RADIUS_M)
+    return mesh_spec_3d("coarse", "surface", matrix, rod_element_size_m=h, far_field_size_m=far, n_max=3,
                         elements_per_half_wavelength=3)
 
 
@@ -78,7 +80,7 @@ def test_axisymmetric_models_refuse_an_offset():
     for name in ("axisym", "winkler"):
         with pytest.raises(ParameterError, match=f"rod_offset_m.*0 for model {name}"):
             models.prepare(name, geometry)
-    with pytest.raises(ParameterError, match=r"case\.0\.model.*3d for an off-axis rod"):
+    with pytest.raises(ParameterError, match=r"case\.0\.model.*3d for this scene \(matrix.rod_offset_m = 0.002 m"):
         load_study("template", ["matrix.rod_offset_m=0.002"])  # case 0 of template is winkler
 
 
@@ -171,3 +173,88 @@ def test_timoshenko_case_reaches_the_harmonic_model(tmp_path):
                 "case": [{"model": "axisym", "mesh": "coarse", "rod_theory": "timoshenko"}]}
     rows = run_sweep(study_from_document(document, "timoshenko_case"), tmp_path, log=lambda *_: None)
     assert rows[0]["mesh"]["rod_theory"] == "timoshenko"
+
+
+# -- rectangular block --------------------------------------------------------------------------------
+def harmonic_f_cr(radius_m: float, outer: str) -> float:
+    """f_cr of the concentric cylinder by the harmonic model (default meridian mesh, ETA, pinned)."""
+    geometry = Geometry(outer=outer, matrix=MatrixSpec(radius_m=radius_m))
+    return models.prepare("axisym", geometry).solve(ETA, "pinned").f_cr
+
+
+def block_result(w_y: float, w_z: float, outer: str = "fixed"):
+    """The block |y| <= w_y, |z| <= w_z on the small mesh family (pinned, sliding ends, ETA)."""
+    from fem_rodmatrix.fem.solid3d import Solid3DModel
+
+    matrix = MatrixSpec(shape="block", block_half_width_m=w_y, block_half_width_z_m=w_z)
+    case = BucklingCase(eta=ETA, outer=outer, matrix=matrix)
+    return Solid3DModel(case, small_spec(matrix)).solve(ETA, "pinned", n_modes=4)
+
+
+@pytest.mark.parametrize("matrix, parameter, allowed", [
+    (dict(shape="prism"), "matrix_shape", "one of cylinder, block"),
+    (dict(block_half_width_m=0.02), "block_half_width_m", "unset for matrix_shape cylinder"),
+    (dict(shape="block", block_half_width_z_m=-1.0), "block_half_width_z_m", "> 0"),
+    (dict(shape="block", block_half_width_m=0.005, rod_offset_m=0.005), "rod_offset_m",
+     r"in \[0, 0.0048985\) m \(e \+ a < W_y"),
+])
+def test_block_refusals(matrix, parameter, allowed):
+    with pytest.raises(ParameterError, match=f"invalid {parameter} = .*allowed {allowed}"):
+        Geometry(matrix=MatrixSpec(**matrix))
+
+
+def test_block_refusals_on_the_command_line(capsys):
+    for argv, message in ((["--matrix-shape", "block", "--model", "axisym"], "invalid matrix_shape = 'block': "
+                           "allowed cylinder for model axisym"),
+                          (["--block-half-width-m", "0.02"], "invalid block_half_width_m = 0.02: allowed unset"),
+                          (["--matrix-shape", "block", "--model", "3d", "--coupling", "line"], "or a block")):
+        assert main(["buckle", "--eta", "1e4", *argv]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and message in err, err
+
+
+def test_square_block_modes_come_in_degenerate_pairs():
+    """A centred square block maps onto itself under a 90-degree turn, so every lateral mode is a
+    degenerate y/z pair; its O-grid (hole points at 45 degrees joined to the corners) has that
+    symmetry too, so the pairs are degenerate to round-off (measured split 3e-13; 1e-9 allowed, far
+    below the mesh error ~3e-4) and merged ("yz"). With the outer faces fixed the block's f_cr lies
+    between the concentric cylinders it contains and is contained in (R = W: 21.45, R = sqrt(2) W:
+    20.11, harmonic model; domain monotonicity of the energy with u = 0 outside): measured 21.11,
+    1.6 % above the lower and 5 % below the upper bound, ~50x the mesh error."""
+    w = RADIUS_M
+    result = block_result(w, w)
+    assert all(m.plane == "yz" for m in result.modes), [m.plane for m in result.modes]
+    assert dict(result.mesh)["twin_split_max"] < 1e-9
+    assert "mode_plane_angles_deg" not in dict(result.mesh)
+    assert harmonic_f_cr(np.sqrt(2) * w, "fixed") < result.f_cr < harmonic_f_cr(w, "fixed")
+
+
+def test_rectangular_block_buckles_towards_its_far_walls():
+    """W_y = 1.5 W_z: the modes come apart in the two planes (exactly along y or z by the mirror
+    symmetries); the critical one deflects along y, towards the farther walls (measured 20.196 along
+    y, 20.618 along z for n = 3), and f_cr lies between the cylinders R = W_z and R = |(W_y, W_z)|
+    (harmonic, outer fixed, as for the square)."""
+    w_y, w_z = 1.5 * RADIUS_M, RADIUS_M
+    result = block_result(w_y, w_z)
+    angles = dict(result.mesh)["mode_plane_angles_deg"]
+    for mode, angle in zip(result.modes, angles):
+        assert angle == pytest.approx({"y": 0.0, "z": 90.0}[mode.plane], abs=1e-4)
+    assert result.modes[0].plane == "y" and plane_mode(result, 3, "y") < plane_mode(result, 3, "z")
+    assert harmonic_f_cr(np.hypot(w_y, w_z), "fixed") < result.f_cr < harmonic_f_cr(w_z, "fixed")
+
+
+@pytest.mark.slow
+def test_large_block_converges_to_the_unbounded_foundation():
+    """Square blocks of half-width L/4, L/2, L (outer faces fixed) against the exact unbounded
+    foundation (analytic exact-infinite: the rigid bonded section in an infinite matrix, sliding
+    ends, f_cr = 18.0849 at n = 3): the excess falls monotonically, measured +2.27 %, +0.168 %,
+    +0.131 %, the last two at this mesh's floor (the small family's cross-section and far-field
+    error); 0.3 % allowed for the largest (~2x that floor), and each step must not grow."""
+    from fem_rodmatrix.analytic.reference import winkler_spectrum
+
+    spectrum, _ = winkler_spectrum(ETA, "pinned", ROD, MatrixSpec(), foundation="exact-infinite", outer="free", n_modes=4)
+    unbounded = float(np.min(spectrum.forces))
+    excess = [block_result(w, w).f_cr / unbounded - 1.0 for w in (ROD.length_m / 4, ROD.length_m / 2, ROD.length_m)]
+    assert all(x > 0 for x in excess), excess  # a fixed outer face only stiffens
+    assert excess[0] > excess[1] > excess[2], excess
+    assert excess[2] < 3e-3, excess

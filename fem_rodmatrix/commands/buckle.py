@@ -199,8 +199,10 @@ def format_result(result) -> str:
         + (f" {'angle_deg':>9}" if angles else ""),
     ]
     if angles:
-        lines.insert(1, f"scene: rod offset e = {mesh['rod_offset_m']:g} m along +y; angle_deg = angle of the mode's "
-                     "deflection to the offset direction (0 along it, 90 across it)")
+        widths = mesh.get("block_half_widths_m")
+        shape = f"block {2 * widths[0]:g} x {2 * widths[1]:g} m (y x z)" if widths else "cylinder"
+        lines.insert(1, f"scene: {shape}, rod offset e = {mesh['rod_offset_m']:g} m along +y; angle_deg = angle of "
+                     "the mode's deflection to +y (0 along it, 90 across it)")
     for k, m in enumerate(result.modes):
         lines.append(f"{m.f:12.6f} {m.n:3d} {m.plane:>5} {m.kind:>6} {m.symmetry:>13} {m.participation:13.3e}"
                      + (f" {angles[k]:9.2f}" if angles else ""))

@@ -56,9 +56,11 @@ def study_keys_help() -> str:
     from dataclasses import MISSING, fields
 
     from .. import study
-    from ..config import COUPLINGS, MATRIX_ENDS, OUTER_SURFACE, MatrixSpec, RodSpec
+    from ..models import ROD_THEORIES
+    from ..config import COUPLINGS, MATRIX_ENDS, MATRIX_SHAPES, OUTER_SURFACE, MatrixSpec, RodSpec
 
     choices = {"model": study.MODELS, "coupling": COUPLINGS, "outer": OUTER_SURFACE, "matrix_ends": MATRIX_ENDS,
+               "shape": MATRIX_SHAPES, "rod_theory": ROD_THEORIES,
                "mesh": study.MESH_LEVELS, "foundation": study.WINKLER_FOUNDATIONS, "spacing": ("linear", "log")}
 
     def keys(section: str, cls) -> str:
@@ -82,18 +84,33 @@ def rod_matrix_from_args(args) -> tuple[RodSpec, MatrixSpec]:
     """Validated specs from the parsed options (raises ParameterError naming the bad one)."""
     rod = RodSpec(args.rod_youngs_modulus_pa, args.rod_radius_m, args.length_m,
                   getattr(args, "rod_poisson", _ROD_DEFAULTS.poisson))
-    matrix = MatrixSpec(args.matrix_radius_m, args.matrix_poisson, getattr(args, "rod_offset_m", 0.0))
+    scene = {name: getattr(args, name) for name in _SCENE_FIELDS if hasattr(args, name)}
+    matrix = MatrixSpec(args.matrix_radius_m, args.matrix_poisson, **scene)
     matrix.check_contains(rod)
     return rod, matrix
 
 
+#: MatrixSpec fields set by :func:`add_scene_options` (the option ``--matrix-shape`` sets ``shape``)
+_SCENE_FIELDS = ("rod_offset_m", "shape", "block_half_width_m", "block_half_width_z_m")
+
+
 def add_scene_options(parser) -> None:
-    """--rod-offset-m: the scene options of the 3D model (docs/scenes.md)."""
+    """--rod-offset-m, --matrix-shape, --block-half-width-m, --block-half-width-z-m: the scene options
+    of the 3D model (docs/scenes.md)."""
+    from ..config import MATRIX_SHAPES
+
     group = parser.add_argument_group("scene (3d model only; docs/scenes.md)")
     group.add_argument("--rod-offset-m", type=float, default=_MATRIX_DEFAULTS.rod_offset_m, metavar="E",
                        help="eccentricity e of the rod's centre from the matrix axis, along +y, in m (0 <= e < R - a; "
                        "default 0: the concentric rod). Modes then come apart in the two lateral planes: the result "
-                       "gives each mode's plane as the angle of its deflection to the offset direction")
+                       "gives each mode's plane as the angle of its deflection to +y")
+    choice_option(group, "--matrix-shape", MATRIX_SHAPES, "matrix cross-section: cylinder (radius --matrix-radius-m) "
+                  "or block (half-widths --block-half-width-m along y, --block-half-width-z-m along z)",
+                  default=_MATRIX_DEFAULTS.shape, dest="shape")
+    group.add_argument("--block-half-width-m", type=float, metavar="M", help="block: half-width W_y along y, in m "
+                       "(default: --matrix-radius-m)")
+    group.add_argument("--block-half-width-z-m", type=float, metavar="M", help="block: half-width W_z along z, in m "
+                       "(default: W_y, a square block)")
 
 
 #: largest 3D mesh accepted, in P2 displacement dofs. Measured peak memory (docs/benchmarks.md): the

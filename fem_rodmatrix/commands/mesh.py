@@ -6,7 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ParameterError, require_choice
-from .common import MAX_MESH_DOFS, add_rod_matrix_options, check_3d_mesh_budget, print_json, rod_matrix_from_args
+from .common import (MAX_MESH_DOFS, add_rod_matrix_options, add_scene_options, check_3d_mesh_budget, print_json,
+                     rod_matrix_from_args)
 
 _LEVEL_CHOICES = ("coarse", "default", "fine", "all")
 _OVERRIDES = (  # (MeshSpec field = option dest, type)
@@ -45,6 +46,7 @@ def register(subparsers) -> None:
     p.add_argument("--no-cache", action="store_true", help="build in a temporary directory, leave the cache alone")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     add_rod_matrix_options(p)
+    add_scene_options(p)
     p.set_defaults(func=run)
 
 

@@ -293,9 +293,10 @@ class Solid3DDiscretisation:
         return int(self.part.n_free_global + self.n_rod_dofs)
 
     @property
-    def axisymmetric(self) -> bool:
-        """Whether the scene is the concentric cylinder (lateral modes come as y/z twins)."""
-        return self.geometry.matrix.axisymmetric
+    def has_twins(self) -> bool:
+        """Whether every lateral mode comes as a degenerate y/z pair: the scene maps onto itself under
+        a 90-degree turn about the rod (concentric cylinder, centred square block)."""
+        return self.geometry.matrix.quarter_turn_symmetric
 
     @property
     def twin_tolerances(self) -> tuple[float, float]:
@@ -304,8 +305,9 @@ class Solid3DDiscretisation:
         ``surface-tet``), whose asymmetry splits twins by up to ~1-2 % on coarse meshes (measured:
         split 0.3-1.2 %, span residual 0.01-0.37 for twins vs > 0.99 for distinct shapes). A scene
         without the axial symmetry (off-axis rod) has no twins: nothing is merged (0, 0), so its
-        modes in and across the offset direction are reported apart, however close their f."""
-        if not self.axisymmetric:
+        modes in and across the offset direction are reported apart, however close their f. The same
+        for a rectangular block; a centred square block's O-grid has the 90-degree symmetry: tight."""
+        if not self.has_twins:
             return NO_TWINS
         if self.mesh_spec.variant == "surface-hex":
             return TWIN_TOL_STRUCTURED
@@ -397,8 +399,10 @@ class Solid3DDiscretisation:
     def mesh_description(self, resolution_info: dict, twin_split: float, basis: str = "rod-dofs") -> dict:
         """Mesh variant and sizes, cells, rod elements, degree, formulation, basis, ranks, dofs."""
         st = self.mesh_data.stats
-        scene = {} if self.axisymmetric else {"rod_offset_m": self.geometry.matrix.rod_offset_m,
-                                              "offset_direction": "+y"}
+        matrix = self.geometry.matrix
+        scene = {} if matrix.axisymmetric else {"rod_offset_m": matrix.rod_offset_m, "matrix_shape": matrix.shape,
+                                                "block_half_widths_m": list(matrix.half_widths_m)
+                                                if matrix.shape == "block" else None}
         return scene | {"variant": self.mesh_spec.variant, "cells": st.num_cells, "cell_type": st.cell_type,
                 "axial_elements": self.beam.n_elements, "rod_element_size": float(np.max(np.diff(self.beam.nodes))),
                 "degree": self.degree, "formulation": self.formulation, "basis": basis, "rod_theory": "euler-bernoulli",
@@ -446,14 +450,15 @@ def prepare_model(case: Geometry | BucklingCase, mesh: MeshSpec | None = None, *
 
 
 class Solid3DPrepared(PreparedModel):
-    """A prepared 3D model whose results of a scene without the axial symmetry (off-axis rod) also
-    give each mode's plane: ``mesh["mode_plane_angles_deg"]`` (one per reported mode, in their order;
-    :meth:`Solid3DDiscretisation.mode_plane_angles_deg`: 0 = deflecting along the offset, +y)."""
+    """A prepared 3D model whose results of a scene without y/z twins (off-axis rod, rectangular
+    block) also give each mode's plane: ``mesh["mode_plane_angles_deg"]`` (one per reported mode, in
+    their order; :meth:`Solid3DDiscretisation.mode_plane_angles_deg`: 0 = deflecting along +y, the
+    offset direction and the block's W_y axis, 90 = along z)."""
 
     def solve_with_vectors(self, *args, **kwargs) -> Solution:
         solution = super().solve_with_vectors(*args, **kwargs)
         d = self.discretisation
-        if d.axisymmetric:
+        if d.has_twins:
             return solution
         result = solution.result
         # no twins are merged in such a scene: the k-th distinct mode is the k-th eigenpair

@@ -56,20 +56,27 @@ def _set_background_size(expression: str) -> None:
     gmsh.model.mesh.field.setAsBackgroundMesh(field)
 
 
-def _classify_surfaces(surfaces, outer_radius: float, hole_radius: float, hole_centre_y: float = 0.0) -> dict:
-    """Map each OCC surface to its Group by its bounding box (the hole: y in centre +- a)."""
+def _classify_surfaces(surfaces, half_widths: tuple, hole_radius: float, hole_centre_y: float = 0.0) -> dict:
+    """Map each OCC surface to its Group by its bounding box: end faces at x = 0, 1; the outer
+    surface reaches |y| = W_y or |z| = W_z (the cylinder: W_y = W_z = R); the hole spans y in
+    centre +- a."""
     groups: dict = {Group.END_X0: [], Group.END_XL: [], Group.OUTER: [], Group.ROD_SURFACE: []}
     for dim, tag in surfaces:
-        x0, y0, _, x1, y1, _ = gmsh.model.getBoundingBox(dim, tag)
+        x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(dim, tag)
         if abs(x1 - x0) < _BBOX_TOL:
             groups[Group.END_X0 if abs(x0) < _BBOX_TOL else Group.END_XL].append(tag)
-        elif abs(y1 - outer_radius) < _BBOX_TOL and abs(y0 + outer_radius) < _BBOX_TOL:
+        elif (abs(max(-y0, y1) - half_widths[0]) < _BBOX_TOL) or (abs(max(-z0, z1) - half_widths[1]) < _BBOX_TOL):
             groups[Group.OUTER].append(tag)
         elif hole_radius > 0 and _is_hole_span(y0, y1, hole_radius, hole_centre_y):
             groups[Group.ROD_SURFACE].append(tag)
         else:
-            raise RuntimeError(f"unclassified surface {tag} with bounding box {(x0, y0, x1, y1)}")
+            raise RuntimeError(f"unclassified surface {tag} with bounding box {(x0, y0, z0, x1, y1, z1)}")
     return groups
+
+
+def _half_widths(sizes: ResolvedSizes) -> tuple:
+    """(W_y, W_z) / L of the block, (R, R) / L of the cylinder."""
+    return sizes.block_half_widths or (sizes.outer_radius, sizes.outer_radius)
 
 
 def _is_hole_span(y0: float, y1: float, hole_radius: float, hole_centre_y: float) -> bool:
@@ -104,8 +111,7 @@ def add_line_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     if len(axis_curves) != 1:
         raise RuntimeError(f"expected one axis curve after the fragment, found {axis_curves}")
     volumes = [tag for _, tag in gmsh.model.getEntities(3)]
-    _add_groups(volumes, _classify_surfaces(gmsh.model.getEntities(2), sizes.outer_radius, 0.0),
-                axis_curves)
+    _add_groups(volumes, _classify_surfaces(gmsh.model.getEntities(2), _half_widths(sizes), 0.0), axis_curves)
     gmsh.model.mesh.setTransfiniteCurve(axis_curves[0], sizes.axial_layers + 1)
     _size_field_options()
     g = sizes.grading - 1.0
@@ -114,15 +120,19 @@ def add_line_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
 
 
 def add_surface_tet_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
-    """Cylinder with a hole of radius a centred at (y, z) = (e, 0), graded tetrahedra."""
+    """Cylinder (or block) with a hole of radius a centred at (y, z) = (e, 0), graded tetrahedra."""
     occ = gmsh.model.occ
     a, yc = sizes.hole_radius, sizes.hole_centre_y
-    outer = occ.addCylinder(0, 0, 0, 1, 0, 0, sizes.outer_radius)
+    w_y, w_z = _half_widths(sizes)
+    if sizes.block_half_widths:
+        outer = occ.addBox(0, -w_y, -w_z, 1, 2 * w_y, 2 * w_z)
+    else:
+        outer = occ.addCylinder(0, 0, 0, 1, 0, 0, sizes.outer_radius)
     hole = occ.addCylinder(0, yc, 0, 1, 0, 0, a)
     occ.cut([(3, outer)], [(3, hole)])
     occ.synchronize()
     volumes = [tag for _, tag in gmsh.model.getEntities(3)]
-    _add_groups(volumes, _classify_surfaces(gmsh.model.getEntities(2), sizes.outer_radius, a, yc))
+    _add_groups(volumes, _classify_surfaces(gmsh.model.getEntities(2), (w_y, w_z), a, yc))
     for dim, tag in gmsh.model.getEntities(1):
         _, y0, _, _, y1, _ = gmsh.model.getBoundingBox(dim, tag)
         if _is_hole_span(y0, y1, a, yc):
@@ -134,22 +144,38 @@ def add_surface_tet_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     _generate(3, spec)
 
 
-def add_surface_structured_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
-    """O-grid annulus extruded along x: hexahedra or split-prism tetrahedra. The hole's centre is
-    (y, z) = (e, 0); its four corner points at 0, 90, 180, 270 degrees about that centre join the
-    outer circle's at the same angles, so the mesh is mirror-symmetric about z = 0 for any e (and
-    about y = 0 too for e = 0, with the 90-degree symmetry that makes y/z twins exact)."""
-    geo = gmsh.model.geo
-    hexes = spec.structured_cell == "hexahedron"
+def _section_curves(geo, sizes: ResolvedSizes) -> tuple[list, list, list]:
+    """(hole arcs, outer curves, radial lines) of the O-grid's four sectors in the plane x = 0.
+
+    Cylinder: the hole's corner points at 0, 90, 180, 270 degrees about its centre (e, 0) join the
+    outer circle's at the same angles. Block: at 45, 135, 225, 315 degrees, joined to the corners
+    (+-W_y, +-W_z), the outer curves being the block's sides. Either way the section is mirror-
+    symmetric about z = 0 for any e (and about y = 0 for e = 0; a centred square or the concentric
+    cylinder also has the 90-degree symmetry that makes y/z twins exact)."""
     a, R, yc = sizes.hole_radius, sizes.outer_radius, sizes.hole_centre_y
     centre = geo.addPoint(0, 0, 0)
     hole_centre = geo.addPoint(0, yc, 0) if yc else centre
-    angles = [k * math.pi / 2 for k in range(4)]
+    block = sizes.block_half_widths
+    angles = [(k + (0.5 if block else 0.0)) * math.pi / 2 for k in range(4)]
     p_hole = [geo.addPoint(0, yc + a * math.cos(t), a * math.sin(t)) for t in angles]
-    p_out = [geo.addPoint(0, R * math.cos(t), R * math.sin(t)) for t in angles]
+    if block:
+        p_out = [geo.addPoint(0, math.copysign(block[0], math.cos(t)), math.copysign(block[1], math.sin(t)))
+                 for t in angles]
+        outer = [geo.addLine(p_out[k], p_out[(k + 1) % 4]) for k in range(4)]
+    else:
+        p_out = [geo.addPoint(0, R * math.cos(t), R * math.sin(t)) for t in angles]
+        outer = [geo.addCircleArc(p_out[k], centre, p_out[(k + 1) % 4]) for k in range(4)]
     arcs_hole = [geo.addCircleArc(p_hole[k], hole_centre, p_hole[(k + 1) % 4]) for k in range(4)]
-    arcs_out = [geo.addCircleArc(p_out[k], centre, p_out[(k + 1) % 4]) for k in range(4)]
     radials = [geo.addLine(p_hole[k], p_out[k]) for k in range(4)]  # oriented outwards
+    return arcs_hole, outer, radials
+
+
+def add_surface_structured_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
+    """O-grid of the matrix section around the hole (:func:`_section_curves`: the cylinder or the
+    block, the hole centred at (e, 0)) extruded along x: hexahedra or split-prism tetrahedra."""
+    geo = gmsh.model.geo
+    hexes = spec.structured_cell == "hexahedron"
+    arcs_hole, arcs_out, radials = _section_curves(geo, sizes)
     sectors = []
     for k in range(4):
         loop = geo.addCurveLoop([radials[k], arcs_out[k], -radials[(k + 1) % 4], -arcs_hole[k]])

@@ -181,13 +181,15 @@ class ResolvedSizes:
     radial_layers: int  # structured only (else 0)
     first_layer: float  # structured only: radial thickness of the layer at the hole (else 0)
     hole_centre_y: float = 0.0  # e / L: the rod's centre is (y, z) = (e / L, 0) (MatrixSpec.rod_offset_m)
+    block_half_widths: tuple | None = None  # (W_y / L, W_z / L) of a block matrix; None: the cylinder
 
     def cache_fields(self) -> dict:
-        """``asdict`` without the scene fields at their concentric default (the cache keys of the
-        meshes made before those fields existed stay the same)."""
+        """``asdict`` without the scene fields at their concentric-cylinder default (the cache keys
+        of the meshes made before those fields existed stay the same)."""
         out = asdict(self)
-        if out["hole_centre_y"] == 0.0:
-            del out["hole_centre_y"]
+        for name, default in (("hole_centre_y", 0.0), ("block_half_widths", None)):
+            if out[name] == default:
+                del out[name]
         return out
 
 
@@ -218,12 +220,13 @@ def resolve_sizes(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, warn: bool =
     """
     matrix.check_contains(rod)
     if spec.coupling == "line" and not matrix.axisymmetric:
-        raise ParameterError("coupling", spec.coupling, "surface for an off-axis rod (rod_offset_m > 0: the line "
+        raise ParameterError("coupling", spec.coupling, "surface for an off-axis rod or a block (the line "
                              "coupling's mesh is the concentric cylinder)")
     L = rod.length_m
     a = rod.radius_m / L
-    R = matrix.radius_m / L
+    R = matrix.radius_m / L  # a block's inscribed half-width
     e = matrix.rod_offset_m / L
+    block = tuple(w / L for w in matrix.half_widths_m) if matrix.shape == "block" else None
     slenderness = rod.length_m / rod.radius_m
     if warn and not SLENDERNESS_RANGE[0] <= slenderness <= SLENDERNESS_RANGE[1]:
         warnings.warn(
@@ -245,7 +248,7 @@ def resolve_sizes(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, warn: bool =
         # f(e) is smooth and even in e; first_layer is the concentric one
         n_r, q = _structured_radial_layers(a, R, tangential, g, far)
         t0 = (R - a) / n_r if q == 1.0 else (R - a) * (q - 1.0) / (q**n_r - 1.0)
-        return ResolvedSizes(a, R, axial, n_axial, axial, far, q, n_r, t0, e)
+        return ResolvedSizes(a, R, axial, n_axial, axial, far, q, n_r, t0, e, block)
     # graded tet mesh: isotropic size at the hole, bounded by the circumference resolution
     h_hole = min(axial, tangential)
     if warn and spec.rod_element_size_m > rod.radius_m:
@@ -260,7 +263,7 @@ def resolve_sizes(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, warn: bool =
             "surface_mesh", spec.surface_mesh,
             f"'structured' for these sizes (a tet mesh would have ~{est:.2g} cells, limit "
             f"{MAX_ESTIMATED_TETS:g}: raise grading or lower elements_around_hole)")
-    return ResolvedSizes(a, R, axial, n_axial, h_hole, max(far, h_hole), g, 0, 0.0, e)
+    return ResolvedSizes(a, R, axial, n_axial, h_hole, max(far, h_hole), g, 0, 0.0, e, block)
 
 
 def estimate_tet_count(a: float, R: float, h0: float, grading: float, far: float) -> float:
