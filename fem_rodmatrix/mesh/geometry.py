@@ -1,4 +1,5 @@
-"""gmsh models of the matrix cylinder with the rod on its axis (dimensionless: lengths / L).
+"""gmsh models of the matrix around the rod (dimensionless: lengths / L): the cylinder r <= R or the
+block |y| <= W_y, |z| <= W_z, the rod's centre on the axis or at (y, z) = (e, 0) (docs/scenes.md).
 
 Each ``add_*`` function builds the geometry, the physical groups (``Group``) and the mesh of one
 variant in the current gmsh model; gmsh must be initialised (``fem_rodmatrix.mesh.build`` does that
@@ -12,14 +13,16 @@ line
     ``axial_layers`` equal edges (transfinite curve); the tet size grows away from it like
     ``min(h_rod + (grading - 1) r, h_far)``.
 surface, structured
-    Built-in kernel O-grid of the annulus a <= r <= R: four quarter sectors, each a transfinite
+    Built-in kernel O-grid of the section around the hole: four sectors, each a transfinite
     patch with ``elements_around_hole / 4`` arcs and ``radial_layers`` radial layers in geometric
     progression (ratio ``grading``) from the hole, extruded along x in ``axial_layers`` uniform
-    layers: hexahedra (recombined) or tetrahedra (each extruded prism split into three).
+    layers: hexahedra (recombined) or tetrahedra (each extruded prism split into three). Around an
+    off-axis hole the radial lines' layers scale with their lengths (one mesh family in e); a
+    block's sectors end on its four sides (:func:`_section_curves`).
 surface, tet
-    OpenCASCADE cylinder r <= R minus the cylinder r <= a, meshed with graded tetrahedra of size
-    ``min(h_hole + (grading - 1)(r - a), h_far)``; the hole circles get exactly
-    ``elements_around_hole`` edges.
+    OpenCASCADE cylinder r <= R (or box) minus the cylinder of radius a, meshed with graded
+    tetrahedra of size ``min(h_hole + (grading - 1) d, h_far)``, d the distance from the hole; the
+    hole circles get exactly ``elements_around_hole`` edges.
 
 With ``geometry_order = 2`` gmsh places the edge (and face/cell) midpoints on the true geometry, so
 every node of the hole surface is on r = a, not only the vertices.
