@@ -43,6 +43,9 @@ def register(subparsers) -> None:
                   "radial-springs with --k, exact-finite with --eta", default=None)
     choice_option(p, "--axial", AXIAL, "the matrix's resistance to the axial slip of the rod's material points: "
                   "auto (matrix for every matrix foundation, free for radial-springs), matrix, free", default="auto")
+    choice_option(p, "--torsion", AXIAL, "the matrix's resistance to the rotation of the rod's section about its "
+                  "axis (k_t = 4 pi G_m a^2, times R^2/(R^2 - a^2) in a held cylinder): auto (matrix for every matrix "
+                  "foundation, free for radial-springs), matrix, free", default="auto")
     p.add_argument("--axial-k", type=float, default=0.0, metavar="K_A", help="axial springs of --foundation "
                    "radial-springs, in the units of --k (pi^4 k_a E_r I_r / L^4 per unit length; default 0: axially free "
                    "as in the paper)")
@@ -90,7 +93,8 @@ def spec_from_args(args):
                           outer=args.outer, n_elements=args.elements, max_strain=args.strain,
                           report_strains=_strains(args.report_strains),
                           imperfection_amplitude=args.imperfection_amplitude, seed=args.seed,
-                          max_step=args.max_step, fe_level=args.level, axial=args.axial, axial_k=args.axial_k)
+                          max_step=args.max_step, fe_level=args.level, axial=args.axial, axial_k=args.axial_k,
+                          torsion=args.torsion)
 
 
 def run(args) -> int:

@@ -13,6 +13,10 @@ unbounded matrix (:mod:`fem_rodmatrix.analytic.foundation_axial`), ``axisym`` an
 n = 0 harmonic FE condensation on the harmonic model's meridian mesh (:mod:`fem_rodmatrix.fem.axisym_axial`;
 the 3D model's rod has no axial dofs, the scene is axisymmetric). Radial springs are axially free
 (the paper's rod simulations) unless ``axial_k`` gives axial springs.
+
+Torsion (``torsion``): the matrix foundations also resist the rotation of the rod's section about its
+axis, with the long-wave modulus of :attr:`PostbuckleSpec.matrix_twist` on every edge's material
+angle (:func:`fem_rodmatrix.postbuckle.kirchhoff.twist_form`); springs resist no twist.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from . import foundation as fd
 FE_FOUNDATIONS = ("axisym", "3d")
 POSTBUCKLE_FOUNDATIONS = ("radial-springs", *ANALYTIC_FOUNDATIONS, *FE_FOUNDATIONS)
 ENDS = ("pinned", "clamped")
-AXIAL = ("auto", "matrix", "free")
+AXIAL = ("auto", "matrix", "free")  # also the choices of ``torsion``
 #: largest end shortening: beyond ~30 % a pinned elastica's ends approach each other (Delta = 2 L at
 #: the figure-eight); the foundation is linear and the matrix strain small, so the model is meant for a few %
 MAX_STRAIN = 0.3
@@ -62,6 +66,7 @@ class PostbuckleSpec:
     fe_level: str = "default"
     axial: str = "auto"
     axial_k: float = 0.0
+    torsion: str = "auto"
 
     def __post_init__(self):
         require_choice("ends", self.ends, ENDS)
@@ -80,9 +85,13 @@ class PostbuckleSpec:
         require_integer_at_least("imperfection_modes", self.imperfection_modes, 1)
         require_integer_at_least("seed", self.seed, 0)
         require_positive("max_step", self.max_step)
-        self._check_axial()
+        self._check_bond()
 
-    def _check_axial(self) -> None:
+    def _check_bond(self) -> None:
+        require_choice("torsion", self.torsion, AXIAL)
+        if self.foundation == "radial-springs" and self.torsion == "matrix":
+            raise ParameterError("torsion", self.torsion, "auto or free for foundation radial-springs (springs "
+                                 "resist no twist)")
         require_choice("axial", self.axial, AXIAL)
         require_nonnegative("axial_k", self.axial_k)
         springs = self.foundation == "radial-springs"
@@ -92,6 +101,21 @@ class PostbuckleSpec:
         if self.axial_k and not springs:
             raise ParameterError("axial_k", self.axial_k, "0 for a matrix foundation (its axial stiffness follows from "
                                  "eta; axial_k is for radial-springs)")
+
+    @property
+    def matrix_twist(self) -> float:
+        """``k_t L^2 / (E_r I_r)``: the matrix's torque per unit length and unit rotation of the rod's
+        section, ``k_t = 4 pi G_m a^2 R^2 / (R^2 - a^2)`` (a rigid circle turning in a cylinder held at
+        r = R: sleeve or fixed outer surface, the finite foundations) or ``4 pi G_m a^2`` (unbounded;
+        also used for a free outer surface), with G_m = E_m / (2 (1 + nu_m)) and E_m L^4 / (E_r I_r) =
+        eta; the long-wave (uniform rotation) value. 0 for springs and ``torsion = free``."""
+        if self.foundation == "radial-springs" or self.torsion == "free":
+            return 0.0
+        a, r_out = self.rod.radius_m, self.matrix.radius_m
+        held = self.outer in ("sleeve", "fixed") and self.foundation in ("exact-finite", *FE_FOUNDATIONS)
+        factor = r_out ** 2 / (r_out ** 2 - a ** 2) if held else 1.0
+        shear = self.eta / (2.0 * (1.0 + self.matrix.poisson))
+        return 4.0 * np.pi * shear * (a / self.rod.length_m) ** 2 * factor
 
     @property
     def axially_bonded(self) -> bool:

@@ -112,6 +112,12 @@ class RodProperties:
     twist: float = 0.0
     clamped: bool = False
     end_torque: float | None = None
+    matrix_twist: float = 0.0
+
+    def __post_init__(self):
+        if self.matrix_twist and self.end_torque is not None:
+            raise ValueError("an applied end torque (ends free to turn) and the matrix's torsional resistance "
+                             "are not combined")
 
     @property
     def rest_length(self) -> float:
@@ -121,6 +127,35 @@ class RodProperties:
     def frames_held(self) -> bool:
         """Both end frames fixed (clamped, no applied torque): the twist energy ``GJ T^2 / 2``."""
         return self.clamped and self.end_torque is None
+
+    @property
+    def twist_resisted(self) -> bool:
+        """The matrix resists the material frame's rotation (``matrix_twist`` = k_t L^2 / EI > 0): the
+        twist is no longer uniform and its energy a quadratic form in the solid angles (:func:`twist_form`)."""
+        return self.matrix_twist > 0.0 and self.end_torque is None
+
+
+def twist_form(pairs: np.ndarray, l_b: np.ndarray, n_edges: int, gj: float, k_t: float, l_0: float) -> np.ndarray:
+    r"""The twist energy ``m^T Q m / 2`` of the solid angles m (one per bending stencil), the material
+    angles theta_e of the edges eliminated: with the twist of stencil j ``tau_j = theta_right - theta_left
+    + m_j`` (a ghost edge's angle held at 0) and the matrix resisting each edge's rotation,
+
+    .. math:: E = \sum_j rac{GJ}{2 l_{b,j}} 	au_j^2 + \sum_e rac{k_t l_0}{2} 	heta_e^2,
+       \qquad Q = W - W D (D^T W D + K)^{-1} D^T W,
+
+    ``W = diag(GJ / l_b)``, ``K = k_t l_0 I``, D the stencil-edge difference matrix. ``k_t = 0`` with
+    held end frames gives ``Q = GJ 1 1^T`` (uniform twist, the energy ``GJ T^2 / 2``); ``k_t -> inf``
+    gives W (no edge turns). ``W tau = Q m``: the torque in each stencil."""
+    d = np.zeros((pairs.shape[0], n_edges))
+    rows = np.arange(pairs.shape[0])
+    for side, sign in ((1, 1.0), (0, -1.0)):
+        real = pairs[:, side] >= 0
+        d[rows[real], pairs[real, side]] += sign
+    w = gj / l_b
+    wd = w[:, None] * d
+    s = d.T @ wd + k_t * l_0 * np.eye(n_edges)
+    q = np.diag(w) - wd @ np.linalg.solve(s, wd.T)
+    return 0.5 * (q + q.T)
 
 
 class RodEnergy:
@@ -139,6 +174,8 @@ class RodEnergy:
         self.pairs = np.array([first, second]).T
         self.l_b = np.array(l_b)
         self.ndof = 3 * (n + 1)
+        self.q_twist = twist_form(self.pairs, self.l_b, n, props.twist, props.matrix_twist, l0) \
+            if props.twist_resisted else None
 
     # -- edges ---------------------------------------------------------------------------------
     def _stencils(self, X):
@@ -158,7 +195,22 @@ class RodEnergy:
         lengths = np.linalg.norm(edges, axis=1)
         e = 0.5 * p.stretch / p.rest_length * np.sum((lengths - p.rest_length) ** 2)
         e += float(np.sum(bend_energy(s[:, :3], s[:, 3:], self.l_b)))
+        if self.q_twist is not None:
+            m = solid_angle(s[:, :3], s[:, 3:])
+            return e + 0.5 * float(m @ self.q_twist @ m)
         return e + self._twist_energy(self.reference_twist(X))
+
+    def twist_state(self, X) -> tuple[float, float]:
+        """(twist angle ``-sum_j tau_j``, end torque at the far end ``-(W tau)_last``), dimensionless
+        (torque in EI / L): the sign of Tw = -Wr for held frames; both 0 where the twist is free."""
+        if self.q_twist is not None:
+            _, s = self._stencils(X)
+            torque = self.q_twist @ solid_angle(s[:, :3], s[:, 3:])
+            return -float(np.sum(self.l_b * torque) / self.props.twist), -float(torque[-1])
+        if self.props.frames_held:
+            t = self.reference_twist(X)
+            return -t, -self.props.twist * t
+        return 0.0, 0.0
 
     def _twist_energy(self, t: float) -> float:
         if self.props.frames_held:
@@ -181,6 +233,9 @@ class RodEnergy:
         g_b = bend_gradient(s, self.l_b)
         g += self._stencil_to_nodes(g_b)
         hess.add_stencils(self.centres, self._stencil_hessian_to_nodes(complex_step_hessian(bend_gradient, s, self.l_b)))
+        if self.q_twist is not None:
+            g += self._resisted_twist(s, hess)
+            return g, hess
         d1, d2 = self.twist_factors(self.reference_twist(X))
         if d1 != 0.0 or d2 != 0.0:
             g_twist = self._stencil_to_nodes(solid_angle_gradient(s, None))
@@ -191,6 +246,28 @@ class RodEnergy:
             if d2 != 0.0:
                 hess.rank_one.append((d2, g_twist))
         return g, hess
+
+    def _resisted_twist(self, s, hess: "Hessian") -> np.ndarray:
+        """Gradient ``J^T Q m`` of ``m^T Q m / 2`` (J: the solid angles' node gradients, one row per
+        stencil); Hessian ``sum_j (Q m)_j grad^2 m_j`` (stencils) plus the dense ``J^T Q J``."""
+        m = solid_angle(s[:, :3], s[:, 3:])
+        torque = self.q_twist @ m
+        rows = self._stencil_rows(solid_angle_gradient(s, None))
+        h_t = complex_step_hessian(solid_angle_gradient, s, None)
+        hess.add_stencils(self.centres, self._stencil_hessian_to_nodes(torque[:, None, None] * h_t))
+        hess.dense_parts.append((np.arange(self.ndof), rows.T @ self.q_twist @ rows))
+        return rows.T @ torque
+
+    def _stencil_rows(self, g) -> np.ndarray:
+        """Stencil gradients (m, 6) to one node-coordinate row per stencil, (m, ndof)."""
+        g = self._drop_ghosts(g)
+        m = g.shape[0]
+        out = np.zeros((m, self.props.n_elements + 3, 3))
+        j, k = self.centres + 1, np.arange(m)
+        out[k, j - 1] -= g[:, :3]
+        out[k, j] += g[:, :3] - g[:, 3:]
+        out[k, j + 1] += g[:, 3:]
+        return out[:, 1:-1].reshape(m, -1)
 
     def _stretch(self, edges, hess: "Hessian") -> np.ndarray:
         """Stretching gradient; its edge Hessians ``k (t t^T + (1 - l_0 / l)(I - t t^T))`` into ``hess``."""
@@ -228,13 +305,7 @@ class RodEnergy:
     def _stencil_to_nodes(self, g) -> np.ndarray:
         """Stencil gradients (m, 6) in (e1, e2) to the node coordinates: ``e1 = X_j - X_{j-1}``,
         ``e2 = X_{j+1} - X_j`` about the centre node j; ghost edges carry no node."""
-        g = self._drop_ghosts(g)
-        out = np.zeros((self.props.n_elements + 3, 3))  # padded: node j is row j + 1
-        j = self.centres + 1
-        np.add.at(out, j - 1, -g[:, :3])
-        np.add.at(out, j, g[:, :3] - g[:, 3:])
-        np.add.at(out, j + 1, g[:, 3:])
-        return out[1:-1].ravel()
+        return self._stencil_rows(g).sum(axis=0)
 
     def _stencil_hessian_to_nodes(self, h) -> np.ndarray:
         """(m, 6, 6) edge-pair Hessians to (m, 9, 9) on the nodes (j-1, j, j+1): ``B^T H B``."""

@@ -24,8 +24,12 @@ SCHEMA = "fem_rodmatrix.postbuckle/1"
 
 
 def rod_properties(spec: PostbuckleSpec) -> RodProperties:
+    """The discrete rod of the spec: twist stiffness where the twist costs energy (held end frames or
+    the matrix's torsional resistance)."""
     clamped = spec.ends == "clamped"
-    return RodProperties(spec.n_elements, spec.stretch, spec.twist if clamped else 0.0, clamped)
+    k_t = spec.matrix_twist
+    return RodProperties(spec.n_elements, spec.stretch, spec.twist if clamped or k_t else 0.0, clamped,
+                         matrix_twist=k_t)
 
 
 def imperfection_load(spec: PostbuckleSpec, k_f: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -68,8 +72,7 @@ def measures(spec: PostbuckleSpec, problem: Problem, step: path.Step) -> dict:
     points = step.x * length
     fit = aspect_ratio(points)
     reference_twist = problem.rod.reference_twist(step.x)
-    clamped = spec.ends == "clamped"
-    twist_angle = -reference_twist if clamped else 0.0  # Lk = 0: Tw = -Wr (Fuller)
+    twist_angle, end_torque = problem.rod.twist_state(step.x)  # held frames, k_t = 0: Tw = -Wr (Fuller)
     return {
         "strain": step.strain,
         "end_force_n": step.force * ei / length ** 2,
@@ -80,7 +83,7 @@ def measures(spec: PostbuckleSpec, problem: Problem, step: path.Step) -> dict:
         "writhe": reference_twist / (2 * np.pi),
         "writhe_gauss": writhe_gauss(points),
         "twist_turns": twist_angle / (2 * np.pi),
-        "end_torque_nm": spec.twist * twist_angle * ei / length if clamped else 0.0,
+        "end_torque_nm": end_torque * ei / length,
         "max_lateral_m": float(np.max(np.hypot(points[:, 1], points[:, 2]))),
         "nodes_m": points.tolist(),
     }

@@ -9,7 +9,7 @@ fabrication tolerances.
     [matrix]       radius_m, poisson
     [postbuckle]   ends (list), foundation, outer, strain, report_strains, seeds, elements,
                    imperfection_amplitude, max_step, fe_level, axial ("auto" | "matrix" | "free"),
-                   axial_k (axial springs of radial-springs)
+                   axial_k (axial springs of radial-springs), torsion ("auto" | "matrix" | "free")
     [points]       k = [...] or eta = [...] or eta = {start, stop, points, spacing = "log"|"linear"};
                    paper_b_over_a = [...], paper_mode = [...] (optional, one per point, reported beside)
     [tolerances]   samples = N (default 1: the nominal parameters only), sample_seed = S (default 0),
@@ -44,7 +44,7 @@ from .case import ENDS, PostbuckleSpec
 
 SECTIONS = ("study", "rod", "matrix", "postbuckle", "points", "tolerances")
 SETTINGS = ("foundation", "outer", "strain", "report_strains", "seeds", "elements", "imperfection_amplitude",
-            "max_step", "fe_level", "ends", "axial", "axial_k")
+            "max_step", "fe_level", "ends", "axial", "axial_k", "torsion")
 MAX_POINTS = 2000
 TOLERANCE_KEYS = ("matrix.poisson", "matrix.radius_m", "rod.length_m", "rod.radius_m", "rod.youngs_modulus_pa")
 DISTRIBUTIONS = ("uniform", "normal")
@@ -351,7 +351,7 @@ def study_from_dict(data: dict) -> PostbuckleStudy:
               "rod": rod, "matrix": matrix}
     renames = {"strain": "max_strain", "elements": "n_elements"}
     for option in ("outer", "strain", "report_strains", "elements", "imperfection_amplitude", "max_step", "fe_level",
-                   "axial", "axial_k"):
+                   "axial", "axial_k", "torsion"):
         if option in settings:
             value = settings[option]
             kwargs[renames.get(option, option)] = tuple(value) if option == "report_strains" else value
