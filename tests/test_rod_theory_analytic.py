@@ -216,6 +216,16 @@ def test_euler_bernoulli_error_against_the_estimate(l_over_a, eta):
         assert low < est / measured < high, (ends, est, measured)
 
 
+def test_critical_k_mode_is_the_winkler_closed_form():
+    """k_mode critical: one constant k (k_n of the critical n) on w, so the pinned spectrum is
+    min_n of the closed form f_n = pinned_force(n, phi, k, g2) (analytic/timoshenko.py)."""
+    spectrum, k_cr = ref.winkler_spectrum(FAT_ETA, "pinned", FAT_ROD, FAT_MATRIX, k_mode="critical", n_modes=3,
+                                          rod_theory="timoshenko")
+    phi, g2 = ref.rod_shear_terms(FAT_ROD)
+    closed = np.sort(tim.pinned_force(np.arange(1, 60), phi, k_cr, g2))[:3]
+    np.testing.assert_allclose(spectrum.forces, closed, rtol=1e-13)
+
+
 def test_winkler_model_and_cli_carry_the_rod_theory(capsys):
     geometry = Geometry(rod=FAT_ROD, matrix=FAT_MATRIX, outer="sleeve")
     eb = WinklerPrepared(geometry, "exact-finite").solve(FAT_ETA, "clamped", 4)
@@ -240,6 +250,7 @@ def test_winkler_model_and_cli_carry_the_rod_theory(capsys):
     (lambda: ref.winkler_spectrum(1e5, "pinned", FAT_ROD, FAT_MATRIX, rod_theory="reddy"), "rod_theory"),
     (lambda: ref.winkler_spectrum(1e6, "pinned", RodSpec(59e9, 0.097 / 50, 0.097, 0.3),
                                   MatrixSpec(98.5 * 0.097 / 50, 0.495), rod_theory="timoshenko"), "eta"),
+    (lambda: ref.spectrum_for_k("clamped", 1e12, 4, RodSpec(), "timoshenko"), "k"),  # at the shear limit
     (lambda: WinklerPrepared(Geometry(), "exact-finite", "timoshenko-ish"), "rod_theory"),
     (lambda: winkler.clamped_timoshenko_spectrum(0.0), "phi_total"),
     (lambda: fx.uniform_rotation_stiffness(1.0), "a_over_R"),

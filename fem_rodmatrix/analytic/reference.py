@@ -171,24 +171,32 @@ def timoshenko_pinned_terms(eta, rod: RodSpec, matrix: MatrixSpec, foundation=DE
     """``(N, f_m, f_n (n = 1..N), (k_EB, k_X, k_Y))``: N doubles from 2 (n_modes + 16) until the
     n_modes-th lowest pinned Timoshenko force f_m is below the bare force of N + 1 half-waves (below
     every f_n, n > N: the bare force grows with n and the foundation only adds). Refused (naming
-    eta) where f_m reaches half the shear-buckling limit
-    :func:`~fem_rodmatrix.analytic.timoshenko.shear_limit_force` (the critical half-wavelength is then a
-    few rod radii: no beam theory holds there) or N would exceed ``PINNED_TERMS_MAX``."""
+    eta) where N would exceed ``PINNED_TERMS_MAX`` or f_m reaches half the shear-buckling limit
+    (:func:`require_below_shear_limit`)."""
     phi, g2 = rod_shear_terms(rod)
-    limit = timoshenko.shear_limit_force(phi, g2)
     n_terms = 2 * (n_modes + 16)
     while True:
         k_tied, _ = tied_per_mode_k(eta, rod, matrix, n_terms, foundation, outer)
         forces = timoshenko.pinned_force_tied(np.arange(1, n_terms + 1), phi, *k_tied, g2=g2)
         f_m = float(np.sort(forces)[n_modes - 1])
         if f_m <= float(timoshenko.pinned_force(n_terms + 1, phi, 0.0, g2)):
+            require_below_shear_limit("eta", eta, f_m, n_modes, rod)
             return n_terms, f_m, forces, k_tied
-        if f_m >= 0.5 * limit or n_terms >= PINNED_TERMS_MAX:
-            raise ParameterError("eta", eta, f"a value whose lowest {n_modes} Timoshenko modes lie below half the "
-                                 f"shear-buckling limit f = {limit:.4g} of L/a = {rod.length_m / rod.radius_m:.4g} "
-                                 f"(f_{n_modes} = {f_m:.4g} at n <= {n_terms}: the rod is too thick for a beam "
-                                 "theory at this eta)")
+        if n_terms >= PINNED_TERMS_MAX:
+            raise ParameterError("eta", eta, f"a value whose lowest {n_modes} Timoshenko modes have n <= "
+                                 f"{PINNED_TERMS_MAX} (f_{n_modes} = {f_m:.4g} at n <= {n_terms})")
         n_terms = min(2 * n_terms, PINNED_TERMS_MAX)
+
+
+def require_below_shear_limit(parameter: str, value, f_m: float, n_modes: int, rod: RodSpec) -> None:
+    """Refuse (naming ``parameter``) a spectrum whose n_modes-th force ``f_m`` is at or above half the
+    Timoshenko rod's shear-buckling limit :func:`~fem_rodmatrix.analytic.timoshenko.shear_limit_force`:
+    the critical half-wavelength is then a few rod radii and no beam theory holds."""
+    limit = timoshenko.shear_limit_force(*rod_shear_terms(rod))
+    if f_m >= 0.5 * limit:
+        raise ParameterError(parameter, value, f"a value whose lowest {n_modes} Timoshenko modes lie below half the "
+                             f"shear-buckling limit f = {limit:.4g} of L/a = {rod.length_m / rod.radius_m:.4g} "
+                             f"(f_{n_modes} = {f_m:.4g}: the rod is too thick for a beam theory here)")
 
 
 def _lowest(spectrum: Spectrum, n_modes: int) -> Spectrum:
@@ -214,24 +222,29 @@ def spectrum_for_k(ends: str, k, n_modes: int = 8, rod: RodSpec | None = None,
 def _timoshenko_spectrum_for_k(ends: str, k: np.ndarray, n_modes: int, rod: RodSpec | None) -> Spectrum:
     """Timoshenko rod on the bed ``k`` (acting on w): pinned ``f_n`` of
     :func:`~fem_rodmatrix.analytic.timoshenko.pinned_force` (constant k: over n = 1..N, N doubling
-    until the n_modes-th is below the bare force of N + 1); clamped the Galerkin."""
+    until the n_modes-th is below the bare force of N + 1, as :func:`timoshenko_pinned_terms`);
+    clamped the Galerkin (constant k: its basis from that pinned spectrum's highest count)."""
     if not isinstance(rod, RodSpec):
         raise ParameterError("rod", rod, "a RodSpec (the Timoshenko rod needs a / L and nu_r)")
     phi, g2 = rod_shear_terms(rod)
     n_modes = winkler.require_n_modes(n_modes)
-    if ends == "clamped":
-        if k.ndim:
-            zero = np.zeros_like(k)
-            return winkler.clamped_timoshenko_spectrum(phi, g2, k_tied=(k, zero, zero), n_modes=n_modes)
-        return winkler.clamped_timoshenko_spectrum(phi, g2, k=winkler.require_k(float(k)), n_modes=n_modes)
+    if ends == "clamped" and k.ndim:
+        zero = np.zeros_like(k)
+        return winkler.clamped_timoshenko_spectrum(phi, g2, k_tied=(k, zero, zero), n_modes=n_modes)
     n_terms = k.size if k.ndim else winkler.pinned_terms(float(k), n_modes)
     while True:
         forces = timoshenko.pinned_force(np.arange(1, n_terms + 1), phi, k, g2)
         f_m = float(np.sort(forces)[min(n_modes, n_terms) - 1])
         if f_m <= float(timoshenko.pinned_force(n_terms + 1, phi, 0.0, g2)):
-            return _lowest(sorted_spectrum(forces, np.arange(1, n_terms + 1)), n_modes)
-        if k.ndim or f_m >= 0.5 * timoshenko.shear_limit_force(phi, g2) or n_terms >= PINNED_TERMS_MAX:
+            break
+        if k.ndim or n_terms >= PINNED_TERMS_MAX:
             raise ParameterError("k", "this bed", f"one whose lowest {n_modes} Timoshenko modes are resolved by "
-                                 f"{n_terms} terms below half the shear-buckling limit f = "
-                                 f"{timoshenko.shear_limit_force(phi, g2):.4g} (f_{n_modes} = {f_m:.4g})")
+                                 f"{n_terms} terms (f_{n_modes} = {f_m:.4g})")
         n_terms = min(2 * n_terms, PINNED_TERMS_MAX)
+    require_below_shear_limit("k", float(k) if not k.ndim else "this bed", f_m, n_modes, rod)
+    pinned = _lowest(sorted_spectrum(forces, np.arange(1, n_terms + 1)), n_modes)
+    if ends == "pinned":
+        return pinned
+    basis = max(40, 3 * (int(np.max(pinned.n)) + 1) + 24)
+    return winkler.clamped_timoshenko_spectrum(phi, g2, k=winkler.require_k(float(k)), n_modes=n_modes,
+                                               basis_size=basis)

@@ -368,31 +368,50 @@ def _dirichlet_basis(size: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p[2:] - p[:-2], (2 * j + 3) * p[1:-1]
 
 
-def _timoshenko_blocks(size: int, phi: float, g2: float, n_sine: int):
-    """Galerkin matrices of the clamped Timoshenko rod on ``w = sum u_j d_j``, ``psi = sum v_j d_j``
-    (``size`` and ``size - 1`` functions, x = 2 s - 1, exact by Gauss quadrature), and the sine and
-    cosine projections ``b_n = 2 int w sin(n pi s)``, ``c_n = 2 int psi cos(n pi s)`` (n <= n_sine),
-    ``c_0 = int psi``: ``(K_rod, K_G, (Pb, Pc, z))`` on ``[u; v]``.
+def _dirichlet_grams(size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact ``int_-1^1`` products of ``d_j = P_{j+2} - P_j`` (j < size), from ``int P_n^2 = 2/(2n+1)``:
+    ``(int d_i d_j, int d_i' d_j', int d_i' d_j)``. The first is pentadiagonal (``2/(2j+1) +
+    2/(2j+5)``, offsets +-2: ``-2/(2j+5)``), the second diagonal (``2 (2j + 3)``), the third has
+    ``+2`` at ``j = i - 1`` and ``-2`` at ``j = i + 1`` (``d_i' = (2i + 3) P_{i+1}``)."""
+    j = np.arange(size, dtype=float)
+    mass = np.diag(2.0 / (2 * j + 1) + 2.0 / (2 * j + 5))
+    off = -2.0 / (2 * j[:-2] + 5)
+    mass[np.arange(size - 2), np.arange(2, size)] = off
+    mass[np.arange(2, size), np.arange(size - 2)] = off
+    cross = np.zeros((size, size))
+    cross[np.arange(1, size), np.arange(size - 1)] = 2.0
+    cross[np.arange(size - 1), np.arange(1, size)] = -2.0
+    return mass, np.diag(2.0 * (2 * j + 3)), cross
 
-    ``K_rod = int psi_s^2 + (1/phi) int (w_s - psi)^2``, ``K_G = int w_s^2 + g2 int psi_s^2``."""
-    x, wq = special.roots_legendre(2 * ((max(size + 12, n_sine + size + 20) + 1) // 2))
-    w, dw = _dirichlet_basis(size, x)
-    p, dp = w[:-1], dw[:-1]
+
+def _timoshenko_matrices(size: int, phi: float, g2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Galerkin matrices of the clamped Timoshenko rod on ``w = sum u_j d_j`` (j < size), ``psi =
+    sum v_j d_j`` (j < size - 1), ``x = 2 s - 1``: ``(K_rod, K_G, int_0^1 w^2 on u)`` on ``[u; v]``,
+    ``K_rod = int psi_s^2 + (1/phi) int (w_s - psi)^2``, ``K_G = int w_s^2 + g2 int psi_s^2``
+    (``d/ds = 2 d/dx``, ``ds = dx / 2``), exact (:func:`_dirichlet_grams`)."""
+    mass, stiff, cross = _dirichlet_grams(size)
     nw = size
-    gram = lambda a, b: (a * wq) @ b.T  # noqa: E731  int_-1^1 a b dx
     k = np.zeros((2 * nw - 1, 2 * nw - 1))
-    k[:nw, :nw] = 2.0 / phi * gram(dw, dw)
-    k[:nw, nw:] = -1.0 / phi * gram(dw, p)
+    k[:nw, :nw] = 2.0 / phi * stiff
+    k[:nw, nw:] = -1.0 / phi * cross[:, :-1]
     k[nw:, :nw] = k[:nw, nw:].T
-    k[nw:, nw:] = 2.0 * gram(dp, dp) + 0.5 / phi * gram(p, p)
+    k[nw:, nw:] = 2.0 * stiff[:-1, :-1] + 0.5 / phi * mass[:-1, :-1]
     g = np.zeros_like(k)
-    g[:nw, :nw] = 2.0 * gram(dw, dw)
-    g[nw:, nw:] = 2.0 * g2 * gram(dp, dp)
-    n = np.arange(1, n_sine + 1)[:, None]
-    arg = n * np.pi * 0.5 * (x + 1.0)
-    pb = (np.sin(arg) * wq) @ w.T
-    pc = (np.cos(arg) * wq) @ p.T
-    return k, g, (pb, pc, 0.5 * (p @ wq))
+    g[:nw, :nw] = 2.0 * stiff
+    g[nw:, nw:] = 2.0 * g2 * stiff[:-1, :-1]
+    return k, g, 0.5 * mass
+
+
+def _sine_cosine_projections(size: int, n_sine: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``b_n = 2 int_0^1 w sin(n pi s) ds`` on u, ``c_n = 2 int_0^1 psi cos(n pi s) ds`` on v
+    (n = 1..n_sine, Gauss quadrature with n_sine + size + 20 points) and ``c_0 = int_0^1 psi ds``
+    on v (``int d_j dx = -2`` for j = 0, else 0)."""
+    x, wq = special.roots_legendre(2 * ((n_sine + size + 21) // 2))
+    w = _dirichlet_basis(size, x)[0]
+    arg = np.arange(1, n_sine + 1)[:, None] * np.pi * 0.5 * (x + 1.0)
+    z = np.zeros(size - 1)
+    z[0] = -1.0
+    return (np.sin(arg) * wq) @ w.T, (np.cos(arg) * wq) @ w[:-1].T, z
 
 
 def _tied_foundation(blocks, k_tied, k_rotation: float, mass) -> np.ndarray:
@@ -440,26 +459,20 @@ def clamped_timoshenko_spectrum(phi: float, g2: float = 0.0, k: float = 0.0, k_t
                else pinned_force_tied(n, phi, *k_tied, g2=g2))
         basis_size = max(40, 3 * (int(np.max(n[np.argsort(f_p)[:n_modes]])) + 1) + 24)
     basis_size = require_integer_at_least("basis_size", basis_size, 4)
-    k_mat, g_mat, blocks = _timoshenko_blocks(basis_size, phi, g2, max(n_sine, basis_size + 2))
-    mass = 0.5 * np.pi**4 * require_k(k) * _dirichlet_gram(basis_size)
+    k_mat, g_mat, mass = _timoshenko_matrices(basis_size, phi, g2)
+    mass = np.pi**4 * require_k(k) * mass
     if k_tied is None:
         k_mat[:basis_size, :basis_size] += mass
     else:
-        k_mat += _tied_foundation((blocks[0][:n_sine], blocks[1][:n_sine], blocks[2]), k_tied,
+        k_mat += _tied_foundation(_sine_cosine_projections(basis_size, n_sine), k_tied,
                                   require_nonnegative("k_rotation", k_rotation), mass)
-    return _timoshenko_families(k_mat, g_mat, blocks[0], basis_size, n_modes, n_sine, phi, g2)
+    return _timoshenko_families(k_mat, g_mat, basis_size, n_modes, n_sine, phi, g2)
 
 
-def _dirichlet_gram(size: int) -> np.ndarray:
-    """``int_-1^1 d_i d_j dx`` (so ``int_0^1 w^2 ds`` is half of it)."""
-    x, wq = special.roots_legendre(size + 12)
-    d = _dirichlet_basis(size, x)[0]
-    return (d * wq) @ d.T
-
-
-def _timoshenko_families(k_mat, g_mat, pb, size, n_modes, n_sine, phi, g2) -> Spectrum:
-    """Lowest ``n_modes`` of both families (symmetric: w of even index, psi of odd), labelled."""
-    forces, shares, labels = [], [], []
+def _timoshenko_families(k_mat, g_mat, size, n_modes, n_sine, phi, g2) -> Spectrum:
+    """Lowest ``n_modes`` of both families (symmetric: w of even index, psi of odd), labelled by the
+    dominant sine of w in ``int w'^2`` (``n^2 b_n^2``, n = 1..size + 2, by (2 size + 24)-point Gauss)."""
+    forces, vectors, labels = [], [], []
     index = np.concatenate([np.arange(size), np.arange(size - 1)])
     is_w = np.arange(index.size) < size
     for fam, w_parity in zip(FAMILIES, (0, 1)):
@@ -470,8 +483,7 @@ def _timoshenko_families(k_mat, g_mat, pb, size, n_modes, n_sine, phi, g2) -> Sp
         full = np.zeros((index.size, m))
         full[sel] = vec
         forces.append(1.0 / (np.pi**2 * mu))
-        n = np.arange(1, pb.shape[0] + 1)
-        shares.append(((pb @ full[:size]) * n[:, None]) ** 2)
+        vectors.append(full[:size])
         labels += [fam] * m
     forces = np.concatenate(forces)
     order = np.argsort(forces)[:n_modes]
@@ -482,8 +494,11 @@ def _timoshenko_families(k_mat, g_mat, pb, size, n_modes, n_sine, phi, g2) -> Sp
     if n_sine and lowest[-1] > _bare_pinned_bound(n_sine + 1, phi, g2):
         raise ParameterError("k_tied", f"{n_sine} terms", f"more terms (f = {lowest[-1]:.6g} is above the bare "
                              f"force of n = {n_sine + 1}, where the sines without foundation begin)")
-    half_waves = np.argmax(np.concatenate(shares, axis=1)[:, order], axis=0) + 1
-    return Spectrum(lowest, half_waves, tuple(labels[i] for i in order))
+    x, wq = special.roots_legendre(2 * size + 24)
+    w = (np.concatenate(vectors, axis=1)[:, order]).T @ _dirichlet_basis(size, x)[0]  # (mode, point)
+    n = np.arange(1, size + 3)
+    b = (w * wq) @ np.sin(n[:, None] * np.pi * 0.5 * (x + 1.0)).T
+    return Spectrum(lowest, np.argmax((n * b) ** 2, axis=1) + 1, tuple(labels[i] for i in order))
 
 
 def _bare_pinned_bound(n: int, phi: float, g2: float) -> float:
