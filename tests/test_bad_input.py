@@ -306,6 +306,8 @@ CLI_CASES = [
     ("pb-axial-k-with-matrix", ["postbuckle", "--eta", "1e5", "--axial-k", "10"], "axial_k",
      "axial springs on a matrix foundation"),
     ("pb-unknown-axial", ["postbuckle", "--k", "100", "--axial", "bonded"], "axial", "unknown axial choice"),
+    ("pb-torsion-with-springs", ["postbuckle", "--k", "100", "--torsion", "matrix"], "torsion",
+     "matrix torsion on radial springs (no eta)"),
 ]
 
 
