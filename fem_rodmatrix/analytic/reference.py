@@ -39,6 +39,7 @@ from ..rod.timoshenko import phi_total_solid_circle
 from . import foundation_exact, timoshenko, winkler
 from .foundation import DEFAULT_FOUNDATION, k_from_eta
 from .spectrum import Spectrum, sorted_spectrum
+
 #: foundations tied through the section rotation with the Timoshenko rod (the others act on w only)
 TIED_FOUNDATIONS = ("exact-finite", "exact-infinite")
 
