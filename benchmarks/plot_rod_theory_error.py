@@ -92,6 +92,32 @@ def issue_case_table(l_over_a=(25.0, 50.0, 100.0, 200.0, 500.0, 955.7)) -> list[
     return rows
 
 
+def solid_rod_table(path: Path = REPO / "benchmarks" / "results" / "solid_rod.json") -> list[str]:
+    """Markdown rows: the analytic references against the solid-rod harmonic model of
+    ``benchmarks/bench_solid_rod.py`` (its finest mesh; issue 14's case with R = 10 mm held, so R/a
+    varies), read from its JSON; empty when that file is absent."""
+    import json
+
+    from fem_rodmatrix.analytic.reference import winkler_spectrum
+    from fem_rodmatrix.config import MatrixSpec, RodSpec
+
+    if not path.exists():
+        return []
+    rows = ["| L/a | ends | Timoshenko / solid - 1, f_1..f_4 | EB / solid - 1, f_1..f_4 | Delta f/f_cr solid, T, EB |",
+            "|---|---|---|---|---|"]
+    for case in json.loads(path.read_text())["rows"]:
+        s = case["slenderness"]
+        rod, matrix = RodSpec(1e9, 0.1 / s, 0.1, 0.3), MatrixSpec(0.01, 0.45)
+        for ends in ("pinned", "clamped"):
+            solid = np.array(case["solid"][-1][ends])
+            eb, _ = winkler_spectrum(case["eta"], ends, rod, matrix, n_modes=4)
+            t, _ = winkler_spectrum(case["eta"], ends, rod, matrix, n_modes=4, rod_theory="timoshenko")
+            cells = [" ".join(f"{100 * x:+.2f}" for x in spec.forces / solid - 1) + " %" for spec in (t, eb)]
+            rows.append(f"| {s:g} | {ends} | {cells[0]} | {cells[1]} | {solid[1] / solid[0] - 1:.4f}, "
+                        f"{t.delta_f_over_f_cr:.4f}, {eb.delta_f_over_f_cr:.4f} |")
+    return rows
+
+
 def plot(curves: dict, out: Path) -> None:
     """Two log-log panels (pinned, clamped): exact error (markers, lines) and estimate (dashed)."""
     import matplotlib
@@ -144,7 +170,7 @@ def main(argv=None) -> int:
     for (ends, eta), (s, exact, est) in curves.items():
         for row in zip(s, exact, est):
             print(f"| {ends} | {eta:.0e} | {row[0]:.4g} | {row[1]:.3e} | {row[2]:.3e} | {row[2] / row[1]:.3f} |")
-    print("\n".join(issue_case_table()))
+    print("\n".join(issue_case_table() + [""] + solid_rod_table()))
     print(f"wrote {args.out}")
     return 0
 
