@@ -9,7 +9,9 @@ the Euler--Bernoulli critical mode alone. Geometry: the paper's (L = 97 mm, nu_r
 sleeve) with the matrix radius in proportion to the rod (R / a = 98.5, the paper's wire) while a
 varies. Points where the Timoshenko reference refuses (the lowest modes near the shear-buckling
 limit: the half-wavelength is a few rod radii, no beam theory holds) are left out. Also shown:
-issue 14's solid-rod peer (clamped, L/a = 100, eta = 12732, R/a = 10, nu_m = 0.45), 1.48 %.
+issue 14's solid-rod peer (clamped, L/a = 100, eta = 12732, R/a = 10, nu_m = 0.45), 1.48 %, and
+the Euler--Bernoulli error against the solid-rod harmonic model of ``benchmarks/bench_solid_rod.py``
+(its JSON; eta = 12732, R = 10 mm, L/a = 50, 100, 200).
 
 Usage::
 
@@ -118,6 +120,24 @@ def solid_rod_table(path: Path = REPO / "benchmarks" / "results" / "solid_rod.js
     return rows
 
 
+def solid_rod_errors(ends: str, path: Path = REPO / "benchmarks" / "results" / "solid_rod.json") -> list:
+    """``(L/a, f_cr(EB) / f_cr(solid) - 1)`` of ``benchmarks/bench_solid_rod.py`` (EB: the analytic
+    reference; the solid's finest mesh); empty when its JSON is absent."""
+    import json
+
+    from fem_rodmatrix.analytic.reference import winkler_spectrum
+    from fem_rodmatrix.config import MatrixSpec, RodSpec
+
+    if not path.exists():
+        return []
+    points = []
+    for case in json.loads(path.read_text())["rows"]:
+        s = case["slenderness"]
+        eb, _ = winkler_spectrum(case["eta"], ends, RodSpec(1e9, 0.1 / s, 0.1, 0.3), MatrixSpec(0.01, 0.45), n_modes=4)
+        points.append((s, eb.f_cr / case["solid"][-1][ends][0] - 1.0))
+    return points
+
+
 def plot(curves: dict, out: Path) -> None:
     """Two log-log panels (pinned, clamped): exact error (markers, lines) and estimate (dashed)."""
     import matplotlib
@@ -125,21 +145,27 @@ def plot(curves: dict, out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(9.0, 4.0), sharey=True, constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 5.2), sharey=True)
+    fig.subplots_adjust(left=0.08, right=0.98, top=0.88, bottom=0.33, wspace=0.06)
     colours = plt.cm.viridis(np.linspace(0.0, 0.85, len(ETAS)))
     for ax, ends in zip(axes, ("pinned", "clamped")):
         for eta, colour in zip(ETAS, colours):
             s, exact, est = curves[ends, eta]
-            ax.plot(s, exact, "o-", ms=3.5, lw=1.2, color=colour, label=rf"$\eta = 10^{{{int(np.log10(eta))}}}$ exact")
-            ax.plot(s, est, "--", lw=1.0, color=colour, label="estimate (dashed, same colour)" if eta == ETAS[0] else None)
+            ax.plot(s, exact, "o-", ms=3.5, lw=1.2, color=colour, label=rf"$\eta = 10^{{{int(np.log10(eta))}}}$: $f^{{EB}}/f^{{T}} - 1$")
+            ax.plot(s, est, "--", lw=1.0, color=colour, label="a-priori estimate (dashed, same colour)" if eta == ETAS[0] else None)
         ax.axhline(WARN, color="0.4", lw=0.8, ls=":")
-        if ends == "clamped":  # (the pinned panel's lower left holds the legend)
-            ax.text(20, WARN * 1.15, "warning threshold 0.1 %", ha="left", va="bottom", fontsize=7.5, color="0.3")
+        ax.text(20, WARN * 1.15, "warning threshold 0.1 %", ha="left", va="bottom", fontsize=7.5, color="0.3")
         ax.axvline(955.7, color="0.6", lw=0.8, ls="-.")
         ax.text(955.7 * 0.93, 0.3, "paper's wire", rotation=90, ha="right", va="top", fontsize=7.5, color="0.4")
+        solid = solid_rod_errors(ends)
+        if solid:
+            ax.plot(*zip(*solid), "kD", mfc="none", ms=5,
+                    label=r"$f^{EB}/f^{solid} - 1$, solid-rod harmonic model" + "\n"
+                    + r"($\eta = 1.27\times10^4$, $R$ = 10 mm)")
         if ends == "clamped":
-            ax.plot(*PEER, "k*", ms=9, label="issue 14 case, solid-rod peer\n" + r"($\eta = 1.27\times10^4$, $R/a = 10$)")
-            ax.plot(PEER[0], issue_case_error(), "ks", mfc="none", ms=6, label="same case, this Timoshenko rod")
+            ax.plot(*PEER, "k*", ms=9, label=r"$f^{EB}/f^{peer} - 1$, issue 14's solid-rod peer" + "\n"
+                    + r"($\eta = 1.27\times10^4$, $R/a = 10$)")
+            ax.plot(PEER[0], issue_case_error(), "ks", mfc="none", ms=6, label=r"same case, $f^{EB}/f^{T} - 1$")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlim(18, 1.6e3)
@@ -147,12 +173,14 @@ def plot(curves: dict, out: Path) -> None:
         ax.set_xlabel("rod slenderness $L/a$ (–)")
         ax.set_title(f"{ends} rod ends")
         ax.grid(True, which="major", lw=0.4, alpha=0.5)
-    axes[0].set_ylabel(r"Euler–Bernoulli error $f_{cr}^{EB} / f_{cr}^{T} - 1$ (–)")
+    axes[0].set_ylabel(r"Euler–Bernoulli error of $f_{cr}$ (–)")
     handles, labels = (sum(x, []) for x in zip(*(ax.get_legend_handles_labels() for ax in axes)))
     unique = dict(zip(labels, handles))  # both panels label the same curves; the peer is clamped only
-    axes[0].legend(unique.values(), unique.keys(), fontsize=7, loc="lower left", frameon=False)
-    fig.suptitle("Error of the Euler–Bernoulli rod (rod shear + tilting-section load), sleeve, sliding ends, "
-                 r"$R/a = 98.5$, $\nu_r = 0.3$, $\nu_m = 0.495$", fontsize=8.5)
+    unique = dict(sorted(unique.items(), key=lambda item: not item[0].startswith(r"$\eta")))  # curves first
+    fig.legend(unique.values(), unique.keys(), fontsize=7.5, loc="lower center", ncol=3, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
+    fig.suptitle("Error of the Euler–Bernoulli rod (rod shear + tilting-section load); curves: sleeve, sliding "
+                 r"matrix ends, $R/a = 98.5$, $\nu_r = 0.3$, $\nu_m = 0.495$", fontsize=8.5)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=160)
     plt.close(fig)
