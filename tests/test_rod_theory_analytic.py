@@ -174,24 +174,26 @@ def test_clamped_galerkin_on_a_constant_bed_against_the_fe_rod():
 
 
 # ------------------------------------------------------------------ the harmonic FE model against it
-@pytest.mark.parametrize("ends", ["pinned", "clamped"])
-def test_harmonic_timoshenko_converges_to_the_analytic_reference(ends):
-    """Issue 14's fat rod (L/a = 100, eta = 12732, sleeve, sliding ends): the harmonic FE model's
-    Timoshenko rod against the exact-finite Timoshenko reference (the same continuum problem: tie
-    u_x = -a psi, Cowper kappa, section term). Measured f_1..f_4 errors: pinned coarse 1.5e-4 .. 1.3e-3,
-    default 3.3e-5 .. 2.8e-4; clamped coarse 3.9e-4 .. 1.9e-3, default 8.3e-5 .. 4.0e-4: order 2 (4.5-4.9x
-    per halving), the Timoshenko element's shear order (docs/rod_theory.md section 3)."""
+@pytest.mark.parametrize("ends, outer", [("pinned", "sleeve"), ("clamped", "sleeve"), ("pinned", "free")])
+def test_harmonic_timoshenko_converges_to_the_analytic_reference(ends, outer):
+    """Issue 14's fat rod (L/a = 100, eta = 12732, sliding ends): the harmonic FE model's Timoshenko
+    rod against the exact-finite Timoshenko reference (the same continuum problem: tie u_x = -a psi,
+    Cowper kappa, section term). Measured f_1..f_4 errors: sleeve pinned coarse 1.5e-4 .. 1.3e-3,
+    default 3.3e-5 .. 2.8e-4; sleeve clamped coarse 3.9e-4 .. 1.9e-3, default 8.3e-5 .. 4.0e-4: order 2
+    (4.5-4.9x per halving), the Timoshenko element's shear order (docs/rod_theory.md section 3). Free
+    outer surface (global modes n = 1..4, where the split form's cancelling sum is exercised): coarse
+    5.9e-6 .. 2.8e-4, default 5.7e-7 .. 5.5e-5 (5-10x)."""
     from fem_rodmatrix import models
 
-    geometry = Geometry(rod=FAT_ROD, matrix=FAT_MATRIX, outer="sleeve", matrix_ends="sliding")
-    exact, _ = ref.winkler_spectrum(FAT_ETA, ends, FAT_ROD, FAT_MATRIX, "exact-finite", "sleeve", "per-mode", 4,
+    geometry = Geometry(rod=FAT_ROD, matrix=FAT_MATRIX, outer=outer, matrix_ends="sliding")
+    exact, _ = ref.winkler_spectrum(FAT_ETA, ends, FAT_ROD, FAT_MATRIX, "exact-finite", outer, "per-mode", 4,
                                     rod_theory="timoshenko")
     errors = []
     for level in ("coarse", "default"):
         model = models.prepare("axisym", geometry, models.ModelOptions(level=level, rod_theory="timoshenko"))
-        result = model.solve(FAT_ETA, ends, 4)
-        assert [m.n for m in result.modes] == list(exact.n)
-        errors.append(np.array([m.f for m in result.modes]) / exact.forces - 1)
+        modes = model.solve(FAT_ETA, ends, 4).modes[:4]
+        assert [m.n for m in modes] == list(exact.n)
+        errors.append(np.array([m.f for m in modes]) / exact.forces - 1)
     assert np.all(errors[0] > 0) and np.all(errors[1] > 0)  # FE upper bounds
     assert np.max(errors[0]) < 2.5e-3 and np.max(errors[1]) < 6e-4
     assert np.all(errors[0] / errors[1] > 3.5)  # order 2 would be 4
