@@ -34,8 +34,8 @@ def fresh_choice(monkeypatch):
     """Every test starts from the defaults (no configure(), no environment variables)."""
     monkeypatch.setattr(fz, "_config", {"linear_solver": None, "threads": None})
     monkeypatch.setattr(fz, "_seen", set())
-    monkeypatch.delenv(fz.ENV_SOLVER, raising=False)
-    monkeypatch.delenv(fz.ENV_THREADS, raising=False)
+    for name in (fz.ENV_SOLVER, fz.ENV_THREADS, "OMP_NUM_THREADS"):
+        monkeypatch.delenv(name, raising=False)
 
 
 def _model(kind: str):
@@ -130,6 +130,8 @@ def test_auto_falls_back_to_mumps_when_the_pardiso_factor_fails(harmonic, monkey
     """Under ``auto`` a PARDISO factor that fails its check is replaced by MUMPS's, with a warning;
     asked for explicitly, the failure is raised."""
     monkeypatch.setattr(pardiso, "IPARM", {})  # MKL's defaults: wrong here (test above)
+    monkeypatch.setattr(fz, "PARDISO_MIN_ENTRIES_PER_ROW", 0)  # auto takes PARDISO for this block
+    fz.configure("auto", 2)
     k = _k_ff(harmonic)
     fact = fz.factorize(k)
     assert fact.name == "mumps" and "factorising with MUMPS instead" in capsys.readouterr().err
@@ -142,6 +144,8 @@ def test_auto_picks_mumps_when_pypardiso_is_absent(harmonic, monkeypatch, capsys
     """Without pypardiso (import fails) ``auto`` factorises with MUMPS and says so once, in verbose
     mode; ``pardiso`` asked for is bad input."""
     monkeypatch.setitem(sys.modules, "pypardiso", None)  # import raises ImportError
+    monkeypatch.setattr(fz, "PARDISO_MIN_ENTRIES_PER_ROW", 0)  # PARDISO would be taken for this block
+    fz.configure("auto", 2)
     monkeypatch.setattr(pardiso, "_state", {})
     monkeypatch.setattr(console, "_state", dict(console._state, verbosity=2))
     k = _k_ff(harmonic)
@@ -154,22 +158,44 @@ def test_auto_picks_mumps_when_pypardiso_is_absent(harmonic, monkeypatch, capsys
 
 
 @needs_pardiso
-def test_auto_is_pardiso_on_one_rank_and_mumps_on_several():
-    assert fz.choose(1)[0] == "pardiso"
-    assert fz.choose(2) == ("mumps", 1)  # one BLAS thread per rank
+def test_auto_is_pardiso_for_a_3d_block_on_one_rank_with_threads(monkeypatch):
+    """The measured rule (docs/benchmarks.md): PARDISO only with >= 2 threads, one rank and >= 100
+    entries per row (3D surface blocks: 190-200; harmonic: 40)."""
+    fz.configure("auto", 2)
+    assert fz.choose(1, 190.0) == ("pardiso", 2)
+    assert fz.choose(1, 40.0) == ("mumps", 2)
+    assert fz.choose(2, 190.0) == ("mumps", 2)
+    fz.configure("auto", 1)
+    assert fz.choose(1, 190.0) == ("mumps", 1)
     fz.configure("pardiso")
+    assert fz.choose(1, 40.0)[0] == "pardiso"  # asked for: taken
     with pytest.raises(ParameterError, match="shared-memory only"):
-        fz.choose(2)
+        fz.choose(2, 190.0)
+
+
+def test_default_threads(monkeypatch):
+    """All the cores this process may use when it runs alone, 1 per rank under mpirun,
+    OMP_NUM_THREADS when set (make sets 1), FEM_RODMATRIX_THREADS over that."""
+    import os
+
+    assert fz.choose(1, 190.0)[1] == len(os.sched_getaffinity(0))
+    assert fz.choose(2, 190.0)[1] == 1
+    monkeypatch.setattr(fz, "_world_size", lambda: 2)
+    assert fz.choose(1, 40.0)[1] == 1  # a one-rank matrix of an mpirun run (a case dealt to a rank)
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    assert fz.choose(1, 190.0) == ("mumps", 1)
+    monkeypatch.setenv(fz.ENV_THREADS, "2")
+    assert fz.choose(1, 190.0)[1] == 2
 
 
 def test_environment_and_configure(monkeypatch):
     monkeypatch.setenv(fz.ENV_SOLVER, "MUMPS")
     monkeypatch.setenv(fz.ENV_THREADS, "3")
-    assert fz.choose(1) == ("mumps", 3)
+    assert fz.choose(1, 190.0) == ("mumps", 3)
     fz.configure("mumps", 1)  # configure() wins over the environment
-    assert fz.choose(1) == ("mumps", 1)
+    assert fz.choose(1, 190.0) == ("mumps", 1)
     fz.configure()
-    assert fz.choose(1) == ("mumps" if pardiso.unavailable_reason() else "pardiso", 3)
+    assert fz.choose(1, 190.0) == ("mumps" if pardiso.unavailable_reason() else "pardiso", 3)
 
 
 @pytest.mark.parametrize("name, value", [(fz.ENV_SOLVER, "superlu"), (fz.ENV_THREADS, "0"),
@@ -177,7 +203,7 @@ def test_environment_and_configure(monkeypatch):
 def test_bad_environment_is_refused(monkeypatch, name, value):
     monkeypatch.setenv(name, value)
     with pytest.raises(ParameterError, match=name):
-        fz.choose(1)
+        fz.choose(1, 190.0)
 
 
 @pytest.mark.parametrize("kwargs", [{"linear_solver": "umfpack"}, {"threads": 0}, {"threads": 1.5}])
@@ -186,9 +212,11 @@ def test_bad_configure_is_refused(kwargs):
         fz.configure(**kwargs)
 
 
-def test_versions_record_the_linear_solver_of_the_last_factorisation(harmonic):
+def test_versions_record_the_linear_solver_of_the_last_factorisation(harmonic, monkeypatch):
     from fem_rodmatrix.versions import software_versions
 
+    monkeypatch.setattr(fz, "_record", {})
+    assert software_versions()["linear_solver"] == "auto"  # before any factorisation: the choice
     fz.configure("mumps", 2)
     fz.factorize(_k_ff(harmonic)).destroy()
     versions = software_versions()

@@ -3,10 +3,13 @@ and the checks that one succeeded.
 
 Choice (:func:`configure`, or the environment variables ``FEM_RODMATRIX_LINEAR_SOLVER`` =
 auto|mumps|pardiso and ``FEM_RODMATRIX_THREADS`` = N): ``auto`` takes PARDISO (threaded, shared
-memory; :mod:`fem_rodmatrix.solve.pardiso`) when it is installed and K_ff's communicator has one
-rank, else MUMPS (distributed, through PETSc; on one rank with ``threads`` OpenBLAS threads set by
-threadpoolctl). Threads default to the cores this process may use on one MPI rank, 1 per rank
-under ``mpirun``. docs/benchmarks.md ("Factorisation of K_ff") has the measurements behind it.
+memory; :mod:`fem_rodmatrix.solve.pardiso`) when it is installed, K_ff's communicator has one rank,
+there are at least 2 threads and K_ff is a 3D block (:func:`choose`), else MUMPS (distributed,
+through PETSc; with ``threads`` OpenBLAS threads set by threadpoolctl). Threads: ``threads``, else
+``FEM_RODMATRIX_THREADS``, else ``OMP_NUM_THREADS`` (``make`` sets 1), else the cores this process
+may use on one MPI rank, 1 per rank under ``mpirun``. docs/benchmarks.md ("Factorisation of K_ff")
+has the measurements behind it: PARDISO's single-thread factorisation costs more CPU time than
+MUMPS's, so it only wins with a second free core.
 
 Every factorisation is followed by a residual check (:func:`check_residual`): PETSc reports a
 failed MUMPS factorisation only as a diverged solve with an infinite solution, and PARDISO with
@@ -29,11 +32,19 @@ ENV_SOLVER = "FEM_RODMATRIX_LINEAR_SOLVER"
 ENV_THREADS = "FEM_RODMATRIX_THREADS"
 
 #: largest relative residual ``||K_ff x - b|| / ||b||`` of a random right-hand side after a
-#: factorisation. Measured: 2.8e-12 (PARDISO with matching) and 1.5e-12 (MUMPS) on the coarse 3D
-#: K_ff, ~1e-15 on the harmonic one; PARDISO with MKL's defaults 1.9e-2. 1e-8 is above round-off
-#: by more than the growth of the condition number over the mesh levels (~h^-2, x16 coarse -> fine)
-#: and far below a wrong factor.
+#: factorisation. Measured (benchmarks/bench_factorize.py): MUMPS 5e-13..4e-12 and PARDISO with
+#: matching 6e-13..4e-12 on the harmonic (3.7k..59.6k rows) and 3D (29.9k, 87.5k rows) blocks;
+#: PARDISO with MKL's defaults 2.4e-3 (harmonic coarse) and 1.9e-2 (3D coarse). 1e-8 is above
+#: round-off by more than the growth of the condition number over the mesh levels (~h^-2, x16
+#: coarse -> fine) and far below a wrong factor.
 RESIDUAL_LIMIT = 1e-8
+
+#: ``auto`` takes PARDISO only for matrices with at least this many stored entries per row (3D
+#: elements: 190-200 for the Q2/Q1 ``surface`` blocks). On the harmonic blocks (40 per row) MUMPS
+#: factorised faster than PARDISO with 2 threads, 14.8k rows: 0.11 s against 0.43 s, 59.6k: 0.76 s
+#: against 1.09 s (benchmarks/bench_factorize.py): PARDISO's ordering and matching cost more there
+#: than its factorisation saves.
+PARDISO_MIN_ENTRIES_PER_ROW = 100
 
 _config = {"linear_solver": None, "threads": None}  # None: from the environment
 _record: dict = {}  # the last factorisation's solver and threads
@@ -48,7 +59,8 @@ def configure(linear_solver: str = "auto", threads: int | None = None) -> None:
 
 
 def _settings() -> tuple[str, int | None]:
-    """(solver choice, threads or None) from :func:`configure`, else the environment."""
+    """(solver choice, threads or None) from :func:`configure`, else the environment
+    (``FEM_RODMATRIX_THREADS``, else ``OMP_NUM_THREADS``, which ``make`` sets to 1)."""
     choice = _config["linear_solver"]
     if choice is None:
         choice = require_choice(ENV_SOLVER, os.environ.get(ENV_SOLVER, "auto").strip().lower(), LINEAR_SOLVERS)
@@ -58,33 +70,33 @@ def _settings() -> tuple[str, int | None]:
         if not text.isdigit():
             raise ParameterError(ENV_THREADS, text, "an integer >= 1")
         threads = require_integer_at_least(ENV_THREADS, int(text), 1)
+    if threads is None and os.environ.get("OMP_NUM_THREADS", "").strip().isdigit():
+        threads = max(1, int(os.environ["OMP_NUM_THREADS"]))
     return choice, threads
 
 
-def choose(ranks: int) -> tuple[str, int]:
-    """(solver, threads) for a matrix on a communicator of ``ranks`` ranks. ``pardiso`` asked for
-    where it cannot run is refused (:class:`~fem_rodmatrix.errors.ParameterError`)."""
+def choose(ranks: int, entries_per_row: float) -> tuple[str, int]:
+    """(solver, threads) for a matrix on ``ranks`` ranks with ``entries_per_row`` stored entries
+    per row on average. ``auto`` is PARDISO where it is installed, the matrix is on one rank, there
+    are at least 2 threads and the matrix is as dense as a 3D one (:data:`PARDISO_MIN_ENTRIES_PER_ROW`),
+    else MUMPS. ``pardiso`` asked for where it cannot run is refused
+    (:class:`~fem_rodmatrix.errors.ParameterError`)."""
     from .pardiso import unavailable_reason
 
     choice, threads = _settings()
+    threads = _threads(threads, ranks)
     reason = unavailable_reason()
     if choice == "pardiso" and (reason or ranks > 1):
         why = f"not installed here ({reason})" if reason else f"shared-memory only, the matrix is on {ranks} ranks"
         raise ParameterError("linear_solver", "pardiso", f"auto or mumps: PARDISO is {why}")
-    if choice == "auto" and reason is not None and _once("no-pardiso"):
-        from .. import console
+    if choice == "auto":
+        if reason is not None and _once("no-pardiso"):
+            from .. import console
 
-        console.debug(f"PARDISO unavailable ({reason}): factorising with MUMPS")
-    return _resolved(choice, ranks), _threads(threads, ranks)
-
-
-def _resolved(choice: str, ranks: int) -> str:
-    """``auto`` made concrete: PARDISO where it is installed and the matrix is on one rank."""
-    from .pardiso import unavailable_reason
-
-    if choice != "auto":
-        return choice
-    return "pardiso" if unavailable_reason() is None and ranks == 1 else "mumps"
+            console.debug(f"PARDISO unavailable ({reason}): factorising with MUMPS")
+        wins = ranks == 1 and threads >= 2 and entries_per_row >= PARDISO_MIN_ENTRIES_PER_ROW
+        choice = "pardiso" if reason is None and wins else "mumps"
+    return choice, threads
 
 
 def _threads(threads: int | None, ranks: int) -> int:
@@ -108,13 +120,12 @@ def _world_size() -> int:
 
 def linear_solver_record() -> dict:
     """``{"linear_solver": name, "linear_solver_threads": "N"}`` of the last factorisation in this
-    process, or before any the configured choice for a matrix on all ranks of the run (for the result
-    metadata)."""
+    process, or before any the configured choice (``auto``, ``mumps``, ``pardiso``) and threads
+    (for the result metadata)."""
     if _record:
         return dict(_record)
     choice, threads = _settings()
-    ranks = _world_size()
-    return {"linear_solver": _resolved(choice, ranks), "linear_solver_threads": str(_threads(threads, ranks))}
+    return {"linear_solver": choice, "linear_solver_threads": str(_threads(threads, _world_size()))}
 
 
 def factorize(k_ff: PETSc.Mat, factor: str = "cholesky"):
@@ -124,7 +135,9 @@ def factorize(k_ff: PETSc.Mat, factor: str = "cholesky"):
     is replaced by MUMPS's, with a warning; asked for explicitly, the failure is raised. Returns a
     :class:`MumpsFactorisation` or :class:`~fem_rodmatrix.solve.pardiso.PardisoFactorisation`
     (``solve_block``, ``destroy``, ``name``, ``threads``)."""
-    name, threads = choose(k_ff.getComm().getSize())
+    rows = k_ff.getSize()[0]
+    entries = k_ff.getInfo(PETSc.Mat.InfoType.GLOBAL_SUM)["nz_used"]
+    name, threads = choose(k_ff.getComm().getSize(), entries / max(rows, 1))
     if name == "pardiso":
         try:
             return _checked(k_ff, _pardiso(k_ff, factor, threads))
