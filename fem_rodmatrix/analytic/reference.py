@@ -183,21 +183,24 @@ def timoshenko_pinned_terms(eta, rod: RodSpec, matrix: MatrixSpec, foundation=DE
         if f_m <= float(timoshenko.pinned_force(n_terms + 1, phi, 0.0, g2)):
             require_below_shear_limit("eta", eta, f_m, n_modes, rod)
             return n_terms, f_m, forces, k_tied
-        if n_terms >= PINNED_TERMS_MAX:
+        if n_terms >= PINNED_TERMS_MAX:  # the true f_m >= min(f_m, bare(N + 1)): near the limit?
+            bound = min(f_m, float(timoshenko.pinned_force(n_terms + 1, phi, 0.0, g2)))
+            require_below_shear_limit("eta", eta, bound, n_modes, rod)
             raise ParameterError("eta", eta, f"a value whose lowest {n_modes} Timoshenko modes have n <= "
                                  f"{PINNED_TERMS_MAX} (f_{n_modes} = {f_m:.4g} at n <= {n_terms})")
         n_terms = min(2 * n_terms, PINNED_TERMS_MAX)
 
 
 def require_below_shear_limit(parameter: str, value, f_m: float, n_modes: int, rod: RodSpec) -> None:
-    """Refuse (naming ``parameter``) a spectrum whose n_modes-th force ``f_m`` is at or above half the
-    Timoshenko rod's shear-buckling limit :func:`~fem_rodmatrix.analytic.timoshenko.shear_limit_force`:
-    the critical half-wavelength is then a few rod radii and no beam theory holds."""
+    """Refuse (naming ``parameter``) a spectrum whose n_modes-th force is at least ``f_m`` (the force,
+    or a lower bound of it) and that is at or above half the Timoshenko rod's shear-buckling limit
+    :func:`~fem_rodmatrix.analytic.timoshenko.shear_limit_force`: the critical half-wavelength is then
+    a few rod radii and no beam theory holds."""
     limit = timoshenko.shear_limit_force(*rod_shear_terms(rod))
     if f_m >= 0.5 * limit:
         raise ParameterError(parameter, value, f"a value whose lowest {n_modes} Timoshenko modes lie below half the "
                              f"shear-buckling limit f = {limit:.4g} of L/a = {rod.length_m / rod.radius_m:.4g} "
-                             f"(f_{n_modes} = {f_m:.4g}: the rod is too thick for a beam theory here)")
+                             f"(f_{n_modes} >= {f_m:.4g}: the rod is too thick for a beam theory here)")
 
 
 def _lowest(spectrum: Spectrum, n_modes: int) -> Spectrum:
@@ -233,16 +236,19 @@ def _timoshenko_spectrum_for_k(ends: str, k: np.ndarray, n_modes: int, rod: RodS
         zero = np.zeros_like(k)
         return winkler.clamped_timoshenko_spectrum(phi, g2, k_tied=(k, zero, zero), n_modes=n_modes)
     n_terms = k.size if k.ndim else winkler.pinned_terms(float(k), n_modes)
+    shown = "this per-mode bed" if k.ndim else float(k)
     while True:
         forces = timoshenko.pinned_force(np.arange(1, n_terms + 1), phi, k, g2)
         f_m = float(np.sort(forces)[min(n_modes, n_terms) - 1])
         if f_m <= float(timoshenko.pinned_force(n_terms + 1, phi, 0.0, g2)):
             break
-        if k.ndim or n_terms >= PINNED_TERMS_MAX:
-            raise ParameterError("k", "this bed", f"one whose lowest {n_modes} Timoshenko modes are resolved by "
+        if k.ndim or n_terms >= PINNED_TERMS_MAX:  # the true f_m >= min(f_m, bare(N + 1)): near the limit?
+            bound = min(f_m, float(timoshenko.pinned_force(n_terms + 1, phi, 0.0, g2)))
+            require_below_shear_limit("k", shown, bound, n_modes, rod)
+            raise ParameterError("k", shown, f"one whose lowest {n_modes} Timoshenko modes are resolved by "
                                  f"{n_terms} terms (f_{n_modes} = {f_m:.4g})")
         n_terms = min(2 * n_terms, PINNED_TERMS_MAX)
-    require_below_shear_limit("k", float(k) if not k.ndim else "this bed", f_m, n_modes, rod)
+    require_below_shear_limit("k", shown, f_m, n_modes, rod)
     pinned = _lowest(sorted_spectrum(forces, np.arange(1, n_terms + 1)), n_modes)
     if ends == "pinned":
         return pinned
