@@ -122,7 +122,9 @@ class MatrixSpec:
     the first: a square). For a block, ``radius_m`` is set to the inscribed half-width min(W_y, W_z)
     (what the a-priori estimates read as R). ``rod_offset_m``: eccentricity e of the rod's centre
     from the matrix axis, along +y (0 <= e < W_y - a, the cylinder's W_y being R). The concentric
-    cylinder is the axisymmetric scene of the harmonic and Winkler models; every other needs model 3d."""
+    cylinder is the axisymmetric scene of the harmonic and Winkler models; every other needs model 3d.
+    ``rod_positions_m``: the centres ((y, z), ...) in m of 1..MAX_RODS parallel rods instead of one rod
+    at (e, 0) (all alike, each with its own ends; meshed by an extruded triangulated section)."""
 
     radius_m: float = 0.01
     poisson: float = 0.495
@@ -130,6 +132,7 @@ class MatrixSpec:
     shape: str = "cylinder"
     block_half_width_m: float | None = None
     block_half_width_z_m: float | None = None
+    rod_positions_m: tuple | None = None
 
     def __post_init__(self):
         require_length_m("matrix_radius_m", self.radius_m)
@@ -139,6 +142,11 @@ class MatrixSpec:
         except ParameterError:
             raise ParameterError("rod_offset_m", self.rod_offset_m, "a length in [0, matrix_radius_m - rod_radius_m) "
                                  "m (the eccentricity of the rod's centre from the matrix axis)") from None
+        if self.rod_positions_m is not None:
+            object.__setattr__(self, "rod_positions_m", _rod_positions(self.rod_positions_m))
+            if self.rod_offset_m != 0.0:
+                raise ParameterError("rod_offset_m", self.rod_offset_m, "0 with rod_positions_m (give every rod's "
+                                     "centre there)")
         if self.shape not in MATRIX_SHAPES:
             raise ParameterError("matrix_shape", self.shape, "one of " + ", ".join(MATRIX_SHAPES))
         if self.shape == "cylinder":
@@ -162,32 +170,79 @@ class MatrixSpec:
         return self.radius_m, self.radius_m
 
     @property
+    def rod_centres_m(self) -> tuple:
+        """((y, z), ...) of every rod: ``rod_positions_m``, else the one rod at (e, 0)."""
+        return self.rod_positions_m if self.rod_positions_m is not None else ((self.rod_offset_m, 0.0),)
+
+    @property
     def axisymmetric(self) -> bool:
         """True for the concentric cylinder (the scene the harmonic and Winkler models solve)."""
-        return self.shape == "cylinder" and self.rod_offset_m == 0.0
+        return self.shape == "cylinder" and self.rod_offset_m == 0.0 and self.rod_positions_m is None
 
     @property
     def quarter_turn_symmetric(self) -> bool:
         """True when a 90-degree turn about the rod maps the scene onto itself (concentric cylinder,
         centred square block): every lateral mode then comes as a degenerate y/z pair."""
         w_y, w_z = self.half_widths_m
-        return self.rod_offset_m == 0.0 and w_y == w_z
+        return self.rod_offset_m == 0.0 and w_y == w_z and self.rod_positions_m is None
 
     def wall_gap_m(self, rod: RodSpec) -> float:
-        """The thinnest matrix wall between the rod's surface and the outer surface."""
+        """The thinnest matrix wall between a rod's surface and the outer surface."""
         w_y, w_z = self.half_widths_m
-        return min(w_y - self.rod_offset_m, w_z) - rod.radius_m
+        if self.shape == "cylinder":
+            return min(self.radius_m - math.hypot(y, z) for y, z in self.rod_centres_m) - rod.radius_m
+        return min(min(w_y - abs(y), w_z - abs(z)) for y, z in self.rod_centres_m) - rod.radius_m
 
     def check_contains(self, rod: RodSpec) -> None:
-        """The rod must fit inside the matrix: a < R (a < W_z for a block), and e + a < W_y."""
+        """The rod must fit inside the matrix: a < R (a < W_z for a block), and e + a < W_y; several
+        rods each inside and apart (centre distance > 2 a)."""
         if rod.radius_m >= self.radius_m:
             raise ParameterError("rod_radius_m", rod.radius_m, f"< matrix_radius_m = {self.radius_m}")
+        if self.rod_positions_m is not None:
+            self._check_positions(rod)
+            return
         w_y = self.half_widths_m[0]
         if self.rod_offset_m + rod.radius_m >= w_y:
             what, symbol = ("radius", "R") if self.shape == "cylinder" else ("half-width", "W_y")
             raise ParameterError("rod_offset_m", self.rod_offset_m, f"in [0, {w_y - rod.radius_m:.6g}) m "
                                  f"(e + a < {symbol}: the rod of radius a = {rod.radius_m:g} m must lie inside "
                                  f"the matrix of {what} {symbol} = {w_y:g} m)")
+
+
+    def _check_positions(self, rod: RodSpec) -> None:
+        """Every rod of ``rod_positions_m`` inside the matrix, no two touching."""
+        a, centres = rod.radius_m, self.rod_centres_m
+        for k, (y, z) in enumerate(centres):
+            if self.shape == "cylinder":
+                inside, where = math.hypot(y, z) + a < self.radius_m, f"|(y, z)| + a < R = {self.radius_m:g} m"
+            else:
+                w_y, w_z = self.half_widths_m
+                inside, where = abs(y) + a < w_y and abs(z) + a < w_z, f"|y| + a < {w_y:g} m, |z| + a < {w_z:g} m"
+            if not inside:
+                raise ParameterError("rod_positions_m", [list(c) for c in centres], f"rod centres inside the matrix "
+                                     f"({where}, a = {a:g} m; rod {k} is not)")
+            for j, (y2, z2) in enumerate(centres[:k]):
+                if math.hypot(y - y2, z - z2) <= 2 * a:
+                    raise ParameterError("rod_positions_m", [list(c) for c in centres], f"rods apart (centre "
+                                         f"distance > 2 a = {2 * a:g} m; rods {j} and {k} touch or overlap)")
+
+
+#: most rods of one scene (the condensed foundation is dense on 4 n_rod_elements dofs per rod)
+MAX_RODS = 8
+
+
+def _rod_positions(value) -> tuple:
+    """``value`` as ((y, z), ...) of 1..MAX_RODS finite pairs (ParameterError otherwise)."""
+    allowed = f"a list of 1..{MAX_RODS} rod centres [y, z] in m, e.g. [[-0.02, 0], [0.02, 0]]"
+    try:
+        pairs = tuple((float(y), float(z)) for y, z in value)
+    except (TypeError, ValueError):
+        raise ParameterError("rod_positions_m", value, allowed) from None
+    flat = [v for p in value for v in p]
+    if not 1 <= len(pairs) <= MAX_RODS or any(isinstance(v, (str, bytes, bool)) for v in flat) or not all(
+            math.isfinite(v) for p in pairs for v in p):
+        raise ParameterError("rod_positions_m", value, allowed)
+    return pairs
 
 
 def matrix_youngs_modulus_pa(eta, rod: RodSpec):

@@ -122,6 +122,9 @@ def check_scene(name: str, geometry: Geometry) -> None:
     if matrix.shape != "cylinder":
         raise ParameterError("matrix_shape", matrix.shape, f"cylinder for model {name} (it solves the concentric, "
                              "axisymmetric scene; a block needs model 3d)")
+    if matrix.rod_positions_m is not None:
+        raise ParameterError("rod_positions_m", [list(c) for c in matrix.rod_positions_m], f"unset for model {name} "
+                             "(it solves one concentric rod; rods at given positions need model 3d)")
     if matrix.rod_offset_m != 0.0:
         raise ParameterError("rod_offset_m", matrix.rod_offset_m, f"0 for model {name} (it solves the concentric, "
                              "axisymmetric scene; an off-axis rod needs model 3d)")

@@ -180,8 +180,9 @@ class StudySpec:
             matrix.check_contains(self.rod)
             if case.model in AXISYMMETRIC_MODELS and not matrix.axisymmetric:
                 raise ParameterError(f"case.{index}.model", case.model, "3d for this scene (matrix.rod_offset_m = "
-                                     f"{matrix.rod_offset_m:g} m, matrix.shape = {matrix.shape}; the harmonic and "
-                                     "Winkler models solve the concentric cylinder only)")
+                                     f"{matrix.rod_offset_m:g} m, matrix.shape = {matrix.shape}, "
+                                     f"{len(matrix.rod_centres_m)} rod(s); the harmonic and Winkler models solve "
+                                     "the concentric cylinder only)")
         _refuse_duplicate_cases(self.cases)
         total = len(self.ends) * sum(len(self.eta_values(c)) for c in self.cases)
         if total > MAX_POINTS:
@@ -210,7 +211,7 @@ class StudySpec:
 #: left out of point ids at that default, so the rows of earlier runs keep their ids (the stored
 #: study.json names every field: the report rebuilds the specs from it)
 _LATER_FIELDS = {"rod_theory": "euler-bernoulli", "rod_offset_m": 0.0, "shape": "cylinder", "block_half_width_m": None,
-                 "block_half_width_z_m": None}
+                 "block_half_width_z_m": None, "rod_positions_m": None}
 
 
 def _key_fields(spec) -> dict:

@@ -1,8 +1,9 @@
-"""Scenes of issue 16 (docs/scenes.md): the off-axis rod; study cases choosing the rod theory.
+"""Scenes of issue 16 (docs/scenes.md): the off-axis rod, the rectangular block, several rods; study
+cases choosing the rod theory.
 
 Each expected value names its source beside it. The 3D cases run on one small structured mesh family
 (10 rod elements, eta = 1e4, critical n = 3; ~23k dofs, ~10 s a preparation here), so the fast part
-of this file is three preparations.
+of this file is six preparations (the slow ones check convergence and the far-apart limit).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ ETA = 1e4
 OFFSETS_M = (0.0, RADIUS_M / 16, RADIUS_M / 8)
 
 
-def small_spec(matrix: MatrixSpec):
+def small_spec(matrix: MatrixSpec, grading: float = 2.0):
     """10 rod elements (h = L/10: n = 3 spans 3.3 elements, a-priori error < 0.1 %), far field L/10
     (times R / 1 cm beyond R = 1 cm, as :func:`~fem_rodmatrix.fem.solid3d.mesh_spec_3d` scales it)."""
     from fem_rodmatrix.fem.solid3d import mesh_spec_3d
@@ -32,7 +33,7 @@ def small_spec(matrix: MatrixSpec):
     h = ROD.length_m / 10
     far = h * max(1.0, matrix.radius_m / RADIUS_M)
     return mesh_spec_3d("coarse", "surface", matrix, rod_element_size_m=h, far_field_size_m=far, n_max=3,
-                        elements_per_half_wavelength=3)
+                        elements_per_half_wavelength=3, grading=grading)
 
 
 @pytest.fixture(scope="module")
@@ -258,3 +259,73 @@ def test_large_block_converges_to_the_unbounded_foundation():
     assert all(x > 0 for x in excess), excess  # a fixed outer face only stiffens
     assert excess[0] > excess[1] > excess[2], excess
     assert excess[2] < 3e-3, excess
+
+
+# -- several rods -------------------------------------------------------------------------------------
+def rods_result(positions, radius_m: float, grading: float = 2.0, n_modes: int = 4):
+    """Rods at ``positions`` in a cylinder (sleeve, sliding ends, ETA, pinned) on the small family."""
+    from fem_rodmatrix.fem.solid3d import Solid3DModel
+
+    matrix = MatrixSpec(radius_m=radius_m, rod_positions_m=positions)
+    case = BucklingCase(eta=ETA, matrix=matrix)
+    return Solid3DModel(case, small_spec(matrix, grading)).solve(ETA, "pinned", n_modes=n_modes)
+
+
+@pytest.mark.parametrize("matrix, allowed", [
+    (dict(rod_positions_m=[[0.0, 0.0], [1e-4, 0.0]]), r"rods apart \(centre distance > 2 a = 0.000203 m; rods 0 and 1"),
+    (dict(rod_positions_m=[[0.0099, 0.0]]), r"rod centres inside the matrix \(\|\(y, z\)\| \+ a < R = 0.01 m"),
+    (dict(rod_positions_m=[[0.0, 0.0]] * 9), r"a list of 1..8 rod centres"),
+    (dict(rod_positions_m=[[0.0, "a"]]), r"a list of 1..8 rod centres"),
+    (dict(rod_positions_m=[[0.0, float("inf")]]), r"a list of 1..8 rod centres"),
+    (dict(rod_positions_m=[[0.002, 0.0]], rod_offset_m=0.001), r"0 with rod_positions_m"),
+])
+def test_rod_position_refusals(matrix, allowed):
+    with pytest.raises(ParameterError, match=allowed):
+        Geometry(matrix=MatrixSpec(**matrix))
+
+
+def test_rod_position_refusals_on_the_command_line(capsys):
+    two = "--rod-positions-m=-0.002,0;0.002,0"
+    for argv, message in (([two, "--model", "axisym"], "invalid rod_positions_m = [[-0.002, 0.0], [0.002, 0.0]]: "
+                           "allowed unset for model axisym"),
+                          (["--rod-positions-m", "0.001"], "invalid rod_positions_m = '0.001': allowed rod centres Y,Z"),
+                          ([two, "--model", "3d", "--coupling", "line"], "several rods")):
+        assert main(["buckle", "--eta", "1e4", *argv]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and message in err, err
+
+
+def test_close_pair_buckles_in_phase_first():
+    """Two rods 10 a apart (centres at +-5 a on y): the mirror y -> -y maps each rod onto the other,
+    so every mode moves both alike, in phase or in opposition (amplitude ratio and |correlation|
+    1 to the mesh's asymmetry: measured >= 0.998 and >= 0.99997; 1e-2 and 1e-3 allowed). The lowest
+    modes are in phase, the first in opposition well above (measured f_cr 16.39 along y, 17.62
+    across; opposition from 25.97): moving together the rods share the matrix between them, which
+    lowers the foundation per rod, below the single concentric rod's f_cr (harmonic model, 20.31)."""
+    spacing = 10 * ROD.radius_m
+    result = rods_result([[-spacing / 2, 0.0], [spacing / 2, 0.0]], RADIUS_M, n_modes=8)
+    mesh = dict(result.mesh)
+    for amplitudes, correlations in zip(mesh["mode_rod_amplitudes"], mesh["mode_rod_correlations"]):
+        assert min(amplitudes) > 0.99 and min(abs(c) for c in correlations) > 0.999
+    phases = [np.sign(min(c)) for c in mesh["mode_rod_correlations"]]
+    assert phases[:2] == [1.0, 1.0] and -1.0 in phases, phases
+    assert result.modes[0].plane == "y" and result.modes[1].plane == "z"
+    assert result.f_cr < harmonic_f_cr(RADIUS_M, "sleeve")
+
+
+@pytest.mark.slow
+def test_rods_far_apart_recover_the_single_rod():
+    """Rods at y = +-L/2 (spacing L, qd = 3 pi ~ 9.4 for the critical n = 3) in a sleeve of R = 2L:
+    their interaction ~exp(-qd) is negligible, so the four n = 3 modes (two planes, in phase and in
+    opposition) must be the single rod's at (L/2, 0) on the same mesh family (each rod's O-grid the
+    same): measured within 6e-5 of it and within 1.1e-4 of each other (grading 1.5: at 2.0 the
+    triangulated far field differs by ~1e-3 between the two meshes); 1e-3 allowed (issue 16)."""
+    half = ROD.length_m / 2
+    pair = rods_result([[-half, 0.0], [half, 0.0]], 2 * ROD.length_m, grading=1.5)
+    single = rods_result([[half, 0.0]], 2 * ROD.length_m, grading=1.5)
+    f_pair = sorted(m.f for m in pair.modes if m.n == 3)
+    f_single = [m.f for m in single.modes if m.n == 3]
+    assert len(f_pair) == 4 and len(f_single) == 2
+    for f in f_pair:
+        assert min(abs(f / g - 1.0) for g in f_single) < 1e-3, (f_pair, f_single)
+    assert f_pair[-1] / f_pair[0] - 1.0 < 1e-3

@@ -199,17 +199,32 @@ def format_result(result) -> str:
         + (f" {'angle_deg':>9}" if angles else ""),
     ]
     if angles:
-        widths = mesh.get("block_half_widths_m")
+        widths, centres = mesh.get("block_half_widths_m"), result.matrix.rod_positions_m
         shape = f"block {2 * widths[0]:g} x {2 * widths[1]:g} m (y x z)" if widths else "cylinder"
-        lines.insert(1, f"scene: {shape}, rod offset e = {mesh['rod_offset_m']:g} m along +y; angle_deg = angle of "
-                     "the mode's deflection to +y (0 along it, 90 across it)")
+        where = (f"rods at (y, z) = {'; '.join(f'({y:g}, {z:g})' for y, z in centres)} m" if centres
+                 else f"rod offset e = {mesh['rod_offset_m']:g} m along +y")
+        lines.insert(1, f"scene: {shape}, {where}; angle_deg = angle of the mode's deflection to +y (0 along it, 90 "
+                     "across it)")
+    rods = _rod_columns(mesh)
+    if rods:
+        lines[-1] += "  rods (amplitude, - in opposition)"
     for k, m in enumerate(result.modes):
         lines.append(f"{m.f:12.6f} {m.n:3d} {m.plane:>5} {m.kind:>6} {m.symmetry:>13} {m.participation:13.3e}"
-                     + (f" {angles[k]:9.2f}" if angles else ""))
+                     + (f" {angles[k]:9.2f}" if angles else "") + (f"  {rods[k]}" if rods else ""))
     if result.k_eff:
         lines += ["", f"{'n':>3} {'k_eff':>12} {'K_eff/G_m':>10}"]
         lines += [f"{k.n:3d} {k.k:12.4f} {k.K_over_G:10.5f}" for k in result.k_eff[:10]]
     return "\n".join(lines)
+
+
+def _rod_columns(mesh: dict) -> list[str]:
+    """Several rods: per mode, each rod's amplitude (over the largest) signed by its phase with the
+    most deflected rod (``+1.00 -0.98``: the two move alike in opposition); [] for one rod."""
+    amplitudes, correlations = mesh.get("mode_rod_amplitudes"), mesh.get("mode_rod_correlations")
+    if not amplitudes:
+        return []
+    return [" ".join(f"{a if c >= 0 else -a:+.2f}" for a, c in zip(amp, cor))
+            for amp, cor in zip(amplitudes, correlations)]
 
 
 def _fmt(x) -> str:

@@ -85,13 +85,29 @@ def rod_matrix_from_args(args) -> tuple[RodSpec, MatrixSpec]:
     rod = RodSpec(args.rod_youngs_modulus_pa, args.rod_radius_m, args.length_m,
                   getattr(args, "rod_poisson", _ROD_DEFAULTS.poisson))
     scene = {name: getattr(args, name) for name in _SCENE_FIELDS if hasattr(args, name)}
+    if scene.get("rod_positions_m") is not None:
+        scene["rod_positions_m"] = [_position_pair(text) for text in scene["rod_positions_m"].split(";")]
     matrix = MatrixSpec(args.matrix_radius_m, args.matrix_poisson, **scene)
     matrix.check_contains(rod)
     return rod, matrix
 
 
 #: MatrixSpec fields set by :func:`add_scene_options` (the option ``--matrix-shape`` sets ``shape``)
-_SCENE_FIELDS = ("rod_offset_m", "shape", "block_half_width_m", "block_half_width_z_m")
+_SCENE_FIELDS = ("rod_offset_m", "shape", "block_half_width_m", "block_half_width_z_m", "rod_positions_m")
+
+
+def _position_pair(text: str) -> tuple[float, float]:
+    """``"Y,Z"`` (one entry of ``--rod-positions-m``) as a pair of floats."""
+    from ..errors import ParameterError
+
+    parts = text.split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        return float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ParameterError("rod_positions_m", text, "rod centres Y,Z in m separated by ';', e.g. "
+                             "--rod-positions-m='-0.02,0;0.02,0'") from None
 
 
 def add_scene_options(parser) -> None:
@@ -111,6 +127,10 @@ def add_scene_options(parser) -> None:
                        "(default: --matrix-radius-m)")
     group.add_argument("--block-half-width-z-m", type=float, metavar="M", help="block: half-width W_z along z, in m "
                        "(default: W_y, a square block)")
+    group.add_argument("--rod-positions-m", metavar="Y,Z;...", help="several parallel rods (1..8, alike, each with "
+                       "its own ends) centred at these (y, z) in m, e.g. --rod-positions-m='-0.02,0;0.02,0' (the = keeps a "
+                       "leading minus from reading as an option); the modes say which rods move and whether in phase "
+                       "(mesh: an O-grid around each rod in a triangulated section)")
 
 
 #: largest 3D mesh accepted, in P2 displacement dofs. Measured peak memory (docs/benchmarks.md): the
@@ -129,7 +149,9 @@ def check_3d_mesh_budget(rod, matrix, spec, parameter: str = "rod_element_size_m
     from ..mesh.spec import estimate_tet_count, resolve_sizes
 
     sizes = resolve_sizes(rod, matrix, spec, warn=False)
-    if spec.variant in ("surface-hex", "surface-prismtet"):
+    if sizes.rod_centres:  # one O-grid annulus per rod, about as many dofs again in the triangulated rest
+        dofs = 2 * len(sizes.rod_centres) * 25.5 * sizes.axial_layers * sizes.radial_layers * spec.elements_around_hole
+    elif spec.variant in ("surface-hex", "surface-prismtet"):
         dofs = 25.5 * sizes.axial_layers * sizes.radial_layers * spec.elements_around_hole
     else:  # tetrahedra: ~4.6 P2 dofs per cell (meshes/README.md)
         dofs = 4.6 * estimate_tet_count(sizes.hole_radius, sizes.outer_radius, sizes.size_at_rod, sizes.grading,
@@ -169,7 +191,7 @@ def precheck_resolution(rod, matrix, eta: float, ends: str, matrix_ends: str, n_
         return
     n_cr = critical_n_estimate(eta, rod, matrix)
     boundary = winkler_balance_n(eta, rod, matrix) if (ends != "pinned" or matrix_ends != "sliding") else None
-    gap_m = matrix.radius_m - matrix.rod_offset_m - rod.radius_m  # the thinnest matrix wall beside the rod
+    gap_m = matrix.wall_gap_m(rod)  # the thinnest matrix wall beside a rod
     check_resolution([1.0 / n_axial], [n_cr], boundary_n=boundary, poisson=matrix.poisson, length_m=rod.length_m,
                      gap_over_l=gap_m / rod.length_m)
     if n_r is not None:

@@ -59,12 +59,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..core import Blocks, OuterForms, PreparedModel
+from ..core.envelope import Attempt
 from ..core.prepared import BASES, Solution, ritz_basis  # noqa: F401  (ritz_basis: part of this module's API)
 from ..core.stages import max_time, report_stage
 from ..errors import ParameterError, require_choice
 from ..mesh.groups import Group
 from ..mesh.spec import MeshSpec
-from ..result import BucklingResult
+from ..result import BucklingResult, mode_records
 from ..rod.beam import HermiteBeam, two_planes
 from ..solve.case import AXIAL, LATERAL, BucklingCase, Geometry, SolverSpec, as_geometry, constrained_faces
 
@@ -139,7 +140,6 @@ class Solid3DDiscretisation:
     """
 
     name = MODEL
-    planes = 2
     refuses_full_at_zero_eta = True
 
     def __init__(self, geometry: Geometry, mesh: MeshSpec | None = None, *, formulation: str = "mixed",
@@ -168,8 +168,12 @@ class Solid3DDiscretisation:
         self._mesh_and_assembly(fem_compat, mesh_data, use_cache)
         t0 = time.perf_counter()
         self.beam = HermiteBeam(beam_nodes(self.mesh_data))
-        self.k_rod = two_planes(self.beam.stiffness())
-        self.k_g = two_planes(self.beam.geometric_stiffness())
+        #: rod centres (y, z) / L; rod k's dofs are [w_y | w_z] at 2 k n_b .. 2 (k + 1) n_b
+        self.rod_centres = np.array(geometry.matrix.rod_centres_m) / geometry.rod.length_m
+        self.n_rods = len(self.rod_centres)
+        self.planes = 2 * self.n_rods  # two lateral planes per rod
+        self.k_rod = sp.block_diag([two_planes(self.beam.stiffness())] * self.n_rods, format="csr")
+        self.k_g = sp.block_diag([two_planes(self.beam.geometric_stiffness())] * self.n_rods, format="csr")
         self.n_rod_dofs = self.k_rod.shape[0]
         self._locate(fem_compat)
         self.outer_evaluation, outer_rows = self._outer_lateral_rows()
@@ -203,18 +207,10 @@ class Solid3DDiscretisation:
         rows, tied, fixed = [], [], []
         if self.coupling == "surface":
             holes = np.asarray(mesh_data.hole_facets, dtype=np.int32)
-            y_c = mesh_data.sizes.hole_centre_y
             for c in (X_, Y_, Z_):
                 dofs, xyz = fem_compat.component_dofs(self.space, self.mixed, c, fdim, holes)
-                x = np.clip(xyz[:, 0], 0.0, 1.0)
                 tied.append(dofs)
-                if c == X_:  # u_x = -((y - y_c) w_y' + z w_z'), about the rod's own centre (y_c, 0)
-                    p1 = self.beam.interpolation_matrix(x, 1)
-                    rows.append(sp.hstack([-sp.diags(xyz[:, 1] - y_c) @ p1, -sp.diags(xyz[:, 2]) @ p1]))
-                else:
-                    p0 = self.beam.interpolation_matrix(x, 0)
-                    z = sp.csr_matrix(p0.shape)
-                    rows.append(sp.hstack([p0, z] if c == Y_ else [z, p0]))
+                rows.append(self._surface_tie(c, xyz))
         else:
             edges = np.asarray(mesh_data.rod_edges, dtype=np.int32)
             for c in (Y_, Z_):
@@ -226,6 +222,32 @@ class Solid3DDiscretisation:
             axial, _ = fem_compat.component_dofs(self.space, self.mixed, X_, 1, edges)
             fixed.append(axial)  # u_x = 0 on the axis
         return tied, rows, fixed
+
+    def _surface_tie(self, c: int, xyz: np.ndarray) -> sp.csr_matrix:
+        """Rows of T for hole dofs of component ``c`` at ``xyz``: each follows the rigid section of
+        the rod whose centre (y_k, z_k) is nearest, ``u_y = w_y(x)``, ``u_z = w_z(x)``,
+        ``u_x = -((y - y_k) w_y'(x) + (z - z_k) w_z'(x))`` (plane sections about the rod's own axis)."""
+        nb = self.beam.ndofs
+        x = np.clip(xyz[:, 0], 0.0, 1.0)
+        rod = np.argmin(np.linalg.norm(xyz[:, None, 1:] - self.rod_centres[None], axis=2), axis=1)
+        if c == X_:
+            p1 = self.beam.interpolation_matrix(x, 1)
+            y_rel, z_rel = (xyz[:, 1:] - self.rod_centres[rod]).T
+            planes = (-sp.diags(y_rel) @ p1, -sp.diags(z_rel) @ p1)
+        else:
+            p0 = self.beam.interpolation_matrix(x, 0)
+            zero = sp.csr_matrix(p0.shape)
+            planes = (p0, zero) if c == Y_ else (zero, p0)
+        blocks = []
+        for k in range(self.n_rods):  # rows of rod k's dofs only
+            mask = sp.diags((rod == k).astype(float))
+            blocks += [mask @ planes[0], mask @ planes[1]]
+        return sp.hstack(blocks).tocsr() if blocks else sp.csr_matrix((xyz.shape[0], 2 * nb * self.n_rods))
+
+    def rod_block(self, q: np.ndarray, k: int) -> np.ndarray:
+        """Rod k's rows ``[w_y | w_z]`` of rod-dof vectors ``q`` (rows: all rods' dofs)."""
+        nb = self.beam.ndofs
+        return q[2 * nb * k:2 * nb * (k + 1)]
 
     def _locate(self, fem_compat) -> None:
         from mpi4py import MPI
@@ -330,6 +352,33 @@ class Solid3DDiscretisation:
         theta = np.degrees(0.5 * np.arctan2(2.0 * myz, myy - mzz))
         return [float(t) for t in np.abs(theta)]
 
+    def _rod_gram(self) -> np.ndarray:
+        """K_G of one rod's two planes (dense): the norm ``int |w'|^2`` of its deflection."""
+        return self.beam.cached("K_G_two_planes", lambda: two_planes(self.beam.geometric_stiffness()).toarray())
+
+    def rod_amplitudes(self, q: np.ndarray) -> np.ndarray:
+        """(rods, m): each rod's ``sqrt(int |w_k'|^2)`` in every column of ``q``."""
+        g = self._rod_gram()
+        return np.sqrt([np.einsum("ij,ij->j", self.rod_block(q, k), g @ self.rod_block(q, k))
+                        for k in range(self.n_rods)])
+
+    def dominant_blocks(self, q: np.ndarray) -> np.ndarray:
+        """(2 n_b, m): per column of ``q``, the ``[w_y | w_z]`` dofs of its most deflected rod."""
+        top = np.argmax(self.rod_amplitudes(q), axis=0)
+        return np.column_stack([self.rod_block(q, k)[:, j] for j, k in enumerate(top)]) if q.shape[1] else q[:0]
+
+    def rod_correlations(self, q: np.ndarray) -> np.ndarray:
+        r"""(rods, m): ``<w_k, w_top> / (|w_k| |w_top|)`` in the K_G inner product (both planes), w_top
+        the column's most deflected rod: +1 in phase, -1 in opposition."""
+        g, top = self._rod_gram(), self.dominant_blocks(q)
+        norm_top = np.sqrt(np.einsum("ij,ij->j", top, g @ top))
+        out = []
+        for k in range(self.n_rods):
+            block = self.rod_block(q, k)
+            norm = np.sqrt(np.einsum("ij,ij->j", block, g @ block))
+            out.append(np.einsum("ij,ij->j", block, g @ top) / np.maximum(norm * norm_top, np.finfo(float).tiny))
+        return np.array(out)
+
     # -- fields and participation ----------------------------------------------------------------
     def full_field(self, q: np.ndarray, u_free_local: np.ndarray) -> np.ndarray:
         """Owned dof values of the whole FE space (local ordering) from rod dofs q and this rank's
@@ -340,18 +389,21 @@ class Solid3DDiscretisation:
         return u
 
     def _outer_lateral_rows(self) -> tuple[sp.csr_matrix, np.ndarray]:
-        """``(W, rows)``: W (sparse, n_outer_free x n_rod_dofs) evaluates the rod deflection at this
-        rank's free outer-surface lateral dofs (u_y from the y plane, u_z from the z plane), ``rows``
+        """``(W, rows)``: W (sparse, n_outer_free x n_rod_dofs) evaluates the rod deflection (several
+        rods: their mean) at this rank's free outer-surface lateral dofs (u_y from the y plane, u_z from
+        the z plane), ``rows``
         are those dofs' positions among the free dofs (rows of K_ff; end-face corners may be held)."""
         nb = self.beam.ndofs
         pos = np.full(self.n_owned, -1, dtype=np.int64)
         pos[self.part.free] = np.arange(self.part.free.size)
         rows_w, free_pos = [], []
-        for c, cols in ((Y_, slice(0, nb)), (Z_, slice(nb, 2 * nb))):
+        for c, plane in ((Y_, 0), (Z_, 1)):
             dofs, xyz = self.dofs_on[Group.OUTER, c]
             p0 = self.beam.interpolation_matrix(np.clip(xyz[:, 0], 0, 1), 0) if dofs.size else sp.csr_matrix((0, nb))
             w = sp.lil_matrix((dofs.size, self.n_rod_dofs))
-            w[:, cols] = p0
+            for k in range(self.n_rods):  # several rods: their mean deflection
+                start = 2 * nb * k + plane * nb
+                w[:, start:start + nb] = p0 / self.n_rods
             rows_w.append(w.tocsr())
             free_pos.append(pos[dofs])
         w, fp = sp.vstack(rows_w).tocsr(), np.concatenate(free_pos)
@@ -371,13 +423,14 @@ class Solid3DDiscretisation:
         r"""Outer-surface lateral displacement relative to the rod's: the least-squares factor
         ``alpha = sum_i u_lat(X_i) . w(x_i) / sum_i |w(x_i)|^2`` over the outer-surface dofs (its
         rigid co-motion with the rod; ``|alpha| ~ 1`` for whole-column bending, ~ exp(-q (R - a))
-        for local modes). ``field``: this rank's owned dofs. Collective."""
+        for local modes; several rods: w is their mean deflection). ``field``: this rank's owned dofs.
+        Collective."""
         from mpi4py import MPI
 
         dy, xy = self.dofs_on[Group.OUTER, Y_]
         dz, xz = self.dofs_on[Group.OUTER, Z_]
         nb = self.beam.ndofs
-        q = np.asarray(q)
+        q = np.mean([self.rod_block(np.asarray(q), k) for k in range(self.n_rods)], axis=0)
         wy = self.beam.evaluate(q[:nb], np.clip(xy[:, 0], 0, 1)) if dy.size else np.zeros(0)
         wz = self.beam.evaluate(q[nb:], np.clip(xz[:, 0], 0, 1)) if dz.size else np.zeros(0)
         num = float(field[dy] @ wy + field[dz] @ wz)
@@ -411,7 +464,8 @@ class Solid3DDiscretisation:
 
     def write_modes(self, directory, result: BucklingResult, picks: list) -> list[Path]:
         """The picked modes as VTK in metres (:mod:`fem_rodmatrix.post.vtk_files`: the matrix at full
-        P2/Q2 resolution, the rod axis, ``modes.pvd``). Collective; rank 0 writes, returns the paths."""
+        P2/Q2 resolution, the rod axes at their centres, ``modes.pvd``). Collective; rank 0 writes,
+        returns the paths."""
         from ..dolfinx_compat import fem3d as fem_compat
         from ..dolfinx_compat.mesh_io import function_vtk_piece
         from ..post import vtk_files as vf
@@ -421,18 +475,40 @@ class Solid3DDiscretisation:
         nb, length = self.beam.ndofs, self.geometry.rod.length_m
         written = []  # gather every mode first (collective), then rank 0 writes
         for k, (mode, q, field) in enumerate(picks):
-            wy, wz = self.beam.evaluate(q[:nb], x), self.beam.evaluate(q[nb:], x)
-            scale = 1.0 / max(np.max(np.hypot(wy, wz)), np.finfo(float).tiny)  # unit peak rod deflection
+            w = np.array([[self.beam.evaluate(self.rod_block(q, r)[p * nb:(p + 1) * nb], x) for p in (0, 1)]
+                          for r in range(self.n_rods)])  # (rods, 2, points)
+            scale = 1.0 / max(np.max(np.hypot(w[:, 0], w[:, 1])), np.finfo(float).tiny)  # unit peak deflection
             u = fem_compat.displacement_function(self.space, self.mixed, field * scale)
             piece = vf.gather_pieces(self.comm, *function_vtk_piece(u))
-            written.append((piece, wy * scale, wz * scale, vf.mode_field_data(result, mode, k)))
+            written.append((piece, w * scale, vf.mode_field_data(result, mode, k)))
         if self.comm.rank != 0:
             return []
         paths = []
-        for k, ((pts, conn, offs, types, vals), wy, wz, meta) in enumerate(written):
+        for k, ((pts, conn, offs, types, vals), w, meta) in enumerate(written):
             paths.append(vf.write_matrix(out / vf.matrix_name(k), pts * length, conn, offs, types, vals, meta))
-            paths.append(vf.write_rod(out / vf.rod_name(k), x * length, wy, wz, meta))
-        return paths + [vf.write_collection(out, [w[3] for w in written])]
+            if self.geometry.matrix.axisymmetric:
+                paths.append(vf.write_rod(out / vf.rod_name(k), x * length, w[0, 0], w[0, 1], meta))
+            else:
+                paths.append(write_rods(out / vf.rod_name(k), x * length, self.rod_centres * length, w, meta))
+        return paths + [vf.write_collection(out, [w[2] for w in written])]
+
+
+def write_rods(path, x_m: np.ndarray, centres_m: np.ndarray, w: np.ndarray, field_data: dict) -> Path:
+    """Every rod's axis as line segments at its centre (y_k, z_k), displacement (0, w_y, w_z) (the
+    scene's counterpart of :func:`fem_rodmatrix.post.vtk_files.write_rod`, which draws one rod on the
+    x axis); ``w``: (rods, 2, points)."""
+    from ..atomic import write_text
+    from ..post import vtk_files as vf
+
+    n = x_m.size
+    points = np.vstack([np.column_stack([x_m, np.full(n, y), np.full(n, z)]) for y, z in centres_m])
+    disp = np.vstack([np.column_stack([np.zeros(n), wy, wz]) for wy, wz in w])
+    conn = np.concatenate([np.column_stack([np.arange(n - 1), np.arange(1, n)]).ravel() + r * n
+                           for r in range(len(centres_m))])
+    segments = len(centres_m) * (n - 1)
+    text = vf.vtu_text(points, conn, 2 * np.arange(1, segments + 1), np.full(segments, vf.VTK_LINE),
+                       {vf.DISPLACEMENT: disp}, {**field_data, "part": "rod"})
+    return write_text(path, text, "vtk")
 
 
 def prepare_model(case: Geometry | BucklingCase, mesh: MeshSpec | None = None, *, formulation: str = "mixed",
@@ -450,10 +526,32 @@ def prepare_model(case: Geometry | BucklingCase, mesh: MeshSpec | None = None, *
 
 
 class Solid3DPrepared(PreparedModel):
-    """A prepared 3D model whose results of a scene without y/z twins (off-axis rod, rectangular
-    block) also give each mode's plane: ``mesh["mode_plane_angles_deg"]`` (one per reported mode, in
-    their order; :meth:`Solid3DDiscretisation.mode_plane_angles_deg`: 0 = deflecting along +y, the
-    offset direction and the block's W_y axis, 90 = along z)."""
+    """A prepared 3D model whose results of a scene without y/z twins (off-axis rod, block, several
+    rods) also say, per reported mode (in their order), in ``mesh``:
+
+    * ``mode_plane_angles_deg``: the plane of the (most deflected) rod's deflection,
+      :meth:`Solid3DDiscretisation.mode_plane_angles_deg` (0 = along +y: the offset direction, the
+      block's W_y axis; 90 = along z);
+    * several rods: ``mode_rod_amplitudes`` (each rod's K_G norm over the largest) and
+      ``mode_rod_correlations`` (:meth:`Solid3DDiscretisation.rod_correlations`: +1 in phase with the
+      most deflected rod, -1 in opposition, ~0 for a rod that does not move with it).
+
+    Several rods are labelled (n, plane, symmetry) by their most deflected rod."""
+
+    def _attempt(self, eta, ends, n_pairs, method, threshold) -> Attempt:
+        d = self.discretisation
+        if d.n_rods == 1:
+            return super()._attempt(eta, ends, n_pairs, method, threshold)
+        values, q, residuals, fields = self.eigenpairs(eta, ends, n_pairs, method)
+        if eta == 0:  # the matrix carries no load (as the one-rod labelling)
+            part = np.full(q.shape[1], np.nan)
+        elif fields is None:
+            part = self.participation_condensed(q)
+        else:
+            part = np.array([self.participation(q[:, j], fields[j]) for j in range(q.shape[1])])
+        modes = mode_records(self.beam, ends, values / np.pi**2, d.dominant_blocks(q), part, residuals, planes=2,
+                             threshold=threshold, twin_tol=NO_TWINS[0], span_tol=NO_TWINS[1])
+        return Attempt(values, q, residuals, fields, modes, 0.0, n_pairs)
 
     def solve_with_vectors(self, *args, **kwargs) -> Solution:
         solution = super().solve_with_vectors(*args, **kwargs)
@@ -462,8 +560,13 @@ class Solid3DPrepared(PreparedModel):
             return solution
         result = solution.result
         # no twins are merged in such a scene: the k-th distinct mode is the k-th eigenpair
-        angles = d.mode_plane_angles_deg(solution.rod_vectors[:, :len(result.modes)])
-        mesh = dict(result.mesh) | {"mode_plane_angles_deg": angles}
+        q = solution.rod_vectors[:, :len(result.modes)]
+        info = {"mode_plane_angles_deg": d.mode_plane_angles_deg(d.dominant_blocks(q))}
+        if d.n_rods > 1:
+            amplitudes = d.rod_amplitudes(q)
+            info["mode_rod_amplitudes"] = (amplitudes / np.max(amplitudes, axis=0)).T.round(6).tolist()
+            info["mode_rod_correlations"] = d.rod_correlations(q).T.round(6).tolist()
+        mesh = dict(result.mesh) | info
         return replace(solution, result=replace(result, mesh=tuple(sorted(mesh.items()))))
 
 
@@ -496,6 +599,8 @@ def mesh_spec_3d(level: str = "default", coupling: str = "surface", matrix=None,
 
     spec = mesh_spec_for_level(level, coupling=coupling)
     changes = {}
+    if matrix is not None and matrix.rod_positions_m is not None and coupling == "surface":
+        changes["structured_cell"] = "tetrahedron"  # several rods: an extruded triangulated section
     if matrix is not None and matrix.radius_m > _LEVEL_MATRIX_RADIUS_M and "far_field_size_m" not in overrides:
         changes["far_field_size_m"] = spec.far_field_size_m * matrix.radius_m / _LEVEL_MATRIX_RADIUS_M
     changes.update(overrides)

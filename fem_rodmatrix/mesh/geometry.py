@@ -53,6 +53,13 @@ def _size_field_options() -> None:
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
 
 
+def _distance_expression(y: float, z: float) -> str:
+    """MathEval text of the distance from (y, z) in the section plane (its parser refuses ``y - -c``)."""
+    dy = f"(y - {y!r})" if y >= 0 else f"(y + {-y!r})"
+    dz = f"(z - {z!r})" if z >= 0 else f"(z + {-z!r})"
+    return f"Sqrt({dy} * {dy} + {dz} * {dz})"
+
+
 def _set_background_size(expression: str) -> None:
     field = gmsh.model.mesh.field.add("MathEval")
     gmsh.model.mesh.field.setString(field, "F", expression)
@@ -142,7 +149,7 @@ def add_surface_tet_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
             gmsh.model.mesh.setTransfiniteCurve(tag, spec.elements_around_hole + 1)
     _size_field_options()
     g = sizes.grading - 1.0
-    _set_background_size(f"Min({sizes.size_at_rod!r} + {g!r} * Max(Sqrt((y - {yc!r})^2 + z*z) - {a!r}, 0), "
+    _set_background_size(f"Min({sizes.size_at_rod!r} + {g!r} * Max({_distance_expression(yc, 0.0)} - {a!r}, 0), "
                          f"{sizes.far_size!r})")
     _generate(3, spec)
 
@@ -210,6 +217,70 @@ def add_surface_structured_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     _generate(3, spec)
 
 
+def _outer_loop(geo, sizes: ResolvedSizes) -> int:
+    """The outer boundary of the section: the circle r = R (four arcs) or the block's rectangle."""
+    if sizes.block_half_widths:
+        w_y, w_z = sizes.block_half_widths
+        corners = [geo.addPoint(0, sy * w_y, sz * w_z) for sy, sz in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
+        return geo.addCurveLoop([geo.addLine(corners[k], corners[(k + 1) % 4]) for k in range(4)])
+    centre, R = geo.addPoint(0, 0, 0), sizes.outer_radius
+    points = [geo.addPoint(0, R * math.cos(k * math.pi / 2), R * math.sin(k * math.pi / 2)) for k in range(4)]
+    return geo.addCurveLoop([geo.addCircleArc(points[k], centre, points[(k + 1) % 4]) for k in range(4)])
+
+
+def _annulus(geo, sizes: ResolvedSizes, spec: MeshSpec, y: float, z: float) -> tuple[list, int]:
+    """The O-grid a <= r <= r_0 about (y, z): four transfinite sectors (as the structured variant's,
+    triangles "Alternate"); returns (sectors, the curve loop of its outer circle)."""
+    a, r0 = sizes.hole_radius, sizes.near_field_radius
+    centre = geo.addPoint(0, y, z)
+    angles = [k * math.pi / 2 for k in range(4)]
+    p_hole = [geo.addPoint(0, y + a * math.cos(t), z + a * math.sin(t)) for t in angles]
+    p_out = [geo.addPoint(0, y + r0 * math.cos(t), z + r0 * math.sin(t)) for t in angles]
+    arcs_hole = [geo.addCircleArc(p_hole[k], centre, p_hole[(k + 1) % 4]) for k in range(4)]
+    arcs_out = [geo.addCircleArc(p_out[k], centre, p_out[(k + 1) % 4]) for k in range(4)]
+    radials = [geo.addLine(p_hole[k], p_out[k]) for k in range(4)]
+    sectors = [geo.addPlaneSurface([geo.addCurveLoop([radials[k], arcs_out[k], -radials[(k + 1) % 4], -arcs_hole[k]])])
+               for k in range(4)]
+    for arc in arcs_hole + arcs_out:
+        geo.mesh.setTransfiniteCurve(arc, spec.elements_around_hole // 4 + 1)
+    for line in radials:
+        geo.mesh.setTransfiniteCurve(line, sizes.radial_layers + 1, "Progression", sizes.grading)
+    for surface in sectors:
+        geo.mesh.setTransfiniteSurface(surface, "Alternate")
+    return sectors, geo.addCurveLoop(arcs_out)
+
+
+def add_surface_section_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
+    """Several rods (``sizes.rod_centres``): the same O-grid annulus around each rod
+    (:func:`_annulus`), the rest of the section triangulated with size ``min(h_0 + (grading - 1) d,
+    h_far)`` (d: distance to the nearest annulus), all extruded along x in ``axial_layers`` uniform
+    layers, each prism split into three tetrahedra. The extrusion lists, per section surface, its top,
+    its volume and one lateral surface per boundary curve: a sector's fourth is the hole, the outer
+    region's first four are the outer surface."""
+    geo = gmsh.model.geo
+    annuli = [_annulus(geo, sizes, spec, y, z) for y, z in sizes.rod_centres]
+    sectors = [s for sectors, _ in annuli for s in sectors]
+    region = geo.addPlaneSurface([_outer_loop(geo, sizes)] + [loop for _, loop in annuli])
+    extruded = geo.extrude([(2, s) for s in sectors + [region]], 1, 0, 0, numElements=[sizes.axial_layers],
+                           recombine=False)
+    geo.synchronize()
+    n = len(sectors)
+    tops = [extruded[6 * k][1] for k in range(n)] + [extruded[6 * n][1]]
+    volumes = [extruded[6 * k + 1][1] for k in range(n)] + [extruded[6 * n + 1][1]]
+    holes = [extruded[6 * k + 5][1] for k in range(n)]
+    outer = [tag for _, tag in extruded[6 * n + 2:6 * n + 6]]
+    assert len(extruded) == 6 * n + 2 + 4 + 4 * len(annuli)
+    _add_groups(volumes, {Group.END_X0: sectors + [region], Group.END_XL: tops, Group.OUTER: outer,
+                          Group.ROD_SURFACE: holes})
+    _size_field_options()
+    g, r0 = sizes.grading - 1.0, sizes.near_field_radius
+    nearest = _distance_expression(*sizes.rod_centres[0])
+    for y, z in sizes.rod_centres[1:]:  # MathEval's Min takes two arguments
+        nearest = f"Min({nearest}, {_distance_expression(y, z)})"
+    _set_background_size(f"Min({sizes.size_at_rod!r} + {g!r} * Max({nearest} - {r0!r}, 0), {sizes.far_size!r})")
+    _generate(3, spec)
+
+
 def _generate(dim: int, spec: MeshSpec) -> None:
     gmsh.model.mesh.generate(dim)
     if spec.geometry_order > 1:
@@ -222,6 +293,8 @@ def add_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     """Build and mesh the variant that ``spec`` asks for in the current gmsh model."""
     if spec.coupling == "line":
         add_line_model(sizes, spec)
+    elif sizes.rod_centres:
+        add_surface_section_model(sizes, spec)
     elif spec.surface_mesh == "structured":
         add_surface_structured_model(sizes, spec)
     else:

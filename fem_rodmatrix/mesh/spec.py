@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import warnings
+
+import numpy as np
 from dataclasses import asdict, dataclass, replace
 
 from ..config import COUPLINGS, MatrixSpec, RodSpec
@@ -182,12 +184,15 @@ class ResolvedSizes:
     first_layer: float  # structured only: radial thickness of the layer at the hole (else 0)
     hole_centre_y: float = 0.0  # e / L: the rod's centre is (y, z) = (e / L, 0) (MatrixSpec.rod_offset_m)
     block_half_widths: tuple | None = None  # (W_y / L, W_z / L) of a block matrix; None: the cylinder
+    rod_centres: tuple | None = None  # ((y, z) / L, ...) of MatrixSpec.rod_positions_m; None: one rod at (e, 0)
+    near_field_radius: float = 0.0  # several rods: radius / L of the O-grid annulus around each rod
 
     def cache_fields(self) -> dict:
         """``asdict`` without the scene fields at their concentric-cylinder default (the cache keys
         of the meshes made before those fields existed stay the same)."""
         out = asdict(self)
-        for name, default in (("hole_centre_y", 0.0), ("block_half_widths", None)):
+        for name, default in (("hole_centre_y", 0.0), ("block_half_widths", None), ("rod_centres", None),
+                              ("near_field_radius", 0.0)):
             if out[name] == default:
                 del out[name]
         return out
@@ -220,13 +225,15 @@ def resolve_sizes(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, warn: bool =
     """
     matrix.check_contains(rod)
     if spec.coupling == "line" and not matrix.axisymmetric:
-        raise ParameterError("coupling", spec.coupling, "surface for an off-axis rod or a block (the line "
+        raise ParameterError("coupling", spec.coupling, "surface for an off-axis rod, several rods or a block (the line "
                              "coupling's mesh is the concentric cylinder)")
     L = rod.length_m
     a = rod.radius_m / L
     R = matrix.radius_m / L  # a block's inscribed half-width
     e = matrix.rod_offset_m / L
     block = tuple(w / L for w in matrix.half_widths_m) if matrix.shape == "block" else None
+    if matrix.rod_positions_m is not None:
+        return _section_sizes(rod, matrix, spec, block)
     slenderness = rod.length_m / rod.radius_m
     if warn and not SLENDERNESS_RANGE[0] <= slenderness <= SLENDERNESS_RANGE[1]:
         warnings.warn(
@@ -264,6 +271,36 @@ def resolve_sizes(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, warn: bool =
             f"'structured' for these sizes (a tet mesh would have ~{est:.2g} cells, limit "
             f"{MAX_ESTIMATED_TETS:g}: raise grading or lower elements_around_hole)")
     return ResolvedSizes(a, R, axial, n_axial, h_hole, max(far, h_hole), g, 0, 0.0, e, block)
+
+
+def _section_sizes(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, block) -> ResolvedSizes:
+    """Sizes of the mesh around several rods (``rod_positions_m``): the structured variant's axial
+    layers; around each rod the same O-grid annulus a <= r <= r_0 (radial layers as the concentric
+    structured mesh's, from the hole to r_0), r_0 = min(0.4 x the nearest centre distance, 0.5 x the
+    nearest wall distance, L / 20), identical for every rod so their near fields are discretised
+    alike; beyond, triangles of size ``min(h_0 + (grading - 1) d, far)`` (d: distance to the nearest
+    annulus), h_0 the annulus' outer arc length."""
+    if spec.surface_mesh != "structured" or spec.structured_cell != "tetrahedron":
+        raise ParameterError("surface_mesh", f"{spec.surface_mesh}/{spec.structured_cell}", "structured/tetrahedron "
+                             "with rod_positions_m (the section around the rods is triangulated and extruded in uniform "
+                             "axial layers, each prism split into tetrahedra)")
+    L = rod.length_m
+    a, R = rod.radius_m / L, matrix.radius_m / L
+    centres = np.array(matrix.rod_positions_m) / L
+    gaps = [np.linalg.norm(centres - c, axis=1) for c in centres]
+    nearest = min((np.sort(g)[1] for g in gaps), default=np.inf) if len(centres) > 1 else np.inf
+    w_y, w_z = (block or (R, R))
+    walls = [min(w_y - abs(y), w_z - abs(z)) if block else R - math.hypot(y, z) for y, z in centres]
+    r0 = min(0.4 * nearest, 0.5 * min(walls), 0.05)
+    h_axial_m = min(spec.rod_element_size_m, L / (spec.n_max * spec.elements_per_half_wavelength))
+    n_axial = max(1, math.ceil(L / h_axial_m - 1e-9))
+    far = spec.far_field_size_m / L
+    tangential = 2.0 * math.pi * a / spec.elements_around_hole
+    n_r, q = _structured_radial_layers(a, r0, tangential, spec.grading, far)
+    t0 = (r0 - a) / n_r if q == 1.0 else (r0 - a) * (q - 1.0) / (q**n_r - 1.0)
+    h0 = 2.0 * math.pi * r0 / spec.elements_around_hole
+    return ResolvedSizes(a, R, 1.0 / n_axial, n_axial, h0, max(far, h0), q, n_r, t0, 0.0, block,
+                         tuple(map(tuple, centres.tolist())), r0)
 
 
 def estimate_tet_count(a: float, R: float, h0: float, grading: float, far: float) -> float:
