@@ -30,16 +30,16 @@ def case_geometry(study: StudySpec, case: CaseSpec) -> Geometry:
 
 
 def case_options(case: CaseSpec) -> models.ModelOptions:
-    """Registry options of a case (mesh level, coupling, rod element size, Winkler foundation)."""
+    """Registry options of a case (mesh level, coupling, rod element size, Winkler foundation, rod theory)."""
     return models.ModelOptions(level=case.mesh, coupling=case.coupling, rod_element_size_m=case.rod_element_size_m,
-                               foundation=case.foundation)
+                               foundation=case.foundation, rod_theory=case.rod_theory)
 
 
 def winkler_case_spectrum(study: StudySpec, case: CaseSpec, eta: float, ends: str) -> Spectrum:
     """The spectrum of a ``winkler`` case (``case.foundation``, each sine mode its own K_n)."""
     from .analytic.winkler_model import spectrum
 
-    return spectrum(case_geometry(study, case), case.foundation, eta, ends, case.modes)
+    return spectrum(case_geometry(study, case), case.foundation, eta, ends, case.modes, case.rod_theory)
 
 
 class SweepModel:

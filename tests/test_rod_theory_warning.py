@@ -141,13 +141,14 @@ def test_paper_wire_does_not_warn(capsys, eta, ends):
     assert 1e-4 < estimate_for_result(result).f_cr < 6e-4
 
 
-def test_other_models_name_the_harmonic_model():
-    """3D and Winkler have no --rod-theory: the line says the Timoshenko rod is in the harmonic model."""
+def test_the_line_names_where_the_timoshenko_rod_is():
+    """Winkler has --rod-theory (the analytic Timoshenko references): its line says so; the 3D model has
+    none: its line names the harmonic and analytic models."""
     winkler = prepare("winkler", THICK).solve(1e5, "pinned", 4)
     (line,) = resolution.result_rod_theory_warnings(winkler)
-    assert "harmonic model" in line and "--model axisym --rod-theory timoshenko" in line
+    assert line.endswith("use --rod-theory timoshenko")
     (line_3d,) = resolution.rod_theory_warnings(winkler.modes, THICK.rod, "pinned", "3d")
-    assert "harmonic model" in line_3d
+    assert "--model axisym --rod-theory timoshenko" in line_3d and "winkler --rod-theory timoshenko" in line_3d
 
 
 def test_check_modes_adds_it_only_when_told_the_rod_theory():

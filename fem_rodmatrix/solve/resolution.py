@@ -481,10 +481,11 @@ def outside_fitted_range(case, eta: float) -> tuple:
 
 
 def _rod_theory_fix(model: str) -> str:
-    """Where the Timoshenko rod is: an option of the harmonic model only."""
-    if model == "axisym":
+    """Where the Timoshenko rod is: an option of the harmonic and the analytic (winkler) models."""
+    if model in ("axisym", "winkler"):
         return "use --rod-theory timoshenko"
-    return "the Timoshenko rod exists in the harmonic model only (buckle --model axisym --rod-theory timoshenko)"
+    return ("the Timoshenko rod exists in the harmonic and analytic models (buckle --model axisym "
+            "--rod-theory timoshenko, or winkler --rod-theory timoshenko)")
 
 
 def rod_theory_warnings(modes, rod, ends: str, model: str, rod_theory: str = "euler-bernoulli",
