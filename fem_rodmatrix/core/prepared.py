@@ -67,10 +67,14 @@ class PreparedModel:
         and then serves that end condition only.
     defaults : BucklingCase, optional
         Default ``eta`` and ``ends`` of :meth:`solve` (a convenience; solves may always pass them).
+    factorisation : optional
+        A factorisation of this discretisation's K_ff made by another model (:meth:`with_rod_theory`):
+        the first condensation re-uses it.
     """
 
     def __init__(self, discretisation: Discretisation, method: str = "condensed", *, basis: str = "rod-dofs",
-                 ritz_modes: int = 16, ritz_ends: str | None = None, defaults: BucklingCase | None = None):
+                 ritz_modes: int = 16, ritz_ends: str | None = None, defaults: BucklingCase | None = None,
+                 factorisation=None):
         require_choice("solver", method, SOLVER_METHODS)
         require_choice("basis", basis, BASES)
         self.discretisation = discretisation
@@ -82,6 +86,7 @@ class PreparedModel:
         self.default_ends = defaults.ends if defaults is not None else "pinned"
         self.timings = dict(discretisation.timings)
         self.condensation = None
+        self._factorisation = factorisation
         self.ritz_ends = None
         #: per-condensation caches: participation forms, K_eff per unit eta by n_max
         self.cache = {"outer_forms": None, "k_over_eta": {}}
@@ -132,7 +137,7 @@ class PreparedModel:
             b = ritz_basis(self.beam, ends, self.ritz_modes, self.discretisation.planes)
             self.ritz_ends = ends
         blocks = self.blocks
-        previous = self.condensation.ksp if self.condensation is not None else None
+        previous = self.condensation.ksp if self.condensation is not None else self._factorisation
         self.condensation = Condensation(blocks.k_ff, blocks.k_fr, blocks.k_rr, basis=b, factor="cholesky",
                                          keep_rows=blocks.outer_rows, factorisation=previous)
         self.cache = {"outer_forms": None, "k_over_eta": {}}  # they belong to a condensation
@@ -142,6 +147,19 @@ class PreparedModel:
             if name in self.condensation.timings:
                 report_stage(name, self.condensation.timings[name])
         return self.condensation
+
+    def with_rod_theory(self, rod_theory: str) -> "PreparedModel":
+        """The same model with another rod theory (docs/rod_theory.md): the matrix, its mesh and the
+        factorisation of K_ff (which the rod does not enter) are kept; only the rod, its tie and
+        the coupling blocks are rebuilt and condensed again. Models without the choice refuse."""
+        from ..errors import ParameterError
+
+        switch = getattr(self.discretisation, "with_rod_theory", None)
+        if switch is None:
+            raise ParameterError("rod_theory", rod_theory, f"euler-bernoulli for model {self.discretisation.name}")
+        factorisation = self.condensation.ksp if self.condensation is not None else None
+        return PreparedModel(switch(rod_theory), self.method, basis=self.basis_kind, ritz_modes=self.ritz_modes,
+                             ritz_ends=self.ritz_ends, defaults=self.defaults, factorisation=factorisation)
 
     @property
     def foundation_s1(self) -> np.ndarray:

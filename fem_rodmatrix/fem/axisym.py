@@ -168,13 +168,31 @@ class AxisymDiscretisation:
         self.mixed, self.degree = mixed, degree
         self.comm = MPI.COMM_SELF  # every rank builds and solves the small meridian problem
         self.timings = {}
-        k1 = self._mesh_and_assembly(fem_compat)
+        self._k1 = self._mesh_and_assembly(fem_compat)
+        self._tie_rod(fem_compat)
+
+    def _tie_rod(self, fem_compat) -> None:
+        """The rod of ``rod_theory``, its tie to the hole and the dof partition (the rod's share of
+        the preparation)."""
         t0 = time.perf_counter()
         self._build_rod()
         self._locate_dofs(fem_compat)
-        self.blocks = self._partition(k1)
+        self.blocks = self._partition(self._k1)
         self.timings["constraints"] = time.perf_counter() - t0
         self.outer_operator, self.outer_norm = self._outer_lateral_operators()
+
+    def with_rod_theory(self, rod_theory: str) -> "AxisymDiscretisation":
+        """A copy with another rod theory sharing the mesh, the assembly and so K_ff (the tie differs:
+        ``U = -a w'`` or ``-a psi``; the free dofs are the same)."""
+        import copy
+
+        from ..dolfinx_compat import fem as fem_compat
+
+        other = copy.copy(self)
+        other.rod_theory = require_choice("rod_theory", rod_theory, ROD_THEORIES)
+        other.timings = {k: 0.0 for k in ("mesh", "assembly")}  # done by the model it comes from
+        other._tie_rod(fem_compat)
+        return other
 
     def _mesh_and_assembly(self, fem_compat):
         """Mesh and the matrix stiffness at unit Young's modulus (CSR, every harmonic dof)."""
