@@ -329,3 +329,37 @@ def test_rods_far_apart_recover_the_single_rod():
     for f in f_pair:
         assert min(abs(f / g - 1.0) for g in f_single) < 1e-3, (f_pair, f_single)
     assert f_pair[-1] / f_pair[0] - 1.0 < 1e-3
+
+
+# -- scenes in studies --------------------------------------------------------------------------------
+def scene_document(matrix: dict) -> dict:
+    """A one-case 3D study of one scene: the coarse level (13 rod elements), ETA, pinned."""
+    return {"study": {"name": "scene", "ends": ["pinned"]}, "matrix": matrix,
+            "eta": {"start": ETA, "stop": ETA, "points": 1},
+            "case": [{"model": "3d", "mesh": "coarse"}]}
+
+
+def test_scene_fields_enter_the_point_id():
+    from fem_rodmatrix.study import study_from_document
+
+    ids = set()
+    for matrix in ({}, {"rod_offset_m": 0.001}, {"rod_offset_m": 0.002}, {"shape": "block"},
+                   {"rod_positions_m": [[-0.002, 0.0], [0.002, 0.0]]}):
+        study = study_from_document(scene_document(matrix), "scene")
+        ids.add(point_id(study, study.cases[0], "pinned", ETA))
+    assert len(ids) == 5
+
+
+@pytest.mark.slow
+def test_offset_study_sweeps_and_reports_mode_planes(tmp_path):
+    """A study file's [matrix] rod_offset_m reaches the 3D model through a sweep: its row carries the
+    scene and every mode's plane angle (0 or 90 by the mirror symmetry)."""
+    from fem_rodmatrix.study import study_from_document
+    from fem_rodmatrix.sweep import run_sweep
+
+    study = study_from_document(scene_document({"radius_m": RADIUS_M, "rod_offset_m": RADIUS_M / 4}), "scene")
+    (row,) = run_sweep(study, tmp_path, log=lambda *_: None)
+    assert row["mesh"]["rod_offset_m"] == RADIUS_M / 4 and row["residual_max"] < 1e-8
+    angles = row["mesh"]["mode_plane_angles_deg"]
+    assert len(angles) == len(row["modes"]) and all(min(a, 90 - a) < 1e-4 for a in angles)
+    assert row["modes"][0]["plane"] == "z"  # across the offset, as test_critical_mode_deflects_across_the_offset

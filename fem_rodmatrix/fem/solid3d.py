@@ -15,11 +15,18 @@ Rod. Euler--Bernoulli, Hermite cubic, in the two lateral planes y and z, dofs
 ``K_rod = int w_y''^2 + w_z''^2``, ``K_G = int w_y'^2 + w_z'^2`` (unit compressive force).
 Buckling pencil: ``(K_rod + eta S_1) q = lambda K_G q`` (condensed) or the full FE pencil.
 
+Scenes (docs/scenes.md): the matrix is the cylinder r <= R or a block |y| <= W_y, |z| <= W_z; the
+rod's centre is on the axis or at (e, 0) (``MatrixSpec.rod_offset_m``), or several rods stand at given
+centres (``MatrixSpec.rod_positions_m``), each a two-plane beam with its own ends: rod dofs
+``[rod 0: y | z, rod 1: y | z, ...]``, ``K_rod`` and ``K_G`` block-diagonal (each rod carries the
+compressive force f). Only a scene that a quarter turn maps onto itself has y/z twins.
+
 Coupling (a prolongation ``u_tied = T q``, never a penalty):
 
-* ``surface`` (resolved radius): every displacement dof on the hole r = a/L follows the rigid
-  section, ``u_y = w_y(x)``, ``u_z = w_z(x)``, ``u_x = -(y w_y'(x) + z w_z'(x))`` (plane sections
-  normal to the deflected axis), evaluated at the dof's own coordinates.
+* ``surface`` (resolved radius): every displacement dof on a hole of radius a/L about (y_k, z_k)
+  follows rod k's rigid section, ``u_y = w_y(x)``, ``u_z = w_z(x)``,
+  ``u_x = -((y - y_k) w_y'(x) + (z - z_k) w_z'(x))`` (plane sections normal to the deflected axis),
+  evaluated at the dof's own coordinates.
 * ``line`` (Abaqus *EMBEDDED style): the axis line is a chain of mesh edges; every P2 dof on it
   (vertices and edge midpoints) has ``u_y = w_y(x)``, ``u_z = w_z(x)``, and ``u_x = 0`` (the
   lateral modes are odd in the lateral coordinate, so this only removes the axial rigid motion).
