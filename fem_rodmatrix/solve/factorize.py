@@ -212,7 +212,8 @@ class MumpsFactorisation:
                 margin = 40 if margin is None else 2 * margin
                 from .. import console
 
-                console.debug(f"MUMPS workspace too small (INFOG(1) = {info}): factorising again with ICNTL(14) = {margin} %")
+                console.debug(f"MUMPS workspace too small (INFOG(1) = {info}): factorising again with "
+                              f"ICNTL(14) = {margin} %")
         check_mumps(self.ksp.getPC().getFactorMatrix())
 
     def _blas_threads(self):
