@@ -196,6 +196,8 @@ def test_environment_and_configure(monkeypatch):
     assert fz.choose(1, 190.0) == ("mumps", 1)
     fz.configure()
     assert fz.choose(1, 190.0) == ("mumps" if pardiso.unavailable_reason() else "pardiso", 3)
+    fz.configure(None, None)  # both from the environment again (CLI options not given)
+    assert fz.choose(1, 190.0) == ("mumps", 3)
 
 
 @pytest.mark.parametrize("name, value", [(fz.ENV_SOLVER, "superlu"), (fz.ENV_THREADS, "0"),

@@ -51,10 +51,13 @@ _record: dict = {}  # the last factorisation's solver and threads
 _seen: set = set()  # keys of the messages shown once
 
 
-def configure(linear_solver: str = "auto", threads: int | None = None) -> None:
+def configure(linear_solver: str | None = "auto", threads: int | None = None) -> None:
     """Choose the solver of every later factorisation (``auto``, ``mumps``, ``pardiso``) and its
-    threads (``None``: the default, see the module docstring). Overrides the environment variables."""
-    _config["linear_solver"] = require_choice("linear_solver", linear_solver, LINEAR_SOLVERS)
+    threads; either overrides its environment variable, ``None`` leaves the choice to it (and to the
+    defaults of the module docstring)."""
+    if linear_solver is not None:
+        require_choice("linear_solver", linear_solver, LINEAR_SOLVERS)
+    _config["linear_solver"] = linear_solver
     _config["threads"] = None if threads is None else require_integer_at_least("threads", threads, 1)
 
 
