@@ -331,6 +331,22 @@ def test_rods_far_apart_recover_the_single_rod():
     assert f_pair[-1] / f_pair[0] - 1.0 < 1e-3
 
 
+
+@pytest.mark.slow
+def test_square_array_modes_come_in_degenerate_pairs():
+    """Four rods at the corners (+-5 a, +-5 a) of a square: a quarter turn maps the scene onto
+    itself, so its lateral modes pair up (the vector representation of the square's symmetry group),
+    degenerate to the mesh's asymmetry (the triangulated section has no exact symmetry): measured
+    splits 1.6e-4, 2.2e-4, 1.2e-4 for the n = 3, 2, 4 pairs, against 17 % between pairs; 2e-3 allowed
+    (the ~1e-3 scale at which two such triangulations differ, test_rods_far_apart_recover_the_single_rod)."""
+    s = 5 * ROD.radius_m
+    result = rods_result([[s, s], [-s, s], [-s, -s], [s, -s]], RADIUS_M, n_modes=6)
+    f = [m.f for m in result.modes]
+    assert [m.n for m in result.modes[0::2]] == [m.n for m in result.modes[1::2]]
+    for lower, upper in zip(f[0::2], f[1::2]):
+        assert upper / lower - 1.0 < 2e-3, f
+    assert f[2] / f[1] - 1.0 > 0.1, f  # distinct pairs stay apart
+
 # -- scenes in studies --------------------------------------------------------------------------------
 def scene_document(matrix: dict) -> dict:
     """A one-case 3D study of one scene: the coarse level (13 rod elements), ETA, pinned."""
