@@ -1,5 +1,5 @@
-r"""Direct factorisations of the matrix block K_ff (MKL PARDISO or MUMPS), chosen once per process,
-and the checks that one succeeded.
+r"""Direct factorisations of the matrix block K_ff (MKL PARDISO or MUMPS), chosen per factorisation
+from one setting per process, and the checks that one succeeded.
 
 Choice (:func:`configure`, or the environment variables ``FEM_RODMATRIX_LINEAR_SOLVER`` =
 auto|mumps|pardiso and ``FEM_RODMATRIX_THREADS`` = N): ``auto`` takes PARDISO (threaded, shared
@@ -13,8 +13,8 @@ MUMPS's, so it only wins with a second free core.
 
 Every factorisation is followed by a residual check (:func:`check_residual`): PETSc reports a
 failed MUMPS factorisation only as a diverged solve with an infinite solution, and PARDISO with
-MKL's default settings returns a factor of the saddle-point block that is wrong by 1e-2 without
-any error; a Schur complement built from either would be garbage.
+MKL's default settings returns factors of the saddle-point blocks with relative residuals of
+2e-3..2e-2 without any error; a Schur complement built from either would be garbage.
 """
 
 from __future__ import annotations
