@@ -13,7 +13,7 @@ the blocks assembled at eta = 1
 
 K_G lives on the rod dofs only, so the condensed pencil ``S(eta) q = lambda K_G q`` has exactly the
 finite eigenvalues of the full pencil, and the matrix part of an eigenvector is recovered by
-``u_f = -K_ff^{-1} K_fr q`` (independent of eta). One factorisation of K_ff (MUMPS) serves a whole
+``u_f = -K_ff^{-1} K_fr q`` (independent of eta). One factorisation of K_ff serves a whole
 eta sweep; S_1 costs one solve per rod dof (``n_rod`` right-hand sides, done in column chunks).
 The factorisation is PARDISO's or MUMPS's (:func:`~fem_rodmatrix.solve.factorize.factorize` chooses);
 the multi-right-hand-side solves, the kept rows and the lifts all use it.
