@@ -176,6 +176,31 @@ def test_timoshenko_case_reaches_the_harmonic_model(tmp_path):
     assert rows[0]["mesh"]["rod_theory"] == "timoshenko"
 
 
+
+@pytest.mark.slow
+def test_offset_shift_is_the_same_on_a_tetrahedral_mesh():
+    """An independent discretisation of the same off-axis scene: the OpenCASCADE cut cylinder meshed
+    with graded tetrahedra (no O-grid, no mirror symmetry) against the O-grid, for a thick rod (a = 2 mm,
+    e = 3 mm, eta = 1e3, where a tet mesh stays small). The meshes differ by 0.34 % in f itself, but the
+    offset's effect f(e) / f(0) of the critical (across) and of the along mode agrees: measured
+    1.02073 / 1.02043 and 1.06613 / 1.06499 (3e-4 and 1.1e-3); 3e-3 allowed (the ratio of two
+    0.3 %-level mesh errors, ~2x the larger difference)."""
+    from fem_rodmatrix.fem.solid3d import Solid3DModel, mesh_spec_3d
+    from fem_rodmatrix.mesh import mesh_spec_for_level
+
+    rod, eta = RodSpec(radius_m=0.002), 1e3
+    shifts = {}
+    for kind in ("structured", "tet"):
+        f = {}
+        for e in (0.0, 0.003):
+            matrix = MatrixSpec(radius_m=RADIUS_M, rod_offset_m=e)
+            spec = (mesh_spec_3d("coarse", "surface", matrix) if kind == "structured"
+                    else mesh_spec_for_level("coarse", "surface", "tet"))
+            f[e] = Solid3DModel(BucklingCase(eta=eta, rod=rod, matrix=matrix), spec).solve(eta, "pinned", n_modes=4)
+        f0 = f[0.0].f_cr
+        shifts[kind] = [plane_mode(f[0.003], 3, plane) / f0 for plane in ("z", "y")]
+    np.testing.assert_allclose(shifts["tet"], shifts["structured"], rtol=3e-3)
+
 # -- rectangular block --------------------------------------------------------------------------------
 def harmonic_f_cr(radius_m: float, outer: str) -> float:
     """f_cr of the concentric cylinder by the harmonic model (default meridian mesh, ETA, pinned)."""
