@@ -338,6 +338,28 @@ def test_close_pair_buckles_in_phase_first():
     assert result.f_cr < harmonic_f_cr(RADIUS_M, "sleeve")
 
 
+def test_pair_participation_by_both_routes_and_opposition_is_local():
+    """A thin free matrix (R = 3 mm, outer free) around a close pair: the column modes (f ~ 1, 4, 9:
+    the Euler column, both rods and the matrix moving together) are global, the first mode in
+    opposition is local (the rods' mean deflection vanishes, the outer surface stays still). The
+    participation from the condensation's kept rows equals the one from the lifted fields (two
+    routes: measured to 1e-9 relative, 1e-6 allowed; absolutely 1e-8 for the opposition mode's
+    4e-10)."""
+    from fem_rodmatrix.fem.solid3d import Solid3DModel
+
+    spacing = 10 * ROD.radius_m
+    matrix = MatrixSpec(radius_m=0.003, rod_positions_m=[[-spacing / 2, 0.0], [spacing / 2, 0.0]])
+    model = Solid3DModel(BucklingCase(eta=ETA, matrix=matrix, outer="free"), small_spec(matrix))
+    solution = model.solve_with_vectors(ETA, "pinned", n_modes=8)
+    q = solution.rod_vectors[:, :8]
+    fields = model.lift_fields(q)
+    lifted = np.array([model.participation(q[:, j], fields[j]) for j in range(q.shape[1])])
+    np.testing.assert_allclose(model.participation_condensed(q), lifted, rtol=1e-6, atol=1e-8)
+    result, mesh = solution.result, dict(solution.result.mesh)
+    kinds = {("in phase" if min(c) > 0 else "opposition", m.kind) for m, c in zip(result.modes, mesh["mode_rod_correlations"])}
+    assert ("opposition", "local") in kinds and ("in phase", "global") in kinds
+    assert result.modes[0].kind == "global" and result.modes[0].f == pytest.approx(1.0, abs=0.01)
+
 @pytest.mark.slow
 def test_rods_far_apart_recover_the_single_rod():
     """Rods at y = +-L/2 (spacing L, qd = 3 pi ~ 9.4 for the critical n = 3) in a sleeve of R = 2L:

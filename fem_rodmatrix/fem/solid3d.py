@@ -234,7 +234,6 @@ class Solid3DDiscretisation:
         """Rows of T for hole dofs of component ``c`` at ``xyz``: each follows the rigid section of
         the rod whose centre (y_k, z_k) is nearest, ``u_y = w_y(x)``, ``u_z = w_z(x)``,
         ``u_x = -((y - y_k) w_y'(x) + (z - z_k) w_z'(x))`` (plane sections about the rod's own axis)."""
-        nb = self.beam.ndofs
         x = np.clip(xyz[:, 0], 0.0, 1.0)
         rod = np.argmin(np.linalg.norm(xyz[:, None, 1:] - self.rod_centres[None], axis=2), axis=1)
         if c == X_:
@@ -249,7 +248,7 @@ class Solid3DDiscretisation:
         for k in range(self.n_rods):  # rows of rod k's dofs only
             mask = sp.diags((rod == k).astype(float))
             blocks += [mask @ planes[0], mask @ planes[1]]
-        return sp.hstack(blocks).tocsr() if blocks else sp.csr_matrix((xyz.shape[0], 2 * nb * self.n_rods))
+        return sp.hstack(blocks).tocsr()
 
     def rod_block(self, q: np.ndarray, k: int) -> np.ndarray:
         """Rod k's rows ``[w_y | w_z]`` of rod-dof vectors ``q`` (rows: all rods' dofs)."""
@@ -333,9 +332,9 @@ class Solid3DDiscretisation:
         90-degree symmetry makes twins exact to round-off; loose on tetrahedral meshes (``line``,
         ``surface-tet``), whose asymmetry splits twins by up to ~1-2 % on coarse meshes (measured:
         split 0.3-1.2 %, span residual 0.01-0.37 for twins vs > 0.99 for distinct shapes). A scene
-        without the axial symmetry (off-axis rod) has no twins: nothing is merged (0, 0), so its
-        modes in and across the offset direction are reported apart, however close their f. The same
-        for a rectangular block; a centred square block's O-grid has the 90-degree symmetry: tight."""
+        that a quarter turn does not map onto itself (off-axis rod, rectangular block, several rods)
+        has no twins: nothing is merged (0, 0), so its modes in the two planes are reported apart,
+        however close their f; a centred square block's O-grid has the 90-degree symmetry: tight."""
         if not self.has_twins:
             return NO_TWINS
         if self.mesh_spec.variant == "surface-hex":
@@ -419,29 +418,37 @@ class Solid3DDiscretisation:
     def outer_forms(self, condensation) -> OuterForms | None:
         r"""``D = W^T W`` over the outer-surface lateral dofs and ``C`` the rod-dof form of
         ``(W q)^T u_f(q)`` from the outer-surface rows of ``K_ff^{-1} K_fr`` that the condensation
-        kept (no extra solve). Outer ``sleeve``/``fixed``: None (every participation is 0)."""
+        kept (no extra solve). Several rods: D is the rods' mean ``1/N sum_k |W_k q_k|^2`` (N times the
+        rod-diagonal blocks of W^T W, W being the mean deflection), so rods in opposition, whose mean
+        deflection vanishes, do not count as column motion. Outer ``sleeve``/``fixed``: None (every
+        participation is 0)."""
         if self.geometry.outer != "free":
             return None
         w = self.outer_evaluation
         d = self.comm.allreduce(np.asarray((w.T @ w).todense()))
+        if self.n_rods > 1:
+            d = self.n_rods * d * np.kron(np.eye(self.n_rods), np.ones((2 * self.beam.ndofs,) * 2))
         return OuterForms(condensation.response_form(w), d)
 
     def field_participation(self, q: np.ndarray, field: np.ndarray) -> float:
         r"""Outer-surface lateral displacement relative to the rod's: the least-squares factor
         ``alpha = sum_i u_lat(X_i) . w(x_i) / sum_i |w(x_i)|^2`` over the outer-surface dofs (its
         rigid co-motion with the rod; ``|alpha| ~ 1`` for whole-column bending, ~ exp(-q (R - a))
-        for local modes; several rods: w is their mean deflection). ``field``: this rank's owned dofs.
+        for local modes; several rods: w in the numerator is their mean deflection, |w|^2 in the
+        denominator the mean of theirs, as :meth:`outer_forms`). ``field``: this rank's owned dofs.
         Collective."""
         from mpi4py import MPI
 
         dy, xy = self.dofs_on[Group.OUTER, Y_]
         dz, xz = self.dofs_on[Group.OUTER, Z_]
         nb = self.beam.ndofs
-        q = np.mean([self.rod_block(np.asarray(q), k) for k in range(self.n_rods)], axis=0)
-        wy = self.beam.evaluate(q[:nb], np.clip(xy[:, 0], 0, 1)) if dy.size else np.zeros(0)
-        wz = self.beam.evaluate(q[nb:], np.clip(xz[:, 0], 0, 1)) if dz.size else np.zeros(0)
-        num = float(field[dy] @ wy + field[dz] @ wz)
-        den = float(wy @ wy + wz @ wz)
+        w = []  # per rod: its deflection at the outer-surface y and z dofs
+        for k in range(self.n_rods):
+            qk = self.rod_block(np.asarray(q), k)
+            w.append(np.concatenate([self.beam.evaluate(qk[:nb], np.clip(xy[:, 0], 0, 1)) if dy.size else [],
+                                     self.beam.evaluate(qk[nb:], np.clip(xz[:, 0], 0, 1)) if dz.size else []]))
+        num = float(np.concatenate([field[dy], field[dz]]) @ np.mean(w, axis=0))
+        den = float(np.mean([wk @ wk for wk in w]))
         num, den = self.comm.allreduce(np.array([num, den]), op=MPI.SUM)
         return abs(num) / max(den, np.finfo(float).tiny)
 
@@ -460,14 +467,15 @@ class Solid3DDiscretisation:
         """Mesh variant and sizes, cells, rod elements, degree, formulation, basis, ranks, dofs."""
         st = self.mesh_data.stats
         matrix = self.geometry.matrix
-        scene = {} if matrix.axisymmetric else {"rod_offset_m": matrix.rod_offset_m, "matrix_shape": matrix.shape,
-                                                "block_half_widths_m": list(matrix.half_widths_m)
-                                                if matrix.shape == "block" else None}
-        return scene | {"variant": self.mesh_spec.variant, "cells": st.num_cells, "cell_type": st.cell_type,
-                "axial_elements": self.beam.n_elements, "rod_element_size": float(np.max(np.diff(self.beam.nodes))),
-                "degree": self.degree, "formulation": self.formulation, "basis": basis, "rod_theory": "euler-bernoulli",
-                "ranks": self.comm.size, "matrix_dofs_total": self.n_all, "twin_split_max": twin_split,
-                **resolution_info, **self.mesh_spec.as_dict()}
+        scene = {} if matrix.axisymmetric else {
+            "rod_offset_m": matrix.rod_offset_m, "matrix_shape": matrix.shape,
+            "block_half_widths_m": list(matrix.half_widths_m) if matrix.shape == "block" else None}
+        return scene | {
+            "variant": self.mesh_spec.variant, "cells": st.num_cells, "cell_type": st.cell_type,
+            "axial_elements": self.beam.n_elements, "rod_element_size": float(np.max(np.diff(self.beam.nodes))),
+            "degree": self.degree, "formulation": self.formulation, "basis": basis, "rod_theory": "euler-bernoulli",
+            "ranks": self.comm.size, "matrix_dofs_total": self.n_all, "twin_split_max": twin_split,
+            **resolution_info, **self.mesh_spec.as_dict()}
 
     def write_modes(self, directory, result: BucklingResult, picks: list) -> list[Path]:
         """The picked modes as VTK in metres (:mod:`fem_rodmatrix.post.vtk_files`: the matrix at full
