@@ -60,7 +60,7 @@ class CaseSpec:
     modes: int = 6
     eta_values: tuple | None = None  # this case's own eta list (else the study grid)
     label: str = ""
-    rod_theory: str = "euler-bernoulli"  # axisym only (as buckle --rod-theory; docs/rod_theory.md)
+    rod_theory: str = "euler-bernoulli"  # axisym and winkler (as buckle/winkler --rod-theory; docs/rod_theory.md)
 
     def __post_init__(self):
         require_choice("case.model", self.model, MODELS)
@@ -70,9 +70,9 @@ class CaseSpec:
         require_choice("case.mesh", self.mesh, MESH_LEVELS)
         require_choice("case.foundation", self.foundation, WINKLER_FOUNDATIONS)
         require_choice("case.rod_theory", self.rod_theory, ROD_THEORIES)
-        if self.model != "axisym" and self.rod_theory != "euler-bernoulli":
-            raise ParameterError("case.rod_theory", self.rod_theory, f"euler-bernoulli for model {self.model} (the "
-                                 "Timoshenko rod is wired in the harmonic model only)")
+        if self.model == "3d" and self.rod_theory != "euler-bernoulli":
+            raise ParameterError("case.rod_theory", self.rod_theory, "euler-bernoulli for model 3d (the Timoshenko "
+                                 "rod is wired in the harmonic and Winkler models)")
         modes = require_integer_at_least("case.modes", self.modes, 2)
         if modes > MODES_MAX:
             raise ParameterError("case.modes", self.modes, f"an integer in 2..{MODES_MAX}")

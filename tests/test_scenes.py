@@ -134,18 +134,19 @@ def test_critical_mode_deflects_across_the_offset(offset_results):
 
 # -- study cases choose the rod theory ----------------------------------------------------------------
 def test_case_rod_theory_is_validated_like_the_cli():
-    assert CaseSpec(model="axisym", rod_theory="timoshenko").rod_theory == "timoshenko"
+    for model in ("axisym", "winkler"):
+        assert CaseSpec(model=model, rod_theory="timoshenko").rod_theory == "timoshenko"
     assert CaseSpec(model="axisym", rod_theory="timoshenko").label.endswith("-timoshenko")
     with pytest.raises(ParameterError, match="case.rod_theory.*euler-bernoulli, timoshenko"):
         CaseSpec(rod_theory="kirchhoff")
-    for model in ("3d", "winkler"):  # as buckle --rod-theory: the Timoshenko rod is wired in axisym only
-        with pytest.raises(ParameterError, match=f"case.rod_theory.*euler-bernoulli for model {model}"):
-            CaseSpec(model=model, rod_theory="timoshenko")
+    # as buckle --rod-theory: the Timoshenko rod is not wired in the 3D model
+    with pytest.raises(ParameterError, match="case.rod_theory.*euler-bernoulli for model 3d"):
+        CaseSpec(model="3d", rod_theory="timoshenko")
 
 
 def test_case_rod_theory_in_a_study_file_names_the_case():
     with pytest.raises(ParameterError, match=r"case\.0\.rod_theory"):
-        load_study("template", ["case.0.rod_theory=timoshenko"])  # case 0 of template is not axisym
+        load_study("coupling", ["case.0.rod_theory=timoshenko"])  # case 0 of coupling is 3d
 
 
 def test_point_ids_of_earlier_studies_are_unchanged_by_the_new_field():
@@ -164,16 +165,22 @@ def test_point_ids_of_earlier_studies_are_unchanged_by_the_new_field():
     assert point_id(study, case, "pinned", 1e5) == expected
 
 
-@pytest.mark.xfail(strict=True, reason="backends.case_options (not this helper's file) does not pass "
-                   "case.rod_theory to ModelOptions yet: one line, rod_theory=case.rod_theory")
-def test_timoshenko_case_reaches_the_harmonic_model(tmp_path):
+def test_timoshenko_case_reaches_its_model(tmp_path):
+    """A study case's rod_theory reaches the model through the sweep: the row's f_cr is the one the
+    registry gives for that rod theory directly (same computation by another route: 1e-10), and the
+    Timoshenko rod, shear-flexible, buckles below the Euler-Bernoulli one (harmonic and Winkler)."""
     from fem_rodmatrix.study import study_from_document
     from fem_rodmatrix.sweep import run_sweep
 
-    document = {"study": {"name": "timoshenko_case", "ends": ["pinned"]}, "eta": {"start": 1e5, "stop": 1e5, "points": 1},
-                "case": [{"model": "axisym", "mesh": "coarse", "rod_theory": "timoshenko"}]}
-    rows = run_sweep(study_from_document(document, "timoshenko_case"), tmp_path, log=lambda *_: None)
-    assert rows[0]["mesh"]["rod_theory"] == "timoshenko"
+    cases = [{"model": model, "mesh": "coarse", "rod_theory": theory, "label": f"{model}-{theory}"}
+             for model in ("axisym", "winkler") for theory in ("euler-bernoulli", "timoshenko")]
+    document = {"study": {"name": "rod_theory", "ends": ["pinned"]}, "eta": {"start": 1e5, "stop": 1e5, "points": 1},
+                "case": cases}
+    rows = {r["label"]: r for r in run_sweep(study_from_document(document, "rod_theory"), tmp_path, log=lambda *_: None)}
+    direct = models.prepare("axisym", Geometry(), models.ModelOptions(level="coarse", rod_theory="timoshenko"))
+    assert rows["axisym-timoshenko"]["f_cr"] == pytest.approx(direct.solve(1e5, "pinned").f_cr, rel=1e-10)
+    for model in ("axisym", "winkler"):
+        assert rows[f"{model}-timoshenko"]["f_cr"] < rows[f"{model}-euler-bernoulli"]["f_cr"]
 
 
 
