@@ -92,3 +92,27 @@ def test_timoshenko_rod_within_its_target_of_the_solid_rod():
     np.testing.assert_allclose(timoshenko, solid, rtol=3e-3)
     gap_ratio = (timoshenko[1] - timoshenko[0]) / timoshenko[0] / ((solid[1] - solid[0]) / solid[0])
     assert abs(gap_ratio - 1.0) < 0.03
+
+
+def test_solid_result_labels_modes_like_the_beam_model():
+    """The solid model's BucklingResult on issue 14's case: its f are solve()'s, its modes carry the
+    symmetries of the Timoshenko harmonic model's modes in the same order and the same half-wave
+    counts where the label is clear (purity > 0.5 in both: measured 4, 5, -, 6; the third clamped mode
+    is a mix, purity 0.40, labelled 7 here and 3 by the beam model), all local in the sleeve; with a
+    free outer surface the lowest modes are global (the matrix column bends with the rod), as the
+    beam models classify them."""
+    from fem_rodmatrix import models
+
+    geometry, eta = issue_geometry()
+    solid = SolidRodHarmonic(geometry, SolidRodMesh(n_x=50, n_rod=2, n_r=12))
+    result = solid.result(eta, "clamped", 4)
+    np.testing.assert_allclose(result.f, solid.solve(eta, "clamped", 4), rtol=1e-12)
+    beam = models.prepare("axisym", geometry, models.ModelOptions(level="coarse", rod_theory="timoshenko"))
+    expected = beam.solve(eta, "clamped", n_modes=4).modes[:4]
+    assert [m.symmetry for m in result.modes] == [m.symmetry for m in expected]
+    clear = [(m.n, e.n) for m, e in zip(result.modes, expected) if min(m.purity, e.purity) > 0.5]
+    assert len(clear) >= 3 and all(a == b for a, b in clear)
+    assert {m.kind for m in result.modes} == {"local"} and result.residual_max < 1e-8
+    free = geometry.__class__(outer="free", matrix_ends="sliding", rod=geometry.rod, matrix=geometry.matrix)
+    lowest = SolidRodHarmonic(free, SolidRodMesh(n_x=50, n_rod=2, n_r=12)).result(eta, "clamped", 2).modes[0]
+    assert lowest.kind == "global" and lowest.participation > 0.5

@@ -158,10 +158,56 @@ class SolidRodHarmonic:
     def solve(self, eta: float, ends: str, n_modes: int = 4) -> np.ndarray:
         """The lowest ``n_modes`` critical forces f = lambda / pi^2 (units pi^2 E_r I_r / L^2) of one
         lateral plane (each stands for a degenerate pair)."""
+        return self.eigenpairs(eta, ends, n_modes)[0] / np.pi ** 2
+
+    def eigenpairs(self, eta: float, ends: str, n_modes: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """(lambda ascending, eigenvectors on every dof (n_all, m), largest backward error
+        ``|K u - lambda K_G u| / (|K u| + lambda |K_G u|)``)."""
         from scipy.sparse.linalg import eigsh
 
         t = self.reduction(ends)
         k = (t.T @ (self.rod_modulus * self.a_rod + float(eta) * self.a_matrix) @ t).tocsc()
         g = (t.T @ self.k_g @ t).tocsc()
-        values = eigsh(k, k=n_modes, M=g, sigma=0.0, which="LM", return_eigenvectors=False)
-        return np.sort(values) / np.pi ** 2
+        values, vectors = eigsh(k, k=n_modes, M=g, sigma=0.0, which="LM")
+        order = np.argsort(values)
+        values, vectors = values[order], vectors[:, order]
+        ku, gu = k @ vectors, g @ vectors
+        backward = np.linalg.norm(ku - gu * values, axis=0) / (np.linalg.norm(ku, axis=0) +
+                                                               values * np.linalg.norm(gu, axis=0))
+        return values, t @ vectors, float(backward.max())
+
+    def result(self, eta: float, ends: str, n_modes: int = 4):
+        """A :class:`~fem_rodmatrix.result.BucklingResult` (model axisym, coupling solid): modes labelled
+        by the rod axis's deflection (the axis V dofs fitted by the Hermite rod of the axial nodes),
+        their participation from the outer surface's lateral motion, as the beam models do."""
+        import time
+
+        from ..post.modes import classify_kind, label_modes
+        from ..result import BucklingResult, ModeRecord
+        from ..rod.beam import HermiteBeam
+
+        t0 = time.perf_counter()
+        values, vectors, backward = self.eigenpairs(eta, ends, n_modes)
+        beam = HermiteBeam.uniform(self.mesh_spec.n_x)
+        axis, x_axis = self.dofs[_AXIS, V_]
+        fit = beam.interpolation_matrix(x_axis[:, 0]).toarray()
+        q = np.linalg.lstsq(fit, vectors[axis], rcond=None)[0]
+        labels = label_modes(beam, q, ends)
+        participation = self._participation(vectors, beam, q)
+        modes = tuple(ModeRecord(f=float(v / np.pi ** 2), n=lab.n, plane="yz", kind=kind, symmetry=lab.symmetry,
+                                 purity=lab.purity, participation=float(p), residual=backward)
+                      for v, lab, kind, p in zip(values, labels, classify_kind(participation), participation))
+        g, m = self.geometry, self.mesh_spec
+        mesh = (("n_x", m.n_x), ("n_rod", m.n_rod), ("n_r", m.n_r), ("degree", m.degree), ("rod_theory", "solid"))
+        return BucklingResult(model="axisym", coupling="solid", eta=float(eta), ends=ends, outer=g.outer,
+                              matrix_ends=g.matrix_ends, modes=modes, dofs=int(self.n_all),
+                              wall_time_s=time.perf_counter() - t0, residual_max=backward, solver="full",
+                              rod=g.rod, matrix=g.matrix, mesh=mesh)
+
+    def _participation(self, vectors: np.ndarray, beam, q: np.ndarray) -> np.ndarray:
+        """``sum u_y(R, x_i) w(x_i) / sum w(x_i)^2`` over the outer-surface dofs, ``u_y = (V - W) / 2``."""
+        dv, xv = self.dofs[_OUTER, V_]
+        dw, _ = self.dofs[_OUTER, W_]
+        w = beam.interpolation_matrix(xv[:, 0]) @ q
+        u_y = 0.5 * (vectors[dv] - vectors[dw])
+        return np.abs(np.sum(u_y * w, axis=0)) / np.maximum(np.sum(w * w, axis=0), np.finfo(float).tiny)
