@@ -1,0 +1,59 @@
+"""--accuracy on axisymmetric scenes (solve.accuracy): the harmonic mesh and rod theory chosen from the
+a-priori estimates deliver f_1, f_2 within the request against the exact analytic references."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fem_rodmatrix import models
+from fem_rodmatrix.analytic.reference import winkler_spectrum
+from fem_rodmatrix.config import MatrixSpec, RodSpec
+from fem_rodmatrix.errors import ParameterError
+from fem_rodmatrix.solve.accuracy import accuracy_warnings, choose_harmonic
+from fem_rodmatrix.solve.case import Geometry
+
+PAPER = Geometry(outer="sleeve")  # the paper's FE case: a/L = 1.05e-3, R = 1 cm, nu_m = 0.495
+FAT = Geometry(outer="sleeve", rod=RodSpec(youngs_modulus_pa=1e9, radius_m=1e-3, length_m=0.1, poisson=0.3),
+               matrix=MatrixSpec(radius_m=0.01, poisson=0.45))
+
+
+def _delivered(geometry, eta, ends, rel):
+    choice = choose_harmonic(geometry, eta, ends, rel)
+    prepared = models.prepare("axisym", geometry, models.ModelOptions(n_x=choice.n_x, n_r=choice.n_r,
+                                                                      rod_theory=choice.rod_theory))
+    f = np.array([m.f for m in prepared.solve(eta, ends, n_modes=2).modes][:2])
+    exact, _ = winkler_spectrum(eta, ends, geometry.rod, geometry.matrix, "exact-finite", "sleeve", n_modes=2,
+                                rod_theory="timoshenko")
+    return choice, float(np.max(np.abs(f / exact.forces[:2] - 1)))
+
+
+@pytest.mark.parametrize("eta,ends,rel", [(1e5, "pinned", 1e-3), (1e7, "clamped", 1e-3), (1e5, "clamped", 1e-4)])
+def test_paper_wire_meets_the_request(eta, ends, rel):
+    """Against the analytic Timoshenko reference (exact-finite; the closer of the two beam theories to
+    a solid rod): measured 4.5e-4, 3.0e-4, 7.0e-5 for the requests 1e-3, 1e-3, 1e-4 (the estimates
+    5.7e-4, 6.8e-4, 8.5e-5), on meshes of 24 x 14, 58 x 14, 33 x 22."""
+    choice, error = _delivered(PAPER, eta, ends, rel)
+    assert error <= rel and choice.estimate <= rel
+    assert accuracy_warnings(choice, rel) == ()
+
+
+def test_fat_rod_switches_rod_theory_and_says_where_beams_stop():
+    """Issue 14's fat rod (L/a = 100): the Euler-Bernoulli error (~1.5-1.8 %) is above any request,
+    so the Timoshenko rod is chosen (delivered 6.8e-4 at 1e-2, against 1.8e-2 for the EB rod); at
+    1e-4 (clamped) its own residual against the solid rod (~7.5e-4, 0.3 (m a/L)^2, m = 5) is out of
+    reach: warned."""
+    choice, error = _delivered(FAT, 12732.0, "pinned", 1e-2)
+    assert choice.rod_theory == "timoshenko" and error <= 1e-2
+    tight = choose_harmonic(FAT, 12732.0, "clamped", 1e-4)
+    (line,) = accuracy_warnings(tight, 1e-4)
+    assert "solid rod" in line and tight.rod_theory == "timoshenko"
+
+
+def test_tighter_requests_take_more_elements_and_bad_ones_are_refused():
+    loose, tight = (choose_harmonic(PAPER, 1e7, "pinned", r) for r in (1e-2, 1e-4))
+    assert tight.n_x > loose.n_x and tight.n_r > loose.n_r
+    for bad in (0.0, 0.5, -1e-3, True):
+        with pytest.raises(ParameterError) as err:
+            choose_harmonic(PAPER, 1e5, "pinned", bad)
+        assert err.value.parameter == "accuracy"
