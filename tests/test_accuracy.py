@@ -31,8 +31,8 @@ def _delivered(geometry, eta, ends, rel):
 @pytest.mark.parametrize("eta,ends,rel", [(1e5, "pinned", 1e-3), (1e7, "clamped", 1e-3), (1e5, "clamped", 1e-4)])
 def test_paper_wire_meets_the_request(eta, ends, rel):
     """Against the analytic Timoshenko reference (exact-finite; the closer of the two beam theories to
-    a solid rod): measured 4.5e-4, 3.0e-4, 7.0e-5 for the requests 1e-3, 1e-3, 1e-4 (the estimates
-    5.7e-4, 6.8e-4, 8.5e-5), on meshes of 24 x 14, 58 x 14, 33 x 22."""
+    a solid rod): measured 4.5e-4, 2.9e-4, 5.3e-5 for the requests 1e-3, 1e-3, 1e-4 (the estimates
+    5.6e-4, 6.3e-4, 7.6e-5), on meshes of 24 x 14 (EB), 79 x 14 and 37 x 22 (Timoshenko)."""
     choice, error = _delivered(PAPER, eta, ends, rel)
     assert error <= rel and choice.estimate <= rel
     assert accuracy_warnings(choice, rel) == ()

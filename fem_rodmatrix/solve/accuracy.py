@@ -6,7 +6,8 @@ third of REL:
 
 * rod (axial) elements: :func:`fem_rodmatrix.solve.resolution.estimated_error` of ``x`` elements per
   half-wave of the finest mode that matters, ``n_check = n_2 + 1`` (+1 more for clamped ends, whose
-  boundary layers are shorter), with the thin-gap term; ``n_x = ceil(x n_check)``;
+  boundary layers are shorter), with the thin-gap term; ``n_x = ceil(x n_check)``; the Timoshenko
+  element adds ``1.4 e_EB x^-2`` (:data:`TIMOSHENKO_ELEMENT`: its shear part converges at order 2);
 * radial layers: :func:`~fem_rodmatrix.solve.resolution.radial_error` (geometric layers from a to R);
 * rod theory: the Euler--Bernoulli error :func:`fem_rodmatrix.analytic.rod_theory_error.mode_error`
   of the critical mode; above its share the Timoshenko rod is chosen, whose own residual against the
@@ -31,6 +32,10 @@ ACCURACY_RANGE = (1e-5, 0.05)
 MIN_AXIAL, MIN_RADIAL = 24, 6
 #: Timoshenko-vs-solid residual coefficient, measured on the bare pinned rod (0.28-0.30 (n a/L)^2)
 SOLID_RESIDUAL = 0.3
+#: the Timoshenko element converges at order 2 in its shear part: ``1.4 e_EB x^-2`` on top of the
+#: Euler--Bernoulli element's estimate (fitted: issue 14's fat rod, 1.9e-3 / 4.0e-4 at x = 3.4 / 6.9,
+#: e_EB = 0.016; the paper's wire at eta = 1e7, x = 4: 1.3e-4 measured, 1.8e-4 estimated)
+TIMOSHENKO_ELEMENT = 1.4
 
 
 @dataclass(frozen=True)
@@ -90,8 +95,15 @@ def choose_harmonic(geometry: Geometry, eta: float, ends: str, rel: float) -> Ac
     e_eb = float(mode_error(n1, spectrum.f_cr, a, rod.poisson, ends))
     m = n1 + (1 if ends == "clamped" else 0)
     theory, e_theory = ("euler-bernoulli", e_eb) if e_eb <= share else ("timoshenko", SOLID_RESIDUAL * (m * a) ** 2)
-    return AccuracyChoice(n_x, n_r, theory, n1, n_check,
-                          estimated_error(n_x / n_check, gap_half_waves=gap * n_check),
+    shear = e_eb if theory == "timoshenko" else 0.0
+
+    def element_error(count: int) -> float:
+        x = count / n_check
+        return estimated_error(x, gap_half_waves=gap * n_check) + TIMOSHENKO_ELEMENT * shear * x ** -2
+
+    while element_error(n_x) > share:
+        n_x = math.ceil(1.1 * n_x)
+    return AccuracyChoice(n_x, n_r, theory, n1, n_check, element_error(n_x),
                           radial_error(n_r, geometry.r_over_l / a, qa), e_theory, m)
 
 
