@@ -330,10 +330,11 @@ def test_rod_position_refusals_on_the_command_line(capsys):
 def test_close_pair_buckles_in_phase_first():
     """Two rods 10 a apart (centres at +-5 a on y): the mirror y -> -y maps each rod onto the other,
     so every mode moves both alike, in phase or in opposition (amplitude ratio and |correlation|
-    1 to the mesh's asymmetry: measured >= 0.998 and >= 0.99997; 1e-2 and 1e-3 allowed). The lowest
-    modes are in phase, the first in opposition well above (measured f_cr 16.39 along y, 17.62
-    across; opposition from 25.97): moving together the rods share the matrix between them, which
-    lowers the foundation per rod, below the single concentric rod's f_cr (harmonic model, 20.31)."""
+    1 to the mesh's asymmetry: measured >= 0.99984 and 1 to 6 digits; 1e-2 and 1e-3 allowed). The
+    lowest modes are in phase, the first in opposition well above (measured f_cr 16.28 along y,
+    17.45 across; opposition from 25.69): moving together the rods share the matrix between them,
+    which lowers the foundation per rod, below the single concentric rod's f_cr (harmonic model,
+    20.31)."""
     spacing = 10 * ROD.radius_m
     result = rods_result([[-spacing / 2, 0.0], [spacing / 2, 0.0]], RADIUS_M, n_modes=8)
     mesh = dict(result.mesh)
@@ -350,8 +351,8 @@ def test_pair_participation_by_both_routes_and_opposition_is_local():
     the Euler column, both rods and the matrix moving together) are global, the first mode in
     opposition is local (the rods' mean deflection vanishes, the outer surface stays still). The
     participation from the condensation's kept rows equals the one from the lifted fields (two
-    routes: measured to 1e-9 relative, 1e-6 allowed; absolutely 1e-8 for the opposition mode's
-    4e-10)."""
+    routes: measured to 1e-9 relative, 1e-6 allowed; absolutely 1e-8 for the opposition modes'
+    ~3e-14)."""
     from fem_rodmatrix.fem.solid3d import Solid3DModel
 
     spacing = 10 * ROD.radius_m
@@ -372,11 +373,10 @@ def test_rods_far_apart_recover_the_single_rod():
     """Rods at y = +-L/2 (spacing L, qd = 3 pi ~ 9.4 for the critical n = 3) in a sleeve of R = 2L:
     their interaction ~exp(-qd) is negligible, so the four n = 3 modes (two planes, in phase and in
     opposition) must be the single rod's at (L/2, 0) on the same mesh family (each rod's O-grid the
-    same): measured within 6e-5 of it and within 1.1e-4 of each other (grading 1.5: at 2.0 the
-    triangulated far field differs by ~1e-3 between the two meshes); 1e-3 allowed (issue 16)."""
+    same): measured within 5.8e-5 of it and within 1.0e-4 of each other; 1e-3 allowed (issue 16)."""
     half = ROD.length_m / 2
-    pair = rods_result([[-half, 0.0], [half, 0.0]], 2 * ROD.length_m, grading=1.5)
-    single = rods_result([[half, 0.0]], 2 * ROD.length_m, grading=1.5)
+    pair = rods_result([[-half, 0.0], [half, 0.0]], 2 * ROD.length_m)
+    single = rods_result([[half, 0.0]], 2 * ROD.length_m)
     f_pair = sorted(m.f for m in pair.modes if m.n == 3)
     f_single = [m.f for m in single.modes if m.n == 3]
     assert len(f_pair) == 4 and len(f_single) == 2
@@ -390,15 +390,15 @@ def test_rods_far_apart_recover_the_single_rod():
 def test_square_array_modes_come_in_degenerate_pairs():
     """Four rods at the corners (+-5 a, +-5 a) of a square: a quarter turn maps the scene onto
     itself, so its lateral modes pair up (the vector representation of the square's symmetry group),
-    degenerate to the mesh's asymmetry (the triangulated section has no exact symmetry): measured
-    splits 1.6e-4, 2.2e-4, 1.2e-4 for the n = 3, 2, 4 pairs, against 17 % between pairs; 2e-3 allowed
-    (the ~1e-3 scale at which two such triangulations differ, test_rods_far_apart_recover_the_single_rod)."""
+    degenerate to the mesh's asymmetry (the section beyond the rods' O-grids has no exact symmetry):
+    measured splits 1.9e-5, 4.6e-5, 7.3e-6 for the n = 3, 2, 4 pairs, against 17 % between pairs;
+    5e-4 allowed (~10x the largest)."""
     s = 5 * ROD.radius_m
     result = rods_result([[s, s], [-s, s], [-s, -s], [s, -s]], RADIUS_M, n_modes=6)
     f = [m.f for m in result.modes]
     assert [m.n for m in result.modes[0::2]] == [m.n for m in result.modes[1::2]]
     for lower, upper in zip(f[0::2], f[1::2]):
-        assert upper / lower - 1.0 < 2e-3, f
+        assert upper / lower - 1.0 < 5e-4, f
     assert f[2] / f[1] - 1.0 > 0.1, f  # distinct pairs stay apart
 
 # -- scenes in studies --------------------------------------------------------------------------------

@@ -614,8 +614,6 @@ def mesh_spec_3d(level: str = "default", coupling: str = "surface", matrix=None,
 
     spec = mesh_spec_for_level(level, coupling=coupling)
     changes = {}
-    if matrix is not None and matrix.rod_positions_m is not None and coupling == "surface":
-        changes["structured_cell"] = "tetrahedron"  # several rods: an extruded triangulated section
     if matrix is not None and matrix.radius_m > _LEVEL_MATRIX_RADIUS_M and "far_field_size_m" not in overrides:
         changes["far_field_size_m"] = spec.far_field_size_m * matrix.radius_m / _LEVEL_MATRIX_RADIUS_M
     changes.update(overrides)

@@ -39,6 +39,10 @@ from .groups import Group
 from .spec import MeshSpec, ResolvedSizes
 
 _BBOX_TOL = 1e-6  # gmsh/OCC bounding boxes are padded by ~1e-7
+#: gmsh's 2D algorithm for the section of several rods with hexahedra: BAMG, whose triangles the
+#: Blossom recombination turned into quadrilaterals only in all 13 arrangements tried (Frontal-Delaunay,
+#: Delaunay, MeshAdapt left 2-16 triangles in 3-4 of them)
+_QUAD_FRIENDLY = 7
 
 
 def _quiet_options() -> None:
@@ -217,20 +221,26 @@ def add_surface_structured_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     _generate(3, spec)
 
 
-def _outer_loop(geo, sizes: ResolvedSizes) -> int:
-    """The outer boundary of the section: the circle r = R (four arcs) or the block's rectangle."""
+def _outer_loop(geo, sizes: ResolvedSizes, edges_per_curve: int = 0) -> int:
+    """The outer boundary of the section: the circle r = R (four arcs) or the block's rectangle;
+    with ``edges_per_curve`` each of its four curves gets that many edges (transfinite)."""
     if sizes.block_half_widths:
         w_y, w_z = sizes.block_half_widths
         corners = [geo.addPoint(0, sy * w_y, sz * w_z) for sy, sz in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
-        return geo.addCurveLoop([geo.addLine(corners[k], corners[(k + 1) % 4]) for k in range(4)])
-    centre, R = geo.addPoint(0, 0, 0), sizes.outer_radius
-    points = [geo.addPoint(0, R * math.cos(k * math.pi / 2), R * math.sin(k * math.pi / 2)) for k in range(4)]
-    return geo.addCurveLoop([geo.addCircleArc(points[k], centre, points[(k + 1) % 4]) for k in range(4)])
+        curves = [geo.addLine(corners[k], corners[(k + 1) % 4]) for k in range(4)]
+    else:
+        centre, R = geo.addPoint(0, 0, 0), sizes.outer_radius
+        points = [geo.addPoint(0, R * math.cos(k * math.pi / 2), R * math.sin(k * math.pi / 2)) for k in range(4)]
+        curves = [geo.addCircleArc(points[k], centre, points[(k + 1) % 4]) for k in range(4)]
+    for curve in curves if edges_per_curve else ():
+        geo.mesh.setTransfiniteCurve(curve, edges_per_curve + 1)
+    return geo.addCurveLoop(curves)
 
 
 def _annulus(geo, sizes: ResolvedSizes, spec: MeshSpec, y: float, z: float) -> tuple[list, int]:
-    """The O-grid a <= r <= r_0 about (y, z): four transfinite sectors (as the structured variant's,
-    triangles "Alternate"); returns (sectors, the curve loop of its outer circle)."""
+    """The O-grid a <= r <= r_0 about (y, z): four transfinite sectors (as the structured variant's:
+    quadrilaterals, recombined, or triangles "Alternate"); returns (sectors, the curve loop of its
+    outer circle)."""
     a, r0 = sizes.hole_radius, sizes.near_field_radius
     centre = geo.addPoint(0, y, z)
     angles = [k * math.pi / 2 for k in range(4)]
@@ -245,8 +255,11 @@ def _annulus(geo, sizes: ResolvedSizes, spec: MeshSpec, y: float, z: float) -> t
         geo.mesh.setTransfiniteCurve(arc, spec.elements_around_hole // 4 + 1)
     for line in radials:
         geo.mesh.setTransfiniteCurve(line, sizes.radial_layers + 1, "Progression", sizes.grading)
+    hexes = spec.structured_cell == "hexahedron"
     for surface in sectors:
-        geo.mesh.setTransfiniteSurface(surface, "Alternate")
+        geo.mesh.setTransfiniteSurface(surface, "Left" if hexes else "Alternate")
+        if hexes:
+            geo.mesh.setRecombine(2, surface)
     return sectors, geo.addCurveLoop(arcs_out)
 
 
@@ -258,12 +271,20 @@ def add_surface_section_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     its volume and one lateral surface per boundary curve: a sector's fourth is the hole, the outer
     region's first four are the outer surface."""
     geo = gmsh.model.geo
+    hexes = spec.structured_cell == "hexahedron"
     annuli = [_annulus(geo, sizes, spec, y, z) for y, z in sizes.rod_centres]
     sectors = [s for sectors, _ in annuli for s in sectors]
-    region = geo.addPlaneSurface([_outer_loop(geo, sizes)] + [loop for _, loop in annuli])
+    # hexahedra: every boundary loop of the region in an even number of edges, so that the Blossom
+    # recombination can make it quadrilaterals only
+    outer_edges = spec.elements_around_hole // 4 if hexes else 0
+    region = geo.addPlaneSurface([_outer_loop(geo, sizes, outer_edges)] + [loop for _, loop in annuli])
+    if hexes:
+        geo.mesh.setRecombine(2, region)
     extruded = geo.extrude([(2, s) for s in sectors + [region]], 1, 0, 0, numElements=[sizes.axial_layers],
-                           recombine=False)
+                           recombine=hexes)
     geo.synchronize()
+    if hexes:
+        gmsh.model.mesh.setAlgorithm(2, region, _QUAD_FRIENDLY)
     n = len(sectors)
     tops = [extruded[6 * k][1] for k in range(n)] + [extruded[6 * n][1]]
     volumes = [extruded[6 * k + 1][1] for k in range(n)] + [extruded[6 * n + 1][1]]
@@ -279,6 +300,9 @@ def add_surface_section_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
         nearest = f"Min({nearest}, {_distance_expression(y, z)})"
     _set_background_size(f"Min({sizes.size_at_rod!r} + {g!r} * Max({nearest} - {r0!r}, 0), {sizes.far_size!r})")
     _generate(3, spec)
+    if len(gmsh.model.mesh.getElementTypes(3)) != 1:
+        raise RuntimeError("the section's recombination left triangles (prisms among the hexahedra, which dolfinx "
+                           "cannot read): use structured_cell tetrahedron for this arrangement of rods")
 
 
 def _generate(dim: int, spec: MeshSpec) -> None:

@@ -280,10 +280,9 @@ def _section_sizes(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, block) -> R
     nearest wall distance, L / 20), identical for every rod so their near fields are discretised
     alike; beyond, triangles of size ``min(h_0 + (grading - 1) d, far)`` (d: distance to the nearest
     annulus), h_0 the annulus' outer arc length."""
-    if spec.surface_mesh != "structured" or spec.structured_cell != "tetrahedron":
-        raise ParameterError("surface_mesh", f"{spec.surface_mesh}/{spec.structured_cell}", "structured/tetrahedron "
-                             "with rod_positions_m (the section around the rods is triangulated and extruded in uniform "
-                             "axial layers, each prism split into tetrahedra)")
+    if spec.surface_mesh != "structured":
+        raise ParameterError("surface_mesh", spec.surface_mesh, "structured with rod_positions_m (the section around "
+                             "the rods is meshed and extruded in uniform axial layers)")
     L = rod.length_m
     a, R = rod.radius_m / L, matrix.radius_m / L
     centres = np.array(matrix.rod_positions_m) / L
