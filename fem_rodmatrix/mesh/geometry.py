@@ -19,6 +19,11 @@ surface, structured
     layers: hexahedra (recombined) or tetrahedra (each extruded prism split into three). Around an
     off-axis hole the radial lines' layers scale with their lengths (one mesh family in e); a
     block's sectors end on its four sides (:func:`_section_curves`).
+surface, several rods (``rod_centres``)
+    The same O-grid annulus a <= r <= r_0 around every rod; the rest of the section triangulated
+    (BAMG) with graded size and recombined into quadrilaterals (or left as triangles for
+    ``structured_cell = "tetrahedron"``), all extruded in ``axial_layers`` uniform layers
+    (:func:`add_surface_section_model`).
 surface, tet
     OpenCASCADE cylinder r <= R (or box) minus the cylinder of radius a, meshed with graded
     tetrahedra of size ``min(h_hole + (grading - 1) d, h_far)``, d the distance from the hole; the
