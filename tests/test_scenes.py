@@ -433,3 +433,32 @@ def test_offset_study_sweeps_and_reports_mode_planes(tmp_path):
     angles = row["mesh"]["mode_plane_angles_deg"]
     assert len(angles) == len(row["modes"]) and all(min(a, 90 - a) < 1e-4 for a in angles)
     assert row["modes"][0]["plane"] == "z"  # across the offset, as test_critical_mode_deflects_across_the_offset
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_pair_under_two_ranks_equals_serial():
+    """The several-rod tie, rod blocks and outer forms on a distributed mesh: `buckle` of the close
+    pair under mpirun -n 2 gives the serial f_n (measured 6e-14 apart; 1e-8 allowed, the ranks'
+    different summation order only) and the same rod phases (stored to 6 digits: 1e-5)."""
+    import json
+    import os
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
+    if mpirun is None:
+        pytest.fail("mpirun not found: the MPI agreement test needs it (make setup installs mpi-default-bin)")
+    argv = [sys.executable, "-m", "fem_rodmatrix.cli", "-q", "buckle", "--model", "3d", "--eta", "1e4", "--level",
+            "coarse", f"--rod-positions-m=-{5 * ROD.radius_m},0;{5 * ROD.radius_m},0", "--json"]
+    parallel = [mpirun, "--allow-run-as-root", "-n", "2"] if os.geteuid() == 0 else [mpirun, "-n", "2"]
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    repo = Path(__file__).resolve().parents[1]
+    out = [json.loads(subprocess.run(cmd, capture_output=True, text=True, timeout=900, env=env, cwd=repo,
+                                     check=True).stdout) for cmd in (argv, parallel + argv)]
+    assert out[1]["mesh"]["ranks"] == 2
+    np.testing.assert_allclose([m["f"] for m in out[1]["modes"]], [m["f"] for m in out[0]["modes"]], rtol=1e-8)
+    np.testing.assert_allclose(out[1]["mesh"]["mode_rod_correlations"], out[0]["mesh"]["mode_rod_correlations"],
+                               atol=1e-5)  # stored to 6 digits
