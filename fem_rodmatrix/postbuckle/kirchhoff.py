@@ -31,6 +31,7 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 
 EX = np.array([1.0, 0.0, 0.0])
 _STEP = 1e-30  # complex step: no subtractive cancellation, any tiny step is exact to round-off
@@ -248,26 +249,26 @@ class RodEnergy:
         return g, hess
 
     def _resisted_twist(self, s, hess: "Hessian") -> np.ndarray:
-        """Gradient ``J^T Q m`` of ``m^T Q m / 2`` (J: the solid angles' node gradients, one row per
-        stencil); Hessian ``sum_j (Q m)_j grad^2 m_j`` (stencils) plus the dense ``J^T Q J``."""
+        """Gradient ``J^T Q m`` of ``m^T Q m / 2`` (J: the solid angles' node gradients, one sparse row
+        per stencil); Hessian ``sum_j (Q m)_j grad^2 m_j`` (stencils) plus the dense ``J^T Q J``."""
         m = solid_angle(s[:, :3], s[:, 3:])
         torque = self.q_twist @ m
         rows = self._stencil_rows(solid_angle_gradient(s, None))
         h_t = complex_step_hessian(solid_angle_gradient, s, None)
         hess.add_stencils(self.centres, self._stencil_hessian_to_nodes(torque[:, None, None] * h_t))
-        hess.dense_parts.append((np.arange(self.ndof), rows.T @ self.q_twist @ rows))
+        hess.dense_parts.append((np.arange(self.ndof), rows.T @ (rows.T @ self.q_twist).T))
         return rows.T @ torque
 
-    def _stencil_rows(self, g) -> np.ndarray:
-        """Stencil gradients (m, 6) to one node-coordinate row per stencil, (m, ndof)."""
+    def _stencil_rows(self, g) -> sp.csr_matrix:
+        """Stencil gradients (m, 6) in (e1, e2) to one sparse node-coordinate row per stencil, (m, ndof):
+        ``e1 = X_j - X_{j-1}``, ``e2 = X_{j+1} - X_j`` about the centre node j (nodes j-1, j, j+1);
+        ghost edges carry no node."""
         g = self._drop_ghosts(g)
-        m = g.shape[0]
-        out = np.zeros((m, self.props.n_elements + 3, 3))
-        j, k = self.centres + 1, np.arange(m)
-        out[k, j - 1] -= g[:, :3]
-        out[k, j] += g[:, :3] - g[:, 3:]
-        out[k, j + 1] += g[:, 3:]
-        return out[:, 1:-1].reshape(m, -1)
+        values = np.concatenate([-g[:, :3], g[:, :3] - g[:, 3:], g[:, 3:]], axis=1)
+        cols = 3 * (self.centres[:, None] - 1) + np.arange(9)[None, :]
+        rows = np.broadcast_to(np.arange(g.shape[0])[:, None], cols.shape)
+        keep = (cols >= 0) & (cols < self.ndof)
+        return sp.csr_matrix((values[keep], (rows[keep], cols[keep])), shape=(g.shape[0], self.ndof))
 
     def _stretch(self, edges, hess: "Hessian") -> np.ndarray:
         """Stretching gradient; its edge Hessians ``k (t t^T + (1 - l_0 / l)(I - t t^T))`` into ``hess``."""
@@ -305,7 +306,7 @@ class RodEnergy:
     def _stencil_to_nodes(self, g) -> np.ndarray:
         """Stencil gradients (m, 6) in (e1, e2) to the node coordinates: ``e1 = X_j - X_{j-1}``,
         ``e2 = X_{j+1} - X_j`` about the centre node j; ghost edges carry no node."""
-        return self._stencil_rows(g).sum(axis=0)
+        return np.asarray(self._stencil_rows(g).sum(axis=0)).ravel()
 
     def _stencil_hessian_to_nodes(self, h) -> np.ndarray:
         """(m, 6, 6) edge-pair Hessians to (m, 9, 9) on the nodes (j-1, j, j+1): ``B^T H B``."""
