@@ -26,6 +26,7 @@ from pathlib import Path
 
 from .atomic import OutputError, write_text
 from .errors import ParameterError
+from .later_fields import complete_stored
 
 STUDY_FILE = "study.json"
 JOURNAL_FILE = "results.jsonl"
@@ -176,6 +177,8 @@ def check_same_study(run_dir, resolved: dict, force: bool) -> bool:
     stored, problem = previous_study(run_dir)
     if problem is None and stored is None or not _has_results(Path(run_dir)):
         return False  # nothing that could mix (study.json of a sweep that stopped before its first point)
+    if problem is None:
+        stored = complete_stored(stored, json.loads(canonical(resolved)))  # written before a field existed
     if problem is None and study_hash(stored) == study_hash(json.loads(canonical(resolved))):
         return force
     if force:

@@ -28,6 +28,7 @@ from .analytic.winkler import MODES_MAX
 from .config import COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
 from .errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative, require_positive
 from .models import AXISYMMETRIC_MODELS, ROD_THEORIES, model_names
+from .later_fields import LATER_FIELDS
 from .rundir import safe_name
 
 MODELS = model_names()  # the registry's (fem_rodmatrix.models)
@@ -207,16 +208,10 @@ class StudySpec:
         }
 
 
-#: fields added after studies were first run, with the default that reproduces the earlier behaviour:
-#: left out of point ids at that default, so the rows of earlier runs keep their ids (the stored
-#: study.json names every field: the report rebuilds the specs from it)
-_LATER_FIELDS = {"rod_theory": "euler-bernoulli", "rod_offset_m": 0.0, "shape": "cylinder", "block_half_width_m": None,
-                 "block_half_width_z_m": None, "rod_positions_m": None}
-
-
 def _key_fields(spec) -> dict:
-    """``asdict(spec)`` without the :data:`_LATER_FIELDS` that hold their default (point ids)."""
-    return {k: v for k, v in asdict(spec).items() if k not in _LATER_FIELDS or v != _LATER_FIELDS[k]}
+    """``asdict(spec)`` without the later fields (:mod:`fem_rodmatrix.later_fields`) that hold their
+    default: point ids of earlier runs stay the same."""
+    return {k: v for k, v in asdict(spec).items() if k not in LATER_FIELDS or v != LATER_FIELDS[k]}
 
 
 def _settings(case: CaseSpec) -> dict:

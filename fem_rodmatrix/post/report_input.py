@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ..config import ROD_ENDS, MatrixSpec, RodSpec
 from ..errors import ParameterError
+from ..later_fields import with_defaults
 
 ROW_KEYS = ("label", "ends", "eta", "f_cr", "modes", "winkler_eq7_f_cr")  # read from every row
 RERUN = "rerun the sweep: finished points in results.jsonl are kept"
@@ -39,8 +40,12 @@ def _read_json(path: Path, refuse):
 
 
 def _spec(cls, table):
-    """``cls`` from a stored table that names every field, else None."""
-    if not isinstance(table, dict) or set(table) != {f.name for f in fields(cls)}:
+    """``cls`` from a stored table that names every field (those added later may be missing: their
+    defaults), else None."""
+    names = {f.name for f in fields(cls)}
+    if isinstance(table, dict):
+        table = with_defaults(table, names)
+    if not isinstance(table, dict) or set(table) != names:
         return None
     try:
         return cls(**table)
