@@ -57,3 +57,19 @@ def test_tighter_requests_take_more_elements_and_bad_ones_are_refused():
         with pytest.raises(ParameterError) as err:
             choose_harmonic(PAPER, 1e5, "pinned", bad)
         assert err.value.parameter == "accuracy"
+
+
+def test_buckle_accuracy_on_the_command_line(capsys):
+    """``buckle --accuracy 1e-3``: the chosen mesh and estimate are in the JSON mesh description, and
+    f_cr is within the request of the analytic reference (measured 4.5e-4, the case above)."""
+    import json
+
+    from fem_rodmatrix.cli import main
+
+    assert main(["-q", "buckle", "--eta", "1e5", "--accuracy", "1e-3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    choice = out["mesh"]["accuracy_choice"]
+    assert out["mesh"]["accuracy"] == 1e-3 and (out["mesh"]["n_x"], out["mesh"]["n_r"]) == (choice["n_x"], choice["n_r"])
+    exact, _ = winkler_spectrum(1e5, "pinned", PAPER.rod, PAPER.matrix, "exact-finite", "sleeve", n_modes=2,
+                                rod_theory="timoshenko")
+    assert out["f_cr"] == pytest.approx(exact.f_cr, rel=1e-3)

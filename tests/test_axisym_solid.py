@@ -116,3 +116,21 @@ def test_solid_result_labels_modes_like_the_beam_model():
     free = geometry.__class__(outer="free", matrix_ends="sliding", rod=geometry.rod, matrix=geometry.matrix)
     lowest = SolidRodHarmonic(free, SolidRodMesh(n_x=50, n_rod=2, n_r=12)).result(eta, "clamped", 2).modes[0]
     assert lowest.kind == "global" and lowest.participation > 0.5
+
+
+def test_buckle_coupling_solid_on_the_command_line(capsys):
+    """``buckle --coupling solid``: the solid-rod reference through the CLI gives the model's own f
+    (the same mesh: 50 axial, 12 radial, 2 rod layers from a/L = 0.01) and says so in its JSON."""
+    import json
+
+    from fem_rodmatrix.cli import main
+
+    geometry, eta = issue_geometry()
+    argv = ["-q", "buckle", "--eta", f"{eta!r}", "--ends", "clamped", "--coupling", "solid", "--n-x", "50",
+            "--n-r", "12", "--modes", "4", "--json", "--rod-youngs-modulus-pa", "1e9", "--rod-radius-m", "1e-3",
+            "--length-m", "0.1", "--rod-poisson", "0.3", "--matrix-radius-m", "0.01", "--matrix-poisson", "0.45"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    direct = SolidRodHarmonic(geometry, SolidRodMesh(n_x=50, n_rod=2, n_r=12)).solve(eta, "clamped", 4)
+    assert out["coupling"] == "solid" and out["mesh"]["rod_theory"] == "solid"
+    np.testing.assert_allclose([m["f"] for m in out["modes"]], direct, rtol=1e-10)

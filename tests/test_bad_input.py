@@ -308,6 +308,16 @@ CLI_CASES = [
     ("pb-unknown-axial", ["postbuckle", "--k", "100", "--axial", "bonded"], "axial", "unknown axial choice"),
     ("pb-torsion-with-springs", ["postbuckle", "--k", "100", "--torsion", "matrix"], "torsion",
      "matrix torsion on radial springs (no eta)"),
+    # issues 14 and 16: accuracy on request, the solid-rod reference
+    ("accuracy-out-of-range", ["buckle", "--eta", "1e5", "--accuracy", "0.5"], "accuracy", "a 50 % request"),
+    ("accuracy-with-3d", ["buckle", "--eta", "1e5", "--model", "3d", "--accuracy", "1e-3"], "accuracy",
+     "--accuracy for a 3D model (not built)"),
+    ("accuracy-with-mesh", ["buckle", "--eta", "1e5", "--accuracy", "1e-3", "--n-x", "40"], "accuracy",
+     "--accuracy with an explicit mesh"),
+    ("solid-with-3d", ["buckle", "--eta", "1e5", "--model", "3d", "--coupling", "solid"], "coupling",
+     "the solid-rod reference in the 3D model (not built)"),
+    ("solid-with-vtk", ["buckle", "--eta", "1e5", "--coupling", "solid", "--vtk", OUT], "vtk",
+     "--vtk with the solid-rod reference"),
 ]
 
 

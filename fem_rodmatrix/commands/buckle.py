@@ -28,6 +28,8 @@ VTK_MODES = 4
 
 
 SOLVERS = ("condensed", "full")
+#: couplings of ``buckle``: the registry's plus the harmonic model's solid-rod reference
+BUCKLE_COUPLINGS = (*COUPLINGS, "solid")
 LEVELS = ("coarse", "default", "fine")
 CELLS = ("triangle", "quadrilateral")
 
@@ -55,8 +57,12 @@ def register(subparsers) -> None:
                   "held, axially free) or fixed", default="sleeve")
     choice_option(p, "--matrix-ends", MATRIX_ENDS, "matrix end faces: sliding (lateral held, axially free; "
                   "the exact-reference case), glued or free", default="sliding")
-    choice_option(p, "--coupling", COUPLINGS, "rod-matrix coupling: surface (resolved rod radius) or line "
-                  "(3d only; Abaqus *EMBEDDED style, drifts with the mesh)", default="surface")
+    choice_option(p, "--coupling", BUCKLE_COUPLINGS, "rod-matrix coupling: surface (resolved rod radius), line "
+                  "(3d only; Abaqus *EMBEDDED style, drifts with the mesh) or solid (axisym only: the rod meshed "
+                  "as an elastic solid, no beam theory, the reference of docs/rod_theory.md; slower)", default="surface")
+    p.add_argument("--accuracy", type=float, metavar="REL", help="pick the harmonic model's mesh and rod theory "
+                   "whose a-priori error estimate on f_1, f_2 is <= REL (1e-5..0.05; axisymmetric scenes; "
+                   "docs/resolution.md), instead of --level")
     p.add_argument("--modes", type=int, default=6, help="number of distinct modes to compute (>= 2, at most "
                    "the rod's free dofs per plane: 96 for the default pinned mesh)")
     choice_option(p, "--solver", SOLVERS, "condensed (Schur complement on the rod dofs + dense eigensolve) or "
@@ -93,7 +99,7 @@ def case_from_args(args) -> tuple[BucklingCase, SolverSpec]:
     require_choice("ends", args.ends, ROD_ENDS)
     require_choice("outer", args.outer, OUTER_SURFACE)
     require_choice("matrix_ends", args.matrix_ends, MATRIX_ENDS)
-    require_choice("coupling", args.coupling, COUPLINGS)
+    require_choice("coupling", args.coupling, BUCKLE_COUPLINGS)
     require_choice("solver", args.solver, SOLVERS)
     require_choice("rod_theory", args.rod_theory, models.ROD_THEORIES)
     require_integer_at_least("modes", args.modes, 2)
@@ -117,8 +123,46 @@ def model_options_from_args(args, solver) -> models.ModelOptions:
                                rod_theory=args.rod_theory)
 
 
+def apply_accuracy(args, case: BucklingCase) -> tuple[tuple, tuple]:
+    """``--accuracy``: the harmonic mesh and rod theory it picks written into ``args`` (n_x, n_r,
+    rod_theory), the choice reported on stderr; returns (its warnings, the mesh-description items
+    ``accuracy`` and ``accuracy_choice``), both empty without --accuracy."""
+    if args.accuracy is None:
+        return (), ()
+    from ..solve.accuracy import accuracy_warnings, check_accuracy, choose_harmonic
+
+    rel = check_accuracy(args.accuracy)
+    given = [name for name in ("n_x", "n_r", "rod_element_size_m") if getattr(args, name) is not None]
+    if args.model != "axisym" or args.coupling != "surface" or given or args.refine:
+        raise ParameterError("accuracy", rel, "the harmonic model's surface coupling without --n-x, --n-r, "
+                             "--rod-element-size-m, --refine (it picks the mesh; 3D scenes: not yet)")
+    choice = choose_harmonic(case.geometry, case.eta, case.ends, rel)
+    args.n_x, args.n_r, args.rod_theory = choice.n_x, choice.n_r, choice.rod_theory
+    console.info(f"accuracy {rel:g}: {choice.n_x} x {choice.n_r} meridian elements, {choice.rod_theory} rod "
+                 f"(estimate {choice.estimate:.2g}: rod elements {choice.estimate_rod_elements:.1g}, radial "
+                 f"{choice.estimate_radial:.1g}, rod theory {choice.estimate_rod_theory:.1g})")
+    return accuracy_warnings(choice, rel), (("accuracy", rel), ("accuracy_choice", choice.as_dict()))
+
+
+def solve_solid_rod(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult:
+    """``--coupling solid``: the harmonic solid-rod reference (fem.axisym_solid) on the level's axial
+    count (or --n-x / --n-r), with radial layers in the rod ~ a quarter of the axial element size."""
+    from ..fem.axisym_solid import SolidRodHarmonic, SolidRodMesh
+    from ..mesh.meridian import MeridianMeshSpec
+
+    if args.vtk:
+        raise ParameterError("vtk", args.vtk, "not with --coupling solid (the solid-rod reference writes no fields)")
+    n_x, n_r = MeridianMeshSpec(level=args.level, n_x=args.n_x, n_r=args.n_r, refine=args.refine).counts(
+        case.rod.length_m)
+    n_rod = max(2, round(4 * n_x * case.rod.radius_m / case.rod.length_m))
+    model = SolidRodHarmonic(case.geometry, SolidRodMesh(n_x=n_x, n_rod=n_rod, n_r=n_r))
+    return model.result(case.eta, case.ends, solver.n_modes)
+
+
 def solve_from_args(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult:
     """Prepare the ``--model`` for the case's geometry, solve at its eta and ends, write ``--vtk``."""
+    if args.coupling == "solid":
+        return solve_solid_rod(args, case, solver)
     options = model_options_from_args(args, solver)  # each model checks its formulations
     prepared = models.prepare(args.model, case.geometry, options, defaults=case)
     solution = prepared.solve_with_vectors(case.eta, case.ends, solver.n_modes, solver.global_threshold)
@@ -130,9 +174,13 @@ def solve_from_args(args, case: BucklingCase, solver: SolverSpec) -> BucklingRes
 def run(args) -> int:
     case, solver = case_from_args(args)
     require_choice("model", args.model, FE_MODELS)
-    if args.model == "axisym" and args.coupling != "surface":
-        raise ParameterError("coupling", args.coupling, "surface for --model axisym (the harmonic model "
+    if args.model == "axisym" and args.coupling == "line":
+        raise ParameterError("coupling", args.coupling, "surface or solid for --model axisym (the harmonic model "
                              "resolves the rod radius)")
+    if args.model != "axisym" and args.coupling == "solid":
+        raise ParameterError("coupling", args.coupling, "surface or line for --model 3d (the solid-rod reference "
+                             "is built in the harmonic model only: --model axisym --coupling solid)")
+    extra_warnings, extra_mesh = apply_accuracy(args, case)
     if args.model != "axisym" and args.rod_theory != "euler-bernoulli":
         raise ParameterError("rod_theory", args.rod_theory, "euler-bernoulli for --model 3d (the Timoshenko rod "
                              "is wired in the harmonic model only)")
@@ -149,6 +197,10 @@ def run(args) -> int:
     console.info(f"eigensolve: {dict(result.timings_s).get('eigen', 0.0):.2f} s")
     if lifecycle.launched_rank() != 0:  # under mpirun only rank 0 prints
         return 0
+    if extra_mesh:
+        from dataclasses import replace
+
+        result = replace(result, warnings=tuple(result.warnings) + extra_warnings, mesh=tuple(result.mesh) + extra_mesh)
     for w in result.warnings:
         console.warn(w)
     if args.json:
