@@ -224,7 +224,7 @@ class MumpsFactorisation:
             from threadpoolctl import threadpool_limits
         except ImportError:
             return contextlib.nullcontext()
-        return threadpool_limits(limits=self.threads, user_api="blas")
+        return threadpool_limits(limits={"libopenblas": self.threads})  # not MKL: PARDISO sets its own
 
     def solve_block(self, rhs_local) -> np.ndarray:
         """``K_ff^{-1} B`` for this rank's rows of B (layout of K_ff), shape (n_local, m): one MUMPS

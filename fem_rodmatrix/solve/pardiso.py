@@ -120,15 +120,20 @@ class PardisoFactorisation:
         self._call(self._solver.factorize, self.matrix)
 
     def _call(self, method, *args):
-        """Run a pypardiso call with this factorisation's MKL thread count; PARDISO errors as RuntimeError."""
+        """Run a pypardiso call with this factorisation's MKL thread count, PARDISO errors as
+        RuntimeError. The count is MKL's thread-local one (``mkl_set_num_threads_local``, restored
+        afterwards): it overrides the global one, which threadpoolctl would otherwise have pinned."""
         import pypardiso
 
-        self._solver.libmkl.MKL_Set_Num_Threads(self.threads)
+        mkl = self._solver.libmkl
+        previous = mkl.MKL_Set_Num_Threads_Local(self.threads)
         try:
             return method(*args)
         except pypardiso.PyPardisoError as exc:
             raise RuntimeError(f"PARDISO failed on the matrix block: error {exc.value}: "
                                f"{_ERRORS.get(exc.value, 'see the MKL reference')}") from None
+        finally:
+            mkl.MKL_Set_Num_Threads_Local(previous)
 
     @property
     def perturbed_pivots(self) -> int:
