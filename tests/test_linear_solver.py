@@ -113,6 +113,29 @@ def test_residual_check_refuses_pardiso_with_mkl_default_settings(harmonic):
     assert good.perturbed_pivots == 0 and fz.check_residual(k, good) < 1e-10
 
 
+@needs_pardiso
+def test_pardiso_threads_take_effect_after_a_mumps_factorisation(harmonic, monkeypatch):
+    """MUMPS limits OpenBLAS threads through threadpoolctl; PARDISO must still factorise with its
+    own count (MKL's thread-local one: threadpoolctl's MKL limit used to pin it to 1 or 2)."""
+    import pypardiso
+    from threadpoolctl import threadpool_limits
+
+    k = _k_ff(harmonic)
+    with threadpool_limits(limits=1, user_api="blas"):  # pins MKL's local count too
+        pass
+    fz.MumpsFactorisation(k, "cholesky", 1).destroy()
+    seen, original = [], pypardiso.PyPardisoSolver.factorize
+
+    def spy(solver, a):
+        seen.append(solver.libmkl.MKL_Get_Max_Threads())
+        return original(solver, a)
+
+    monkeypatch.setattr(pypardiso.PyPardisoSolver, "factorize", spy)
+    for threads in (3, 1):
+        pardiso.PardisoFactorisation(petsc_local_csr(k), "cholesky", threads).destroy()
+    assert seen == [3, 1]
+
+
 def test_residual_check_refuses_a_factor_of_another_matrix(harmonic):
     """A correct MUMPS factor of K_ff + 1e-6 max|diag| I solves the wrong system: the check must
     fire (solver-independent: a corrupted factor looks like this)."""
