@@ -103,6 +103,15 @@ def _verbosity(args) -> int:
     return 0 if args.quiet else (2 if args.verbose else 1)
 
 
+def _configure_linear_solver(args) -> None:
+    """--linear-solver / --threads of the commands that factorise (commands.common.add_linear_solver_options)."""
+    options = vars(args)
+    if options.get("linear_solver") is not None or options.get("threads") is not None:
+        from .solve.factorize import configure
+
+        configure(options.get("linear_solver"), options.get("threads"))
+
+
 def main(argv=None) -> int:
     program = PROG
     try:
@@ -111,6 +120,7 @@ def main(argv=None) -> int:
         console.set_program(program)
         console.reset_warnings()
         console.set_verbosity(_verbosity(args))
+        _configure_linear_solver(args)
         status = int(args.func(args) or 0)
         sys.stdout.flush()  # a full stdout fails here, inside the handlers below, not at exit
         return status

@@ -318,6 +318,10 @@ CLI_CASES = [
      "the solid-rod reference in the 3D model (not built)"),
     ("solid-with-vtk", ["buckle", "--eta", "1e5", "--coupling", "solid", "--vtk", OUT], "vtk",
      "--vtk with the solid-rod reference"),
+    # issue 15: the linear solver
+    ("unknown-linear-solver", ["buckle", "--eta", "1e5", "--linear-solver", "superlu"], "linear_solver",
+     "an unknown linear solver"),
+    ("zero-threads", ["buckle", "--eta", "1e5", "--threads", "0"], "threads", "no threads"),
     # issue 16: scenes without axisymmetry
     ("offset-negative", ["buckle", "--eta", "1e5", "--rod-offset-m=-0.001"], "rod_offset_m", "a negative offset"),
     ("offset-outside", ["buckle", "--eta", "1e5", "--rod-offset-m", "0.0099"], "rod_offset_m",

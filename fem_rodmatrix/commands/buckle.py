@@ -15,7 +15,8 @@ from ..config import (COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, 
                       matrix_youngs_modulus_pa)
 from ..errors import (ParameterError, require_choice, require_integer_at_least, require_nonnegative,
                       require_open_interval)
-from .common import add_rod_matrix_options, add_scene_options, choice_option, print_json, rod_matrix_from_args
+from .common import (add_linear_solver_options, add_rod_matrix_options, add_scene_options, choice_option, print_json,
+                     rod_matrix_from_args)
 
 if TYPE_CHECKING:
     from ..result import BucklingResult
@@ -73,6 +74,7 @@ def register(subparsers) -> None:
     p.add_argument("--vtk", metavar="DIR", help="write the lowest modes for ParaView into DIR")
     add_rod_matrix_options(p)
     add_scene_options(p)
+    add_linear_solver_options(p)
     choice_option(p, "--rod-theory", models.ROD_THEORIES, "rod theory (axisym only): euler-bernoulli, or "
                   "timoshenko (shear-deformable, Cowper shear factor of a solid circle kappa = 6 (1 + nu_r) / "
                   "(7 + 6 nu_r), 0.886 at nu_r = 0.3; tied to the matrix through the section rotation; with the "

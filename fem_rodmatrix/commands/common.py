@@ -31,6 +31,18 @@ def add_rod_matrix_options(parser) -> None:
                        "from eta, or is given directly where a command offers --matrix-youngs-modulus-pa)")
 
 
+def add_linear_solver_options(parser) -> None:
+    """--linear-solver, --threads: the factorisation of the matrix block (fem_rodmatrix.solve.factorize;
+    applied by the CLI before the command runs; unset: the environment's FEM_RODMATRIX_LINEAR_SOLVER /
+    FEM_RODMATRIX_THREADS, else auto)."""
+    group = parser.add_argument_group("linear solver (docs/benchmarks.md, 'Factorisation of K_ff')")
+    choice_option(group, "--linear-solver", ("auto", "mumps", "pardiso"), "factorisation of the matrix block: "
+                  "auto (PARDISO on one rank with >= 2 threads for a 3D block where it is installed, else MUMPS), "
+                  "mumps or pardiso", default=None)
+    group.add_argument("--threads", type=int, metavar="N", help="threads of the factorisation (PARDISO's, or "
+                       "MUMPS's BLAS); default: FEM_RODMATRIX_THREADS, else OMP_NUM_THREADS, else the cores")
+
+
 def choice_option(parser, flag: str, choices, text: str, **kwargs):
     """An option whose value is one of ``choices``, shown in ``--help`` (metavar and text). The value
     is checked by the command with :func:`fem_rodmatrix.errors.require_choice`, whose one-line message

@@ -6,7 +6,8 @@ from __future__ import annotations
 from .. import console
 from ..config import ETA_MAX, OUTER_SURFACE, eta_from_matrix_modulus
 from ..errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative
-from .common import add_rod_matrix_options, choice_option, print_json, rod_matrix_from_args
+from .common import (add_linear_solver_options, add_rod_matrix_options, choice_option, print_json,
+                     rod_matrix_from_args)
 
 MAX_SEEDS = 1000
 
@@ -69,6 +70,7 @@ def register(subparsers) -> None:
     p.add_argument("--vtk", metavar="DIR", help="write the path as a VTK time series (.pvd) and the report "
                    "states into DIR, with pictures of each state and of the force curve")
     add_rod_matrix_options(p)
+    add_linear_solver_options(p)
     p.set_defaults(func=run)
 
 

@@ -12,6 +12,7 @@ import os
 import sys
 
 from ..errors import ParameterError
+from .common import add_linear_solver_options
 
 
 def register(subparsers) -> None:
@@ -24,6 +25,7 @@ def register(subparsers) -> None:
     p.add_argument("--force", action="store_true",
                    help="start afresh: move the directory's previous results into OUT/superseded/TIME/ (needed "
                         "when OUT holds another study)")
+    add_linear_solver_options(p)
     p.set_defaults(func=run)
 
 
