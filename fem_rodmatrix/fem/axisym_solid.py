@@ -80,6 +80,9 @@ class SolidRodHarmonic:
 
         from ..dolfinx_compat import fem as fem_compat
 
+        import time
+
+        t0 = time.perf_counter()
         self.geometry, self.mesh_spec = geometry, mesh or SolidRodMesh()
         a, r_out = geometry.a_over_l, geometry.r_over_l
         points, cells = quad_arrays(np.linspace(0.0, 1.0, self.mesh_spec.n_x + 1), self.mesh_spec.radii(a, r_out))
@@ -88,6 +91,7 @@ class SolidRodHarmonic:
         self.a = a
         self._assemble(fem_compat)
         self._facet_dofs(fem_compat)
+        self.prepare_time_s = time.perf_counter() - t0
 
     def _assemble(self, fem_compat) -> None:
         """``A_rod``, ``A_matrix`` at unit Young's modulus and ``K_G`` at P = 1 (scipy CSR)."""
@@ -199,10 +203,11 @@ class SolidRodHarmonic:
                       for v, lab, kind, p in zip(values, labels, classify_kind(participation), participation))
         g, m = self.geometry, self.mesh_spec
         mesh = (("n_x", m.n_x), ("n_rod", m.n_rod), ("n_r", m.n_r), ("degree", m.degree), ("rod_theory", "solid"))
+        wall = time.perf_counter() - t0
         return BucklingResult(model="axisym", coupling="solid", eta=float(eta), ends=ends, outer=g.outer,
-                              matrix_ends=g.matrix_ends, modes=modes, dofs=int(self.n_all),
-                              wall_time_s=time.perf_counter() - t0, residual_max=backward, solver="full",
-                              rod=g.rod, matrix=g.matrix, mesh=mesh)
+                              matrix_ends=g.matrix_ends, modes=modes, dofs=int(self.n_all), wall_time_s=wall,
+                              residual_max=backward, solver="full", rod=g.rod, matrix=g.matrix, mesh=mesh,
+                              timings_s=(("eigen", wall),), prepare_time_s=self.prepare_time_s)
 
     def _participation(self, vectors: np.ndarray, beam, q: np.ndarray) -> np.ndarray:
         """``sum u_y(R, x_i) w(x_i) / sum w(x_i)^2`` over the outer-surface dofs, ``u_y = (V - W) / 2``."""
