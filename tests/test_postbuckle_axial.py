@@ -1,7 +1,7 @@
 """The axial foundation of the post-buckling rod (issue 13): the exact axisymmetric slip response
 (analytic.foundation_axial) against Cox's shear lag, the n = 0 harmonic FE condensation
-(fem.axisym_axial) against it, and the rod on axial springs against the sympy-checked Koiter slope
-(analytic.postbuckling_expansion.rod_end_force_slope)."""
+(fem.axisym_axial) against it, derivatives and refusals (the rod on axial springs against Koiter's
+slope is in tests/test_postbuckle_references.py)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from fem_rodmatrix.analytic.foundation_axial import axial_k_per_eta, axial_modulus_over_youngs
-from fem_rodmatrix.analytic.postbuckling_expansion import rod_end_force_slope
 from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.postbuckle import foundation as fd
 from fem_rodmatrix.postbuckle import linear, path
@@ -53,26 +52,6 @@ def test_fe_axial_condensation_matches_the_exact_response():
     d = np.sin(np.pi * prepared.beam.nodes)
     exact = axial_k_per_eta([1], length, g.rod.radius_m, g.matrix.radius_m, g.matrix.poisson, "sleeve")[0]
     assert 2.0 * d @ s_a @ d == pytest.approx(exact, rel=2e-3)
-
-
-@pytest.mark.parametrize("k,k_axial,half_waves", [(0.0, 10.0, 1), (100.0, 1000.0, 3)])
-def test_post_buckling_slope_on_axial_springs(k, k_axial, half_waves):
-    """dF/dDelta of the rod's end force just past the bifurcation, springs k and axial springs k_a
-    (both pi^4 k per unit length): Koiter's slope a^2/2 - 3K/(2 a^2) - K_a/(8 a^2) (the axial term
-    re-derived with sympy in tests/test_postbuckling_expansion.py): -7.41 and -257.2, where the
-    laterally-only slopes are +4.93 and -120.1. Within 1 %, the margin of the lateral test
-    (tests/test_postbuckle_references.py: O((n pi / N)^2) at N = 100); measured 0.3 % and 0.6 %."""
-    n = 100
-    props = RodProperties(n, stretch=4e6)
-    springs = fd.radial_springs(n, k).with_axial(fd.axial_springs(n, k_axial), "springs")
-    problem = Problem(RodEnergy(props), springs, np.zeros((n + 1, 2)))
-    p_c, _ = linear.critical_force(n, False, props.stretch, springs.matrix)
-    eps_c = p_c[0] / props.stretch
-    d = 2e-3
-    followed = path.follow(problem, eps_c + 2 * d, eps_c, (eps_c + d,), max_step=0.25 * d)
-    f1, f2 = followed.at(eps_c + d).force, followed.at(eps_c + 2 * d).force
-    slope = (-3 * p_c[0] + 4 * f1 - f2) / (2 * d)
-    assert slope == pytest.approx(rod_end_force_slope(half_waves, np.pi ** 4 * k, np.pi ** 4 * k_axial), rel=1e-2)
 
 
 def test_gradient_and_hessian_with_a_dense_axial_foundation():

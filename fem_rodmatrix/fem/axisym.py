@@ -97,7 +97,17 @@ def harmonic_strain(u: ufl.core.expr.Expr, r: ufl.core.expr.Expr) -> ufl.core.ex
 
 def harmonic_energy_form(space: dolfinx.fem.FunctionSpace, nu: float, mixed: bool,
                          quadrature_degree: int) -> ufl.Form:
-    """UFL bilinear form of the matrix at unit Young's modulus (theta integrated: factor pi).
+    """UFL bilinear form of the matrix at unit Young's modulus (theta integrated: factor pi)."""
+    from ..dolfinx_compat import fem as fem_compat
+
+    dx = fem_compat.measure_dx(space.mesh, quadrature_degree)
+    return meridian_energy_form(space, nu, mixed, dx, harmonic_strain, np.pi)
+
+
+def meridian_energy_form(space, nu: float, mixed: bool, dx, strain, weight: float) -> ufl.Form:
+    """``weight int [2 mu eps(u):eps(v) + lam tr eps(u) tr eps(v)] r dx`` with ``eps = strain(u, r)``
+    (mixed: ``2 mu eps:eps + p tr eps(v) + q tr eps(u) - p q / lam``), at unit Young's modulus; the
+    harmonic's and the axisymmetric (n = 0) problem's matrix energy, ``weight`` the theta integral.
 
     mu and lambda enter as constants of the form, not as literals: one JIT-compiled form serves
     every Poisson ratio (a literal made each new nu a new form, compiled again)."""
@@ -107,17 +117,16 @@ def harmonic_energy_form(space: dolfinx.fem.FunctionSpace, nu: float, mixed: boo
 
     mesh = space.mesh
     r = fem_compat.spatial_coordinate(mesh)[1]
-    dx = fem_compat.measure_dx(mesh, quadrature_degree)
     mu, lam = (fem_compat.constant(mesh, value) for value in lame_parameters(nu))
     trial, test = fem_compat.trial_test(space)
     u, p = fem_compat.split_mixed(trial, mixed)
     v, q = fem_compat.split_mixed(test, mixed)
-    eu, ev = harmonic_strain(u, r), harmonic_strain(v, r)
+    eu, ev = strain(u, r), strain(v, r)
     if mixed:
         density = 2 * mu * ufl.inner(eu, ev) + p * ufl.tr(ev) + q * ufl.tr(eu) - p * q / lam
     else:
         density = 2 * mu * ufl.inner(eu, ev) + lam * ufl.tr(eu) * ufl.tr(ev)
-    return np.pi * density * r * dx
+    return weight * density * r * dx
 
 
 class AxisymDiscretisation:

@@ -30,31 +30,21 @@ END_COMPONENTS = {"sliding": (U_,), "glued": (U_, V_), "free": ()}
 OUTER_COMPONENTS = {"sleeve": (V_,), "fixed": (U_, V_), "free": ()}
 
 
-def axial_energy_form(space, nu: float, mixed: bool, quadrature_degree: int):
-    """UFL bilinear form of the n = 0 harmonic at unit Young's modulus (theta integrated: 2 pi)."""
+def axial_strain(w, r):
+    """Strain tensor (rows/cols x, r, theta) of the axisymmetric displacement (U, V), UFL."""
     import ufl
 
+    exr = 0.5 * (w[0].dx(1) + w[1].dx(0))
+    return ufl.as_matrix([[w[0].dx(0), exr, 0], [exr, w[1].dx(1), 0], [0, 0, w[1] / r]])
+
+
+def axial_energy_form(space, nu: float, mixed: bool, quadrature_degree: int):
+    """UFL bilinear form of the n = 0 harmonic at unit Young's modulus (theta integrated: 2 pi)."""
     from ..dolfinx_compat import fem as fem_compat
-    from .axisym import lame_parameters
+    from .axisym import meridian_energy_form
 
-    mesh = space.mesh
-    r = fem_compat.spatial_coordinate(mesh)[1]
-    dx = fem_compat.measure_dx(mesh, quadrature_degree)
-    mu, lam = (fem_compat.constant(mesh, value) for value in lame_parameters(nu))
-    trial, test = fem_compat.trial_test(space)
-    u, p = fem_compat.split_mixed(trial, mixed)
-    v, q = fem_compat.split_mixed(test, mixed)
-
-    def strain(w):
-        exr = 0.5 * (w[0].dx(1) + w[1].dx(0))
-        return ufl.as_matrix([[w[0].dx(0), exr, 0], [exr, w[1].dx(1), 0], [0, 0, w[1] / r]])
-
-    eu, ev = strain(u), strain(v)
-    if mixed:
-        density = 2 * mu * ufl.inner(eu, ev) + p * ufl.tr(ev) + q * ufl.tr(eu) - p * q / lam
-    else:
-        density = 2 * mu * ufl.inner(eu, ev) + lam * ufl.tr(eu) * ufl.tr(ev)
-    return 2 * np.pi * density * r * dx
+    dx = fem_compat.measure_dx(space.mesh, quadrature_degree)
+    return meridian_energy_form(space, nu, mixed, dx, axial_strain, 2 * np.pi)
 
 
 def hat_matrix(nodes: np.ndarray, x: np.ndarray) -> sp.csr_matrix:

@@ -97,21 +97,19 @@ class SolidRodHarmonic:
         """``A_rod``, ``A_matrix`` at unit Young's modulus and ``K_G`` at P = 1 (scipy CSR)."""
         import ufl
 
-        from .axisym import harmonic_strain, lame_parameters
+        from .axisym import harmonic_strain, meridian_energy_form
 
         a, mesh = self.a, self.mesh
         tags = fem_compat.tag_cells(mesh, lambda p: p[1] < a, ROD_CELLS, MATRIX_CELLS)
         dx = fem_compat.measure_dx_tagged(mesh, 2 * self.mesh_spec.degree + 2, tags)
-        r = fem_compat.spatial_coordinate(mesh)[1]
-        u, v = fem_compat.trial_test(self.space)
-        eu, ev = harmonic_strain(u, r), harmonic_strain(v, r)
 
         def energy(nu: float, tag: int):
-            mu, lam = (fem_compat.constant(mesh, c) for c in lame_parameters(nu))
-            return np.pi * (2 * mu * ufl.inner(eu, ev) + lam * ufl.tr(eu) * ufl.tr(ev)) * r * dx(tag)
+            return meridian_energy_form(self.space, nu, False, dx(tag), harmonic_strain, np.pi)
 
         self.a_rod = fem_compat.assemble_csr(energy(self.geometry.rod.poisson, ROD_CELLS))
         self.a_matrix = fem_compat.assemble_csr(energy(self.geometry.matrix.poisson, MATRIX_CELLS))
+        r = fem_compat.spatial_coordinate(mesh)[1]
+        u, v = fem_compat.trial_test(self.space)
         self.k_g = fem_compat.assemble_csr((1.0 / a ** 2) * ufl.inner(u.dx(0), v.dx(0)) * r * dx(ROD_CELLS))
         self.rod_modulus = 4.0 / (np.pi * a ** 4)
 
