@@ -29,9 +29,9 @@ $(STAMP_APT):
 
 $(STAMP_PIP): $(STAMP_APT) pyproject.toml constraints.txt
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[dev]'
-	@# PARDISO (pypardiso + MKL wheels, ~1 GB) where it installs; without it the solver falls back to MUMPS
+	@# PARDISO (pypardiso + MKL wheels, ~0.7 GB) where it installs; MUMPS, the default solver, needs nothing
 	@$(PY) -m pip install -q --disable-pip-version-check --only-binary=:all: -e '.[pardiso]' \
-	  || echo "PARDISO (pypardiso/MKL) did not install: the factorisations use MUMPS"
+	  || echo "PARDISO (pypardiso/MKL) did not install: only MUMPS (the default linear solver) is available"
 	@$(PY) -c "import numpy, scipy; assert numpy.__file__.startswith('/usr/'), numpy.__file__; assert scipy.__file__.startswith('/usr/'), scipy.__file__"
 	@touch $@
 

@@ -14,7 +14,6 @@ import sys
 import numpy as np
 import pytest
 
-from fem_rodmatrix import console
 from fem_rodmatrix.config import MatrixSpec
 from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.solve import factorize as fz
@@ -33,7 +32,6 @@ needs_pardiso = pytest.mark.skipif(pardiso.unavailable_reason() is not None,
 def fresh_choice(monkeypatch):
     """Every test starts from the defaults (no configure(), no environment variables)."""
     monkeypatch.setattr(fz, "_config", {"linear_solver": None, "threads": None})
-    monkeypatch.setattr(fz, "_seen", set())
     for name in (fz.ENV_SOLVER, fz.ENV_THREADS, "OMP_NUM_THREADS"):
         monkeypatch.delenv(name, raising=False)
 
@@ -148,52 +146,22 @@ def test_residual_check_refuses_a_factor_of_another_matrix(harmonic):
     assert fz.check_residual(shifted, fact) < 1e-10
 
 
-@needs_pardiso
-def test_auto_falls_back_to_mumps_when_the_pardiso_factor_fails(harmonic, monkeypatch, capsys):
-    """Under ``auto`` a PARDISO factor that fails its check is replaced by MUMPS's, with a warning;
-    asked for explicitly, the failure is raised."""
-    monkeypatch.setattr(pardiso, "IPARM", {})  # MKL's defaults: wrong here (test above)
-    monkeypatch.setattr(fz, "PARDISO_MIN_ENTRIES_PER_ROW", 0)  # auto takes PARDISO for this block
+def test_auto_is_mumps_and_pardiso_is_refused_where_it_cannot_run(harmonic, monkeypatch):
+    """``auto`` is MUMPS (the measured choice, docs/benchmarks.md); ``pardiso`` without pypardiso
+    (its import fails) or on a matrix over several ranks is bad input."""
     fz.configure("auto", 2)
-    k = _k_ff(harmonic)
-    fact = fz.factorize(k)
-    assert fact.name == "mumps" and "factorising with MUMPS instead" in capsys.readouterr().err
+    assert fz.choose(1) == ("mumps", 2) and fz.choose(2) == ("mumps", 2)
     fz.configure("pardiso")
-    with pytest.raises(RuntimeError, match="relative residual"):
-        fz.factorize(k)
-
-
-def test_auto_picks_mumps_when_pypardiso_is_absent(harmonic, monkeypatch, capsys):
-    """Without pypardiso (import fails) ``auto`` factorises with MUMPS and says so once, in verbose
-    mode; ``pardiso`` asked for is bad input."""
+    if pardiso.unavailable_reason() is None:
+        assert fz.choose(1)[0] == "pardiso"
+        with pytest.raises(ParameterError, match="shared-memory only"):
+            fz.choose(2)
     monkeypatch.setitem(sys.modules, "pypardiso", None)  # import raises ImportError
-    monkeypatch.setattr(fz, "PARDISO_MIN_ENTRIES_PER_ROW", 0)  # PARDISO would be taken for this block
-    fz.configure("auto", 2)
     monkeypatch.setattr(pardiso, "_state", {})
-    monkeypatch.setattr(console, "_state", dict(console._state, verbosity=2))
-    k = _k_ff(harmonic)
-    assert fz.factorize(k).name == "mumps"
-    assert fz.factorize(k).name == "mumps"
-    assert capsys.readouterr().err.count("PARDISO unavailable (ModuleNotFoundError") == 1
-    fz.configure("pardiso")
     with pytest.raises(ParameterError, match="not installed here"):
-        fz.factorize(k)
-
-
-@needs_pardiso
-def test_auto_is_pardiso_for_a_3d_block_on_one_rank_with_threads(monkeypatch):
-    """The measured rule (docs/benchmarks.md): PARDISO only with >= 2 threads, one rank and >= 100
-    entries per row (3D surface blocks: 190-200; harmonic: 40)."""
-    fz.configure("auto", 2)
-    assert fz.choose(1, 190.0) == ("pardiso", 2)
-    assert fz.choose(1, 40.0) == ("mumps", 2)
-    assert fz.choose(2, 190.0) == ("mumps", 2)
-    fz.configure("auto", 1)
-    assert fz.choose(1, 190.0) == ("mumps", 1)
-    fz.configure("pardiso")
-    assert fz.choose(1, 40.0)[0] == "pardiso"  # asked for: taken
-    with pytest.raises(ParameterError, match="shared-memory only"):
-        fz.choose(2, 190.0)
+        fz.factorize(_k_ff(harmonic))
+    fz.configure("auto")
+    assert fz.factorize(_k_ff(harmonic)).name == "mumps"
 
 
 def test_default_threads(monkeypatch):
@@ -201,26 +169,24 @@ def test_default_threads(monkeypatch):
     OMP_NUM_THREADS when set (make sets 1), FEM_RODMATRIX_THREADS over that."""
     import os
 
-    assert fz.choose(1, 190.0)[1] == len(os.sched_getaffinity(0))
-    assert fz.choose(2, 190.0)[1] == 1
+    assert fz.choose(1)[1] == len(os.sched_getaffinity(0))
+    assert fz.choose(2)[1] == 1
     monkeypatch.setattr(fz, "_world_size", lambda: 2)
-    assert fz.choose(1, 40.0)[1] == 1  # a one-rank matrix of an mpirun run (a case dealt to a rank)
+    assert fz.choose(1)[1] == 1  # a one-rank matrix of an mpirun run (a case dealt to a rank)
     monkeypatch.setenv("OMP_NUM_THREADS", "1")
-    assert fz.choose(1, 190.0) == ("mumps", 1)
+    assert fz.choose(1) == ("mumps", 1)
     monkeypatch.setenv(fz.ENV_THREADS, "2")
-    assert fz.choose(1, 190.0)[1] == 2
+    assert fz.choose(1)[1] == 2
 
 
 def test_environment_and_configure(monkeypatch):
     monkeypatch.setenv(fz.ENV_SOLVER, "MUMPS")
     monkeypatch.setenv(fz.ENV_THREADS, "3")
-    assert fz.choose(1, 190.0) == ("mumps", 3)
+    assert fz.choose(1) == ("mumps", 3)
     fz.configure("mumps", 1)  # configure() wins over the environment
-    assert fz.choose(1, 190.0) == ("mumps", 1)
-    fz.configure()
-    assert fz.choose(1, 190.0) == ("mumps" if pardiso.unavailable_reason() else "pardiso", 3)
+    assert fz.choose(1) == ("mumps", 1)
     fz.configure(None, None)  # both from the environment again (CLI options not given)
-    assert fz.choose(1, 190.0) == ("mumps", 3)
+    assert fz.choose(1) == ("mumps", 3)
 
 
 @pytest.mark.parametrize("name, value", [(fz.ENV_SOLVER, "superlu"), (fz.ENV_THREADS, "0"),
@@ -228,7 +194,7 @@ def test_environment_and_configure(monkeypatch):
 def test_bad_environment_is_refused(monkeypatch, name, value):
     monkeypatch.setenv(name, value)
     with pytest.raises(ParameterError, match=name):
-        fz.choose(1, 190.0)
+        fz.choose(1)
 
 
 @pytest.mark.parametrize("kwargs", [{"linear_solver": "umfpack"}, {"threads": 0}, {"threads": 1.5}])

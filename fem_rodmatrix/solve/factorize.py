@@ -2,14 +2,17 @@ r"""Direct factorisations of the matrix block K_ff (MKL PARDISO or MUMPS), chose
 from one setting per process, and the checks that one succeeded.
 
 Choice (:func:`configure`, or the environment variables ``FEM_RODMATRIX_LINEAR_SOLVER`` =
-auto|mumps|pardiso and ``FEM_RODMATRIX_THREADS`` = N): ``auto`` takes PARDISO (threaded, shared
-memory; :mod:`fem_rodmatrix.solve.pardiso`) when it is installed, K_ff's communicator has one rank,
-there are at least 2 threads and K_ff is a 3D block (:func:`choose`), else MUMPS (distributed,
-through PETSc; with ``threads`` OpenBLAS threads set by threadpoolctl). Threads: ``threads``, else
-``FEM_RODMATRIX_THREADS``, else ``OMP_NUM_THREADS`` (``make`` sets 1), else the cores this process
-may use on one MPI rank, 1 per rank under ``mpirun``. docs/benchmarks.md ("Factorisation of K_ff")
-has the measurements behind it: PARDISO's single-thread factorisation costs more CPU time than
-MUMPS's, so it only wins with a second free core.
+auto|mumps|pardiso and ``FEM_RODMATRIX_THREADS`` = N): ``auto`` is MUMPS (distributed, through
+PETSc, with ``threads`` OpenBLAS threads set by threadpoolctl); ``pardiso`` is MKL PARDISO
+(threaded, shared memory, one rank only; :mod:`fem_rodmatrix.solve.pardiso`). Threads:
+``threads``, else ``FEM_RODMATRIX_THREADS``, else ``OMP_NUM_THREADS`` (``make`` sets 1), else the
+cores this process may use on one MPI rank, 1 per rank under ``mpirun``.
+
+Why MUMPS for ``auto`` (docs/benchmarks.md, "Factorisation of K_ff"; 2 cores shared with other
+jobs): on the 3D blocks MUMPS with 2 OpenBLAS threads was 0.95-1.45x and PARDISO with 2 threads
+1.05-1.10x as fast as MUMPS with 1 thread where a second core was free, PARDISO ahead in 1 of 5
+side-by-side comparisons; on one thread PARDISO was 0.55-0.85x MUMPS's speed (3D) and 0.45-0.6x
+(harmonic blocks). PARDISO stores 10 % fewer factor entries on the 3D default block.
 
 Every factorisation is followed by a residual check (:func:`check_residual`): PETSc reports a
 failed MUMPS factorisation only as a diverged solve with an infinite solution, and PARDISO with
@@ -39,16 +42,8 @@ ENV_THREADS = "FEM_RODMATRIX_THREADS"
 #: coarse -> fine) and far below a wrong factor.
 RESIDUAL_LIMIT = 1e-8
 
-#: ``auto`` takes PARDISO only for matrices with at least this many stored entries per row (3D
-#: elements: 190-200 for the Q2/Q1 ``surface`` blocks). On the harmonic blocks (40 per row) MUMPS
-#: factorised faster than PARDISO with 2 threads, 14.8k rows: 0.11 s against 0.43 s, 59.6k: 0.76 s
-#: against 1.09 s (benchmarks/bench_factorize.py): PARDISO's ordering and matching cost more there
-#: than its factorisation saves.
-PARDISO_MIN_ENTRIES_PER_ROW = 100
-
 _config = {"linear_solver": None, "threads": None}  # None: from the environment
 _record: dict = {}  # the last factorisation's solver and threads
-_seen: set = set()  # keys of the messages shown once
 
 
 def configure(linear_solver: str | None = "auto", threads: int | None = None) -> None:
@@ -78,28 +73,18 @@ def _settings() -> tuple[str, int | None]:
     return choice, threads
 
 
-def choose(ranks: int, entries_per_row: float) -> tuple[str, int]:
-    """(solver, threads) for a matrix on ``ranks`` ranks with ``entries_per_row`` stored entries
-    per row on average. ``auto`` is PARDISO where it is installed, the matrix is on one rank, there
-    are at least 2 threads and the matrix is as dense as a 3D one (:data:`PARDISO_MIN_ENTRIES_PER_ROW`),
-    else MUMPS. ``pardiso`` asked for where it cannot run is refused
-    (:class:`~fem_rodmatrix.errors.ParameterError`)."""
+def choose(ranks: int) -> tuple[str, int]:
+    """(solver, threads) for a matrix on ``ranks`` ranks (``auto`` is MUMPS). ``pardiso`` asked
+    for where it cannot run is refused (:class:`~fem_rodmatrix.errors.ParameterError`)."""
     from .pardiso import unavailable_reason
 
     choice, threads = _settings()
-    threads = _threads(threads, ranks)
-    reason = unavailable_reason()
-    if choice == "pardiso" and (reason or ranks > 1):
-        why = f"not installed here ({reason})" if reason else f"shared-memory only, the matrix is on {ranks} ranks"
-        raise ParameterError("linear_solver", "pardiso", f"auto or mumps: PARDISO is {why}")
-    if choice == "auto":
-        if reason is not None and _once("no-pardiso"):
-            from .. import console
-
-            console.debug(f"PARDISO unavailable ({reason}): factorising with MUMPS")
-        wins = ranks == 1 and threads >= 2 and entries_per_row >= PARDISO_MIN_ENTRIES_PER_ROW
-        choice = "pardiso" if reason is None and wins else "mumps"
-    return choice, threads
+    if choice == "pardiso":
+        reason = unavailable_reason()
+        if reason or ranks > 1:
+            why = f"not installed here ({reason})" if reason else f"shared-memory only, the matrix is on {ranks} ranks"
+            raise ParameterError("linear_solver", "pardiso", f"auto or mumps: PARDISO is {why}")
+    return ("pardiso" if choice == "pardiso" else "mumps"), _threads(threads, ranks)
 
 
 def _threads(threads: int | None, ranks: int) -> int:
@@ -108,13 +93,6 @@ def _threads(threads: int | None, ranks: int) -> int:
     if threads is not None:
         return threads
     return len(os.sched_getaffinity(0)) if ranks == 1 and _world_size() == 1 else 1
-
-
-def _once(key: str) -> bool:
-    """True the first time ``key`` is seen in this process."""
-    first = key not in _seen
-    _seen.add(key)
-    return first
 
 
 def _world_size() -> int:
@@ -134,22 +112,12 @@ def linear_solver_record() -> dict:
 def factorize(k_ff: PETSc.Mat, factor: str = "cholesky"):
     """Factorise K_ff with the configured solver (:func:`choose`) and check the factor
     (:func:`check_residual`). ``factor``: ``cholesky`` (LDL^T, also for the indefinite mixed u-p
-    block) or ``lu``. A PARDISO factor that fails (an error, or its residual check) under ``auto``
-    is replaced by MUMPS's, with a warning; asked for explicitly, the failure is raised. Returns a
-    :class:`MumpsFactorisation` or :class:`~fem_rodmatrix.solve.pardiso.PardisoFactorisation`
-    (``solve_block``, ``destroy``, ``name``, ``threads``)."""
-    rows = k_ff.getSize()[0]
-    entries = k_ff.getInfo(PETSc.Mat.InfoType.GLOBAL_SUM)["nz_used"]
-    name, threads = choose(k_ff.getComm().getSize(), entries / max(rows, 1))
+    block) or ``lu``. Returns a :class:`MumpsFactorisation` or
+    :class:`~fem_rodmatrix.solve.pardiso.PardisoFactorisation` (``solve_block``, ``destroy``,
+    ``name``, ``threads``)."""
+    name, threads = choose(k_ff.getComm().getSize())
     if name == "pardiso":
-        try:
-            return _checked(k_ff, _pardiso(k_ff, factor, threads))
-        except RuntimeError as exc:
-            if _settings()[0] == "pardiso":
-                raise
-            from .. import console
-
-            console.warn(f"{exc}; factorising with MUMPS instead", key="pardiso-failed")
+        return _checked(k_ff, _pardiso(k_ff, factor, threads))
     return _checked(k_ff, MumpsFactorisation(k_ff, factor, threads))
 
 

@@ -2,8 +2,8 @@ r"""MKL PARDISO factorisation of the matrix block K_ff (one MPI rank, threaded),
 
 pypardiso (``pip install -e .[pardiso]``, which ``make setup`` runs) is a ctypes wrapper of MKL's
 ``pardiso`` that exposes ``iparm``; MKL comes as PyPI's ``mkl`` wheel (x86_64 only). Where either is
-missing, :func:`unavailable_reason` says why and the solver choice falls back to MUMPS
-(:mod:`fem_rodmatrix.solve.factorize`).
+missing, :func:`unavailable_reason` says why and asking for PARDISO is refused; MUMPS, the default
+(:mod:`fem_rodmatrix.solve.factorize`), needs neither.
 
 Settings (:data:`IPARM`, 1-based as in the MKL reference). With MKL's defaults (``iparm(1) = 0``)
 the symmetric indefinite factorisation of the mixed u-p block is *wrong*: measured on the coarse 3D
