@@ -37,8 +37,7 @@ def add_linear_solver_options(parser) -> None:
     FEM_RODMATRIX_THREADS, else auto)."""
     group = parser.add_argument_group("linear solver (docs/benchmarks.md, 'Factorisation of K_ff')")
     choice_option(group, "--linear-solver", ("auto", "mumps", "pardiso"), "factorisation of the matrix block: "
-                  "auto (PARDISO on one rank with >= 2 threads for a 3D block where it is installed, else MUMPS), "
-                  "mumps or pardiso", default=None)
+                  "auto (= MUMPS), mumps, or pardiso (MKL, one rank, where installed)", default=None)
     group.add_argument("--threads", type=int, metavar="N", help="threads of the factorisation (PARDISO's, or "
                        "MUMPS's BLAS); default: FEM_RODMATRIX_THREADS, else OMP_NUM_THREADS, else the cores")
 
