@@ -89,3 +89,7 @@ class Discretisation(Protocol):
 
     def write_modes(self, directory, result, picks: list) -> list[Path]:
         """Write ``picks`` ((ModeRecord, rod vector, field) each) of ``result``; the paths."""
+
+    def with_rod_theory(self, rod_theory: str) -> "Discretisation":
+        """The same discretisation with another rod theory, K_ff unchanged (ParameterError where the
+        model has no such rod)."""

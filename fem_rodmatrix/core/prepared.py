@@ -152,13 +152,8 @@ class PreparedModel:
         """The same model with another rod theory (docs/rod_theory.md): the matrix, its mesh and the
         factorisation of K_ff (which the rod does not enter) are kept; only the rod, its tie and
         the coupling blocks are rebuilt and condensed again. Models without the choice refuse."""
-        from ..errors import ParameterError
-
-        switch = getattr(self.discretisation, "with_rod_theory", None)
-        if switch is None:
-            raise ParameterError("rod_theory", rod_theory, f"euler-bernoulli for model {self.discretisation.name}")
         factorisation = self.condensation.ksp if self.condensation is not None else None
-        return PreparedModel(switch(rod_theory), self.method, basis=self.basis_kind, ritz_modes=self.ritz_modes,
+        return PreparedModel(self.discretisation.with_rod_theory(rod_theory), self.method, basis=self.basis_kind, ritz_modes=self.ritz_modes,
                              ritz_ends=self.ritz_ends, defaults=self.defaults, factorisation=factorisation)
 
     @property

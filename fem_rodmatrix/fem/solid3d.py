@@ -320,6 +320,13 @@ class Solid3DDiscretisation:
         """Unknowns of the coupled FE system: free matrix dofs + rod dofs."""
         return int(self.part.n_free_global + self.n_rod_dofs)
 
+    def with_rod_theory(self, rod_theory: str) -> "Solid3DDiscretisation":
+        """Only the Euler--Bernoulli rod here (the Timoshenko rod is wired in the harmonic model)."""
+        if rod_theory != "euler-bernoulli":
+            raise ParameterError("rod_theory", rod_theory, "euler-bernoulli for model 3d (the Timoshenko rod is "
+                                 "wired in the harmonic model only)")
+        return self
+
     @property
     def has_twins(self) -> bool:
         """Whether every lateral mode comes as a degenerate y/z pair: the scene maps onto itself under
