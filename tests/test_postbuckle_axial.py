@@ -118,3 +118,12 @@ def test_study_settings_reach_the_spec():
     with pytest.raises(ParameterError) as err:
         study_from_dict({"study": {"name": "ax"}, "postbuckle": {"axial": "matrix"}, "points": {"k": [100]}})
     assert err.value.parameter == "axial"
+
+
+def test_scenes_without_axisymmetry_are_refused():
+    """The post-buckling foundations are axisymmetric: an off-axis rod or a block is refused, naming it."""
+    from fem_rodmatrix.config import MatrixSpec
+
+    with pytest.raises(ParameterError) as err:
+        PostbuckleSpec(eta=1e5, foundation="exact-finite", matrix=MatrixSpec(rod_offset_m=0.002))
+    assert err.value.parameter == "matrix"

@@ -71,6 +71,10 @@ class PostbuckleSpec:
     def __post_init__(self):
         require_choice("ends", self.ends, ENDS)
         require_choice("foundation", self.foundation, POSTBUCKLE_FOUNDATIONS)
+        if not self.matrix.axisymmetric:
+            raise ParameterError("matrix", f"shape {self.matrix.shape}, offset {self.matrix.rod_offset_m:g} m, rods "
+                                 f"{self.matrix.rod_positions_m}", "the concentric cylinder (the post-buckling "
+                                 "foundations are axisymmetric; scenes without axisymmetry: buckle --model 3d)")
         self._check_stiffness()
         n = self.n_elements
         if isinstance(n, bool) or not isinstance(n, int) or not 8 <= n <= MAX_ELEMENTS:
