@@ -205,21 +205,23 @@ def _fe_axial_s1(spec: PostbuckleSpec, prepared) -> np.ndarray:
     from ..fem.axisym_axial import axial_s1
 
     if prepared not in _AXIAL_S1:
-        harmonic = prepared if spec.foundation == "axisym" else prepare_fe(replace(spec, foundation="axisym"))
+        # the 3D foundation's axial part needs only the harmonic mesh, not its lateral condensation
+        harmonic = prepared if spec.foundation == "axisym" else prepare_fe(replace(spec, foundation="axisym"), "full")
         _AXIAL_S1[prepared] = axial_s1(harmonic)
     return _AXIAL_S1[prepared]
 
 
-def prepare_fe(spec: PostbuckleSpec):
+def prepare_fe(spec: PostbuckleSpec, method: str = "condensed"):
     """The harmonic FE model with this rod's N equal elements along the axis, or the 3D model at its
     mesh level (surface coupling), also with N equal rod elements: a foundation coarser than the rod
 would let the rod's finer wiggles through at no cost (on a coarse 3D mesh, reached by a spline, the
-critical force came out 1.2 % low)."""
+critical force came out 1.2 % low). ``method = "full"`` leaves the lateral condensation undone."""
     from .. import models
     from ..solve.case import Geometry
 
     geometry = Geometry(outer=spec.outer, rod=spec.rod, matrix=spec.matrix)
-    options = models.ModelOptions(level=spec.fe_level, rod_element_size_m=spec.rod.length_m / spec.n_elements)
+    options = models.ModelOptions(level=spec.fe_level, rod_element_size_m=spec.rod.length_m / spec.n_elements,
+                                  method=method)
     prepared = models.prepare(spec.foundation, geometry, options)
     nodes = prepared.beam.nodes
     if nodes.size != spec.n_elements + 1 or not np.allclose(nodes, np.linspace(0, 1, nodes.size), atol=1e-12):
