@@ -7,7 +7,7 @@ from __future__ import annotations
 
 #: field name -> the default that earlier runs had implicitly
 LATER_FIELDS = {"rod_theory": "euler-bernoulli", "rod_offset_m": 0.0, "shape": "cylinder", "block_half_width_m": None,
-                "block_half_width_z_m": None, "rod_positions_m": None}
+                "block_half_width_z_m": None, "rod_positions_m": None, "scene": None}
 
 
 def with_defaults(table: dict, names) -> dict:

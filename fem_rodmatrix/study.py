@@ -62,8 +62,13 @@ class CaseSpec:
     eta_values: tuple | None = None  # this case's own eta list (else the study grid)
     label: str = ""
     rod_theory: str = "euler-bernoulli"  # axisym and winkler (as buckle/winkler --rod-theory; docs/rod_theory.md)
+    #: this case's scene (docs/scenes.md): MatrixSpec scene fields (SCENE_KEYS) overriding the study's
+    #: [matrix], e.g. ``scene = { rod_offset_m = 0.0025 }``, so a 3D scene and its concentric
+    #: reference (a harmonic case) share one study, sweep and report
+    scene: dict | None = None
 
     def __post_init__(self):
+        object.__setattr__(self, "scene", _scene("case.scene", self.scene))
         require_choice("case.model", self.model, MODELS)
         require_choice("case.coupling", self.coupling, COUPLINGS)
         require_choice("case.outer", self.outer, OUTER_SURFACE)
@@ -99,7 +104,49 @@ class CaseSpec:
         size = f"-h{self.rod_element_size_m:g}" if self.rod_element_size_m else ""
         radius = f"-R{self.matrix_radius_m:g}" if self.matrix_radius_m else ""
         theory = "-timoshenko" if self.rod_theory == "timoshenko" else ""
-        return f"{self.model}{coupling}-{self.outer}-{self.matrix_ends}-{self.mesh}{size}{radius}{theory}"
+        return f"{self.model}{coupling}-{self.outer}-{self.matrix_ends}-{self.mesh}{size}{radius}{theory}" \
+            f"{scene_tag(self.scene)}"
+
+
+#: the MatrixSpec fields a case's ``scene`` may set (where the rods lie and the section's shape)
+SCENE_KEYS = ("rod_offset_m", "shape", "block_half_width_m", "block_half_width_z_m", "rod_positions_m")
+
+
+def _scene(name: str, scene) -> dict | None:
+    """A case's scene table, validated (known keys, each value as MatrixSpec takes it) and made
+    canonical (keys sorted, numbers as floats, positions as [[y, z], ...]); None for an empty one."""
+    if scene is None:
+        return None
+    if not isinstance(scene, dict):
+        raise ParameterError(name, scene, "a table of " + ", ".join(SCENE_KEYS) + " (e.g. { rod_offset_m = 0.0025 })")
+    unknown = sorted(set(scene) - set(SCENE_KEYS))
+    if unknown:
+        raise ParameterError(f"{name}.{unknown[0]}", scene[unknown[0]], "a scene key: " + ", ".join(SCENE_KEYS))
+    widths = {"block_half_width_m", "block_half_width_z_m"} & set(scene)
+    try:  # the values alone (a block's widths as a block's); the study's matrix and rod check the rest
+        spec = MatrixSpec(**({"shape": "block"} if widths and "shape" not in scene else {}), **scene)
+    except TypeError as exc:
+        raise ParameterError(name, scene, str(exc)) from None
+    except ParameterError as exc:
+        raise ParameterError(f"{name}.{exc.parameter.removeprefix('matrix_')}", exc.value, exc.allowed) from None
+    out = {key: getattr(spec, key) for key in sorted(scene)}
+    if out.get("rod_positions_m") is not None:
+        out["rod_positions_m"] = [list(p) for p in out["rod_positions_m"]]
+    return out or None
+
+
+def scene_tag(scene: dict | None) -> str:
+    """The part of a generated case label that names its scene ("" for none)."""
+    if not scene:
+        return ""
+    parts = []
+    if scene.get("shape") == "block":
+        parts.append("block")
+    if scene.get("rod_offset_m"):
+        parts.append(f"offset{scene['rod_offset_m']:g}")
+    if scene.get("rod_positions_m"):
+        parts.append(f"rods{len(scene['rod_positions_m'])}")
+    return "-" + "-".join(parts or ["scene"])
 
 
 def _eta_list(name, values) -> tuple:
@@ -178,10 +225,16 @@ class StudySpec:
                 raise ParameterError("study.ends", list(self.ends), f"each end condition once ({e} is repeated)")
         for index, case in enumerate(self.cases):
             matrix = self.matrix_for(case)
-            matrix.check_contains(self.rod)
+            try:
+                matrix.check_contains(self.rod)
+            except ParameterError as exc:
+                if not case.scene:
+                    raise
+                raise ParameterError(f"case.{index}.scene.{exc.parameter}", exc.value, exc.allowed) from None
+            where = f"case.{index}.scene." if case.scene else "matrix."
             if case.model in AXISYMMETRIC_MODELS and not matrix.axisymmetric:
-                raise ParameterError(f"case.{index}.model", case.model, "3d for this scene (matrix.rod_offset_m = "
-                                     f"{matrix.rod_offset_m:g} m, matrix.shape = {matrix.shape}, "
+                raise ParameterError(f"case.{index}.model", case.model, f"3d for this scene ({where}rod_offset_m = "
+                                     f"{matrix.rod_offset_m:g} m, {where}shape = {matrix.shape}, "
                                      f"{len(matrix.rod_centres_m)} rod(s); the harmonic and Winkler models solve "
                                      "the concentric cylinder only)")
         _refuse_duplicate_cases(self.cases)
@@ -191,10 +244,23 @@ class StudySpec:
                                  f"cases x ends x eta values = {total})")
 
     def matrix_for(self, case: CaseSpec) -> MatrixSpec:
-        """The study's matrix with the case's radius override applied."""
-        if case.matrix_radius_m is None:
+        """The study's matrix with the case's radius and scene overrides applied (a case scene with
+        shape "cylinder" drops the study block's half-widths)."""
+        changes = dict(case.scene or {})
+        if case.matrix_radius_m is not None:
+            changes["radius_m"] = case.matrix_radius_m
+        if changes.get("shape") == "cylinder":
+            changes = {"block_half_width_m": None, "block_half_width_z_m": None, **changes}
+        if "rod_positions_m" in changes and changes["rod_positions_m"] is not None and "rod_offset_m" not in changes:
+            changes["rod_offset_m"] = 0.0
+        if not changes:
             return self.matrix
-        return replace(self.matrix, radius_m=case.matrix_radius_m)
+        try:
+            return replace(self.matrix, **changes)
+        except ParameterError as exc:
+            where = next((f"case.{i}.scene" for i, c in enumerate(self.cases) if c is case), "case.scene")
+            raise ParameterError(where, case.scene, f"a scene this study's "
+                                 f"[matrix] admits ({exc.parameter} = {exc.value}: allowed {exc.allowed})") from None
 
     def eta_values(self, case: CaseSpec) -> np.ndarray:
         return np.asarray(case.eta_values if case.eta_values is not None else self.eta.values(), dtype=float)

@@ -103,3 +103,21 @@ def test_readable_case_names():
     assert shared == "outer sleeve, sliding matrix ends"
     assert full["3d-surface-sleeve-sliding-coarse"] == \
         "3D FE, surface coupling, outer sleeve, sliding matrix ends, coarse mesh"
+
+
+def test_case_scenes_are_named_in_labels_and_settings():
+    """A case's scene (docs/scenes.md) enters its generated label and its readable settings."""
+    from fem_rodmatrix.study import study_from_document
+
+    document = {"study": {"name": "s", "ends": ["pinned"]}, "eta": {"start": 1e4, "stop": 1e4, "points": 1},
+                "case": [{"model": "axisym"}, {"model": "3d", "scene": {"rod_offset_m": 0.0025}},
+                         {"model": "3d", "scene": {"rod_positions_m": [[-5e-4, 0], [5e-4, 0]]}},
+                         {"model": "3d", "scene": {"shape": "block", "block_half_width_m": 0.015}}]}
+    study = study_from_document(document, "s").resolved()
+    labels = [c["label"] for c in study["cases"]]
+    assert labels[1:] == ["3d-surface-sleeve-sliding-default-offset0.0025", "3d-surface-sleeve-sliding-default-rods2",
+                          "3d-surface-sleeve-sliding-default-block"]
+    short, full, _ = describe_cases(study, labels)
+    assert short[labels[1]].endswith("rod offset 2.5 mm")
+    assert full[labels[2]].endswith("2 rods at (y, z) = (-0.5, 0); (0.5, 0) mm")
+    assert full[labels[3]].endswith("block 30 x 30 mm")

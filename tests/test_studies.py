@@ -4,8 +4,9 @@ import json
 
 import pytest
 
+from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.post.report import build_report
-from fem_rodmatrix.study import STUDIES_DIR, load_study
+from fem_rodmatrix.study import STUDIES_DIR, load_study, point_id
 from fem_rodmatrix.sweep import run_sweep
 
 # Per study: overrides that keep its structure (every case, both ends) but cut the eta grid and meshes.
@@ -20,6 +21,10 @@ SHRINK = {
     "paper_shift": ["eta.points=1", "case.mesh=coarse", "case.3.matrix_radius_m=0.0099"],
     "template": ["eta.points=2"],
 }
+# The scene studies (docs/scenes.md) at eta = 1e4 (critical n = 3) on the coarse level with rod elements
+# of 8 mm (its far-field size, ~L/12): 13 axial layers instead of 25, a few seconds a 3D preparation.
+_TINY_SCENE = ["eta.points=1", "eta.start=1e4", "eta.stop=1e4", "case.mesh=coarse", "case.rod_element_size_m=0.008"]
+SHRINK |= {name: _TINY_SCENE for name in ("scene_offset", "scene_two_rods", "scene_ring", "scene_block")}
 
 
 def test_every_study_file_has_a_shrunk_run():
@@ -63,3 +68,50 @@ def test_study_runs_shrunk(name, tmp_path):
             assert any(name.startswith("mode_00.") for name in listed), listed
         assert "render_00.png" in (tmp_path / "report.md").read_text()
     json.loads((tmp_path / "results.json").read_text())
+
+
+def _scene_study(scene, model="3d"):
+    from fem_rodmatrix.study import study_from_document
+
+    document = {"study": {"name": "s", "ends": ["pinned"]}, "eta": {"start": 1e4, "stop": 1e4, "points": 1},
+                "case": [{"model": "axisym"}, {"model": model, "scene": scene}]}
+    return study_from_document(document, "s")
+
+
+def test_case_scene_overrides_the_study_matrix():
+    """``scene`` of a case sets that case's rods and section (the other case keeps the study's)."""
+    study = _scene_study({"shape": "block", "block_half_width_m": 0.015, "block_half_width_z_m": 0.01})
+    plain, block = (study.matrix_for(c) for c in study.cases)
+    assert plain.axisymmetric and block.half_widths_m == (0.015, 0.01) and block.radius_m == 0.01
+    pair = study.matrix_for(_scene_study({"rod_positions_m": [[-5e-4, 0], [5e-4, 0]]}).cases[1])
+    assert pair.rod_centres_m == ((-5e-4, 0.0), (5e-4, 0.0))
+
+
+@pytest.mark.parametrize("scene, model, message", [
+    ({"rod_offset_m": -1e-3}, "3d", r"case\.1\.scene\.rod_offset_m = -0\.001"),
+    ({"radius_m": 0.02}, "3d", r"case\.1\.scene\.radius_m = 0\.02: allowed a scene key: rod_offset_m"),
+    ({"rod_offset_m": 0.0099}, "3d", r"case\.1\.scene\.rod_offset_m = 0\.0099: allowed in \[0, 0\.0098985\)"),
+    ({"rod_positions_m": [[0, 0], [1e-4, 0]]}, "3d", r"case\.1\.scene\.rod_positions_m.*rods apart"),
+    ({"shape": "cube"}, "3d", r"case\.1\.scene\.shape = 'cube': allowed one of cylinder, block"),
+    ("offset", "3d", r"case\.1\.scene = 'offset': allowed a table of"),
+    ({"rod_offset_m": 1e-3}, "axisym", r"case\.1\.model = 'axisym': allowed 3d for this scene \(case\.1\.scene\."),
+])
+def test_case_scene_refusals_name_the_case(scene, model, message):
+    with pytest.raises(ParameterError, match=message):
+        _scene_study(scene, model)
+
+
+def test_point_ids_without_case_scenes_are_those_of_before_the_field():
+    """A study whose cases set no scene keeps its point ids (the earlier key's recipe, without the
+    later fields rod_theory and scene)."""
+    import hashlib
+    from dataclasses import asdict
+
+    study = load_study("paper_fe")
+    for case in study.cases:
+        old = {k: v for k, v in asdict(case).items() if k not in ("rod_theory", "scene")} | {"eta_values": None}
+        key = {"rod": asdict(study.rod), "matrix": {"radius_m": study.matrix.radius_m,
+                                                    "poisson": study.matrix.poisson},
+               "case": old, "ends": "pinned", "eta": 1e5}
+        expected = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
+        assert point_id(study, case, "pinned", 1e5) == expected

@@ -38,7 +38,25 @@ def _parts(case: dict) -> list[str]:
         parts.append(f"rod elements {case['rod_element_size_m'] * 1e3:g} mm")
     if case.get("matrix_radius_m"):
         parts.append(f"R = {case['matrix_radius_m'] * 1e3:g} mm")
+    if case.get("scene"):
+        parts.append(scene_text(case["scene"]))
     return parts
+
+
+def scene_text(scene: dict) -> str:
+    """A scene table (a case's ``scene`` or the study's matrix fields) in words, lengths in mm
+    ("" for the concentric cylinder)."""
+    parts = []
+    if scene.get("shape") == "block":
+        w_y, w_z = scene.get("block_half_width_m"), scene.get("block_half_width_z_m")
+        parts.append("block" + (f" {2e3 * w_y:g} x {2e3 * (w_z or w_y):g} mm" if w_y else ""))
+    if scene.get("rod_offset_m"):
+        parts.append(f"rod offset {scene['rod_offset_m'] * 1e3:g} mm")
+    positions = scene.get("rod_positions_m")
+    if positions:
+        centres = "; ".join(f"({y * 1e3:.4g}, {z * 1e3:.4g})" for y, z in positions)
+        parts.append(f"{len(positions)} rod{'s' if len(positions) > 1 else ''} at (y, z) = {centres} mm")
+    return ", ".join(parts)
 
 
 def describe_cases(study: dict, labels) -> tuple[dict, dict, str]:
@@ -50,6 +68,8 @@ def describe_cases(study: dict, labels) -> tuple[dict, dict, str]:
              for label in labels}
     fe = [p for label, p in parts.items() if p and cases[label].get("model") != "winkler"]
     shared = [x for x in fe[0][1:] if all(x in p for p in fe)] if len(fe) > 1 else []
-    full = {label: ", ".join(p) if p else label for label, p in parts.items()}
+    # the settings column names every case's settings, also under a label the user chose
+    full = {label: ", ".join(p) if p else ", ".join(_parts(cases[label])) if label in cases else label
+            for label, p in parts.items()}
     short = {label: ", ".join(x for x in p if x not in shared) if p else label for label, p in parts.items()}
     return short, full, ", ".join(shared)

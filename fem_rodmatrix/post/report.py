@@ -17,8 +17,9 @@ import numpy as np
 from ..errors import require_writable_directory
 from . import report_plots as plots
 from ..atomic import write_text
-from .case_labels import describe_cases
+from .case_labels import describe_cases, scene_text
 from .report_input import expected_points, load_run
+from .report_scenes import scene_section
 
 MAX_WARNINGS_PER_CASE = 20
 _fmt = lambda xs: ", ".join(f"{x:.4g}" for x in xs) or "none in range"  # noqa: E731
@@ -69,10 +70,11 @@ def _completeness(rows, expected) -> list[str]:
 
 def _header(study, rows, expected) -> list[str]:
     rod, matrix = study["rod"], study["matrix"]
+    scene = scene_text(vars(matrix))
     return [f"# Sweep report: {study['name']}", "", study.get("description", "").strip(), "",
             f"{len(rows)} points; rod E_r = {rod.youngs_modulus_pa:g} Pa, a = {rod.radius_m:g} m, L = "
-            f"{rod.length_m:g} m; matrix R = {matrix.radius_m:g} m, nu = {matrix.poisson:g}.", "",
-            *_completeness(rows, expected)]
+            f"{rod.length_m:g} m; matrix R = {matrix.radius_m:g} m, nu = {matrix.poisson:g}"
+            + (f"; scene: {scene}." if scene else "."), "", *_completeness(rows, expected)]
 
 
 def _cases(labels, full, rows, expected) -> list[str]:
@@ -198,7 +200,8 @@ def build_report(run_dir) -> Path:
     has_fe_k = any(r.get("k_eff") for r in rows)
     lines = [*_header(study, rows, expected), *_cases(labels, full, rows, expected), *_figures(has_fe_k),
              *_minima(rows, labels, ends_list), *_critical_n(rows, labels, ends_list), *_global(rows),
-             *_agreement(rows, labels, ends_list), *warnings_section(rows, labels), *_mode_shapes(run_dir)]
+             *_agreement(rows, labels, ends_list), *scene_section(rows, labels, ends_list),
+             *warnings_section(rows, labels), *_mode_shapes(run_dir)]
     subtitle = f"\n{study['name']}" + (f": {shared}" if shared else "")
     plots.plot_delta(rows, labels, short, ends_list, run_dir / "delta_f_vs_eta.png", subtitle)
     plots.plot_forces(rows, labels, short, ends_list, run_dir / "f_vs_eta.png", subtitle)
