@@ -245,3 +245,65 @@ def test_msh_writer_refuses_a_truncated_file(tmp_path):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=out)
     assert "incomplete" in proc.stdout, (proc.stdout, proc.stderr[-2000:])
     assert list(out.iterdir()) == []
+
+
+# -- renders of scenes without axial symmetry (docs/scenes.md) ------------------------------------------
+def _synthetic_scene(directory: Path, centres_mm, phases, shape: str = "cylinder") -> None:
+    """Mode files of a scene without FE: a matrix grid (cylinder R or block 1.5R x R) whose field is
+    each rod's sine deflection decaying away from it, and the rods (one polyline each, as
+    solid3d.write_rods writes them), n = 3 half-waves along y, rod k scaled by ``phases[k]``."""
+    from fem_rodmatrix.post import vtk_files as vf
+
+    w_y, w_z = (1.5 * R, R) if shape == "block" else (R, R)
+    meta = {"model": "3d", "mode_index": 0, "f": 20.3, "f_force_n": 0.01, "n": 3, "plane": "y", "kind": "local",
+            "eta": 1e4, "ends": "pinned", "outer": "sleeve", "matrix_ends": "sliding", "length_m": L,
+            "rod_radius_m": A, "matrix_radius_m": R, "matrix_shape": shape, "matrix_half_width_y_m": w_y,
+            "matrix_half_width_z_m": w_z, "rod_count": len(centres_mm), "axisymmetric": 0,
+            "normalisation": vf.NORMALISATION}
+    if shape == "block":
+        grid = pv.ImageData(dimensions=(25, 31, 21), spacing=(L / 24, 2 * w_y / 30, 2 * w_z / 20),
+                            origin=(0.0, -w_y, -w_z)).cast_to_unstructured_grid()
+    else:
+        grid = pv.CylinderStructured(radius=np.linspace(A, R, 12), height=L, direction=(1, 0, 0),
+                                     center=(L / 2, 0, 0), theta_resolution=48, z_resolution=25)
+        grid = grid.cast_to_unstructured_grid()
+    x = np.linspace(0.0, L, 201)
+    centres = np.array(centres_mm) * 1e-3
+    u = np.zeros((grid.n_points, 3))
+    for (y, z), p in zip(centres, phases):
+        distance = np.hypot(grid.points[:, 1] - y, grid.points[:, 2] - z)
+        u[:, 1] += p * np.sin(3 * np.pi * grid.points[:, 0] / L) * np.exp(-distance / 2e-3)
+    grid.point_data["displacement"] = u
+    grid.save(str(directory / vf.matrix_name(0)))
+    n = x.size
+    points = np.vstack([np.column_stack([x, np.full(n, y), np.full(n, z)]) for y, z in centres])
+    disp = np.vstack([np.column_stack([0 * x, p * np.sin(3 * np.pi * x / L), 0 * x]) for p in phases])
+    conn = np.concatenate([np.column_stack([np.arange(n - 1), np.arange(1, n)]).ravel() + k * n
+                           for k in range(len(centres))])
+    segments = len(centres) * (n - 1)
+    text = vf.vtu_text(points, conn, 2 * np.arange(1, segments + 1), np.full(segments, vf.VTK_LINE),
+                       {"displacement": disp}, {**meta, "part": "rod"})
+    (directory / vf.rod_name(0)).write_text(text)
+
+
+@pytest.mark.parametrize("centres_mm, phases, shape", [
+    ([(-0.5, 0.0), (0.5, 0.0)], [1.0, -1.0], "cylinder"),  # a pair in opposition
+    ([(0.586, 0.0), (-0.293, 0.5075), (-0.293, -0.5075)], [1.0, 1.0, 1.0], "cylinder"),  # a ring of 3
+    ([(2.5, 0.0)], [1.0], "block"),  # an off-axis rod in a rectangular block
+])
+def test_scene_render_draws_the_rods_in_3d(tmp_path, centres_mm, phases, shape):
+    """A scene's picture (3D view, cross-section, rod deflections) is made by the isolated render child
+    and is a PNG (no pixel check: that it runs, and what the rods' phases read back as)."""
+    from fem_rodmatrix.post.render import render_modes_isolated
+    from fem_rodmatrix.post.render_scene import rod_phases, split_rods
+
+    _synthetic_scene(tmp_path, centres_mm, phases, shape)
+    rods = split_rods(pv.read(str(tmp_path / "rod_mode_00.vtu")))
+    # in the written order; the files hold float32 (6e-8 relative): 1e-6 allowed
+    np.testing.assert_allclose([r["centre"] * 1e3 for r in rods], centres_mm, rtol=1e-6)
+    d, amplitude, phase = rod_phases(rods)
+    np.testing.assert_allclose(np.abs(d), [1.0, 0.0], atol=1e-6)
+    np.testing.assert_allclose(amplitude, 1.0, rtol=1e-6)
+    np.testing.assert_allclose(phase, np.array(phases) * phases[int(np.argmax(amplitude))], atol=1e-6)
+    (png,) = render_modes_isolated(tmp_path, 1, ["scene test"])
+    assert png.name == "render_00.png" and png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000

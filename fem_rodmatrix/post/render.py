@@ -1,6 +1,8 @@
 """PNG pictures of written mode shapes (pyvista slices the VTK files, matplotlib draws; no display).
 
-One figure per mode (``render_NN.png`` beside ``mode_NN.vtu``): the rod's deflection along x; the
+One figure per mode (``render_NN.png`` beside ``mode_NN.vtu``). A scene without axial symmetry (an
+off-axis rod, a block, several rods: field data ``axisymmetric`` = 0) is drawn in 3D by
+:mod:`fem_rodmatrix.post.render_scene_plot`; the concentric cylinder as follows: the rod's deflection along x; the
 matrix on the axial section through the axis in the plane of the deflection; and the cross-section
 at the rod's peak deflection nearest mid-span (colour: displacement along the deflection direction
 relative to the rod's peak; arrows: in-plane displacement). Lengths in mm; the sections are zoomed to
@@ -135,6 +137,19 @@ def _draw_cross(ax, section, extent, x0, mode, norm):
     ax.set_title(f"cross-section at x = {x0 * MM:.3g} mm", fontsize=9, loc="left")
 
 
+def is_scene(meta: dict, rod_points) -> bool:
+    """Whether a mode's files hold a scene without axial symmetry (drawn in 3D). Files written before
+    the scene's field data existed: a rod off the axis (an offset, several rods) is one, taken to lie
+    in the cylinder of ``matrix_radius_m`` (a block of that time is drawn as the concentric scene)."""
+    if "axisymmetric" in meta:
+        return not int(meta["axisymmetric"])
+    if np.abs(np.asarray(rod_points)[:, 1:]).max() == 0.0:
+        return False
+    radius = meta["matrix_radius_m"]
+    meta.update(matrix_shape="cylinder", matrix_half_width_y_m=radius, matrix_half_width_z_m=radius)
+    return True
+
+
 def _heading(mode, title: str) -> str:
     m = mode["meta"]
     info = (f"mode {int(m.get('mode_index', 0))}: f = {m['f']:.5g} (F = {m['f_force_n'] * 1e3:.4g} mN), "
@@ -150,6 +165,14 @@ def render_mode(directory, index: int, out_png, title: str = "") -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.colors import Normalize
 
+    import pyvista as pv
+
+    rod = pv.read(str(Path(directory) / rod_name(index)))
+    meta = _meta(rod)
+    if is_scene(meta, np.asarray(rod.points)):
+        from .render_scene_plot import render_scene_mode
+
+        return render_scene_mode(Path(directory), index, out_png, _heading({"meta": meta}, title), meta)
     mode = load_mode(directory, index)
     fig = plt.figure(figsize=(11, 5.6), constrained_layout=True)
     grid = fig.add_gridspec(2, 2, width_ratios=(2.4, 1), height_ratios=(1, 1.6))

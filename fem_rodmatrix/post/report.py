@@ -180,7 +180,9 @@ def _mode_shapes(run_dir: Path) -> list[str]:
     if not renders:
         return lines + ["No mode shapes were written (analytic cases only, or the sweep ran with vtk off)."]
     lines.append("The two lowest modes of each FE case at the eta of its smallest Delta f/f_cr (rod axis; matrix "
-                 "on the axial section in the plane of the deflection and on the cross-section at the peak).")
+                 "on the axial section in the plane of the deflection and on the cross-section at the peak; a "
+                 "scene without axial symmetry in 3D: the rods in the translucent matrix, the cross-section and "
+                 "each rod's deflection, one colour per rod).")
     for png in renders:
         rel = png.relative_to(run_dir)
         lines += ["", f"`{rel.parent}`", "", f"![{rel}]({rel})"]

@@ -11,8 +11,11 @@ Per directory, for each mode ``NN``:
 Coordinates are in metres. The displacement is the dimensionless mode shape scaled to a peak rod
 deflection of 1 (field data ``normalisation``): warp by a small factor (e.g. 0.05 L) to see it.
 Field data of every file: ``f``, ``f_force_n``, ``n``, ``eta``, ``mode_index``, ``length_m``,
-``rod_radius_m``, ``matrix_radius_m`` (numbers) and ``model``, ``part``, ``plane``, ``kind``,
-``ends``, ``outer``, ``matrix_ends``, ``normalisation`` (text). meshio reads numeric arrays only, so
+``rod_radius_m``, ``matrix_radius_m``, the scene's ``matrix_half_width_y_m``, ``matrix_half_width_z_m``
+(R, R for the cylinder), ``rod_count`` and ``axisymmetric`` (1 for the concentric cylinder, else 0)
+(numbers) and ``model``, ``part``, ``plane``, ``kind``, ``ends``, ``outer``, ``matrix_ends``,
+``matrix_shape``, ``normalisation`` (text). The rods' centres are the rod file's points (one
+polyline per rod, :func:`fem_rodmatrix.fem.solid3d.write_rods`). meshio reads numeric arrays only, so
 text is stored as a UInt8 array of its UTF-8 bytes: ``bytes(array).decode()`` (:func:`field_text`).
 """
 
@@ -54,7 +57,16 @@ def mode_field_data(result, mode, index: int) -> dict:
             "f_force_n": float(mode.f * rod.euler_load_n), "n": int(mode.n),
             "plane": mode.plane, "kind": mode.kind, "eta": float(result.eta), "ends": result.ends,
             "outer": result.outer, "matrix_ends": result.matrix_ends, "length_m": rod.length_m,
-            "rod_radius_m": rod.radius_m, "matrix_radius_m": matrix.radius_m, "normalisation": NORMALISATION}
+            "rod_radius_m": rod.radius_m, "matrix_radius_m": matrix.radius_m, **scene_field_data(matrix),
+            "normalisation": NORMALISATION}
+
+
+def scene_field_data(matrix) -> dict:
+    """The scene of a :class:`~fem_rodmatrix.config.MatrixSpec` as field data (what a render needs to
+    draw the matrix: its shape and half-widths; the rods' centres are in the rod file)."""
+    w_y, w_z = matrix.half_widths_m
+    return {"matrix_shape": matrix.shape, "matrix_half_width_y_m": float(w_y), "matrix_half_width_z_m": float(w_z),
+            "rod_count": len(matrix.rod_centres_m), "axisymmetric": int(matrix.axisymmetric)}
 
 
 def _binary(array: np.ndarray) -> str:
