@@ -499,8 +499,8 @@ def _optional_sections(targets) -> list[str]:
 #: what the set-ups of bench_factorize.py are (docs/benchmarks.md)
 _FACTORISE_DEFINITIONS = "The matrix block K_ff (mixed u-p, symmetric indefinite; R = 1 cm sleeve, eta = 1e5) of the harmonic model and of the 3D `surface` model, assembled once; every set-up on the same matrix in the same process, interleaved, best of 2 rounds. `factorise` = analysis + numeric factorisation (PARDISO: including the copy of the PETSc matrix into scipy CSR and its upper triangle), with its CPU time (all threads); `check` = the residual check after every factorisation (one solve of a random right-hand side; limit 1e-8); `100-RHS solve` = one solve of 100 random right-hand sides (the condensation solves the n_rod columns of K_fr so); `x MUMPS-1` = MUMPS with 1 thread's total over this set-up's; `solution diff` = largest relative difference of the 100 solutions from MUMPS with 1 thread. MUMPS threads are OpenBLAS threads (threadpoolctl), PARDISO's MKL OpenMP threads. MUMPS LDL^T (PETSc `cholesky`, Debian's PORD ordering); PARDISO mtype -2 with METIS, symmetric scaling and weighted matching (`iparm(11) = iparm(13) = 1`)."
 
-#: the findings of the factorisation runs of session 5 (the measurements are in the table above them)
-_FACTORISE_FINDINGS = """Two more runs of the same benchmark (total, x MUMPS-1): 3D coarse at a load of 2.58-3.16: MUMPS 2 threads x1.25, PARDISO 1 / 2 threads x0.81 / x1.09; coarse / default at 1.17-2.9: MUMPS 2 threads x0.65 / x1.20, PARDISO 2 threads x0.57 / x0.74. Two earlier quiet runs (load 1.2-1.5) measured MUMPS with 2 threads at x1.41 / x1.35 and x1.29 / x1.45 (coarse / default); their PARDISO 2-thread rows are void (threadpoolctl had pinned MKL to one thread, fixed since).
+#: the findings of the factorisation runs of sessions 5 and 6 (the measurements are in the table above them)
+_FACTORISE_FINDINGS = """The table above (session 6) ran at a load of 2.4-2.5 (the machine was idle, load 0.4, only before it: the sweep benchmark). Three runs of session 5 (total, x MUMPS-1): 3D coarse / default at 1.2-1.65: MUMPS 2 threads x0.95 / x1.18, PARDISO 1 thread x0.63 / x0.72, 2 threads x1.05 / x1.10; 3D coarse at 2.58-3.16: MUMPS 2 threads x1.25, PARDISO 1 / 2 threads x0.81 / x1.09; coarse / default at 1.17-2.9: MUMPS 2 threads x0.65 / x1.20, PARDISO 2 threads x0.57 / x0.74. Two earlier quiet runs (load 1.2-1.5) measured MUMPS with 2 threads at x1.41 / x1.35 and x1.29 / x1.45 (coarse / default); their PARDISO 2-thread rows are void (threadpoolctl had pinned MKL to one thread, fixed since).
 
 * Both solvers are exact: residuals 5e-13..4e-12 (limit 1e-8), solutions equal to 1.4e-14, S_1 and
   f_n equal to 1.2e-13 / 1.6e-14 (`tests/test_linear_solver.py`). PARDISO with MKL's *default*
@@ -508,14 +508,14 @@ _FACTORISE_FINDINGS = """Two more runs of the same benchmark (total, x MUMPS-1):
   and 2.4e-3 on the harmonic coarse one); scaling without matching still 33 (8e-3); matching pairs the
   pressure dofs in 2x2 pivots (0 perturbed, 1.3e-12). The check refuses such a factor (tested).
 * With a second core partly free, PARDISO with 2 threads and MUMPS with 2 OpenBLAS threads are
-  within the noise of each other: 1.05-1.10x (PARDISO) and 0.95-1.45x (MUMPS) as fast as today's
-  MUMPS with 1 thread on the 3D blocks; PARDISO was ahead in 1 of 5 side-by-side comparisons (coarse
-  above). On one thread PARDISO costs
+  within the noise of each other: 0.74-1.20x (PARDISO) and 0.65-1.45x (MUMPS) as fast as
+  MUMPS with 1 thread on the 3D blocks; PARDISO was ahead in 2 of 7 side-by-side comparisons (the
+  default level above, x1.20 against x1.16). On one thread PARDISO costs
   more: 0.55-0.85x MUMPS's speed on the 3D blocks, 0.45-0.6x on the harmonic ones (its METIS ordering
   and matching cost more than their 0.1-0.8 s factorisation). It stores 10 % fewer factor entries (3D default).
   Issue 15's idle-machine figures (PARDISO 2 threads 1.18 / 5.58 s, MUMPS 2 BLAS threads 1.24 /
-  7.3 s, coarse / default, analysis + factorisation only) put PARDISO 1.05-1.3x ahead; this session
-  never had the idle machine to confirm that.
+  7.3 s, coarse / default, analysis + factorisation only) put PARDISO 1.05-1.3x ahead; no run here
+  had both cores free to confirm that.
 * Hence `auto` is MUMPS, with all the cores of a process that runs alone (1 per rank under `mpirun`,
   and `OMP_NUM_THREADS` when set: `make` sets 1, so `make test` / `make bench` factorise as before);
   `FEM_RODMATRIX_LINEAR_SOLVER=pardiso` (or `factorize.configure("pardiso")`) selects PARDISO on one
