@@ -227,6 +227,43 @@ class MatrixSpec:
                                          f"distance > 2 a = {2 * a:g} m; rods {j} and {k} touch or overlap)")
 
 
+@dataclass(frozen=True)
+class RodPlacement:
+    """Where the rod lies along a matrix cylinder that may be longer than it (issue 16's short rod,
+    docs/short_rods.md): the matrix length ``matrix_length_m`` (None: the rod's length, the rod spans
+    the matrix as in every other model) and the rod's start ``rod_start_m`` from the matrix end x = 0
+    (None: centred). A rod with both ends inside the matrix is loaded by the compression of the matrix
+    (the platens push the matrix ends), not at its own ends.
+
+    Kept apart from :class:`RodSpec` and :class:`MatrixSpec` so that their JSON, study files and point
+    ids stay as they are (a new field there would change every point id unless listed in
+    ``later_fields.py``); only :mod:`fem_rodmatrix.fem.axisym_short` reads it."""
+
+    matrix_length_m: float | None = None
+    rod_start_m: float | None = None
+
+    def __post_init__(self):
+        if self.matrix_length_m is not None:
+            require_length_m("matrix_length_m", self.matrix_length_m)
+        if self.rod_start_m is not None:
+            require_nonnegative("rod_start_m", self.rod_start_m)
+
+    def resolve(self, rod: RodSpec) -> tuple[float, float]:
+        """(matrix length, rod start) in m for ``rod``; ParameterError when the rod is longer than the
+        matrix or one of its ends lies outside it (a relative slack of 1e-12 for round-off)."""
+        length = rod.length_m if self.matrix_length_m is None else float(self.matrix_length_m)
+        slack = 1e-12 * length
+        if length < rod.length_m - slack:
+            raise ParameterError("matrix_length_m", self.matrix_length_m, f">= the rod's length_m = "
+                                 f"{rod.length_m:g} m (the rod must fit inside the matrix)")
+        room = max(length - rod.length_m, 0.0)
+        start = 0.5 * room if self.rod_start_m is None else float(self.rod_start_m)
+        if start > room + slack:
+            raise ParameterError("rod_start_m", self.rod_start_m, f"in [0, {room:.6g}] m (matrix_length_m - "
+                                 f"length_m: both rod ends inside the matrix of length {length:g} m)")
+        return length, min(start, room)
+
+
 #: most rods of one scene (the condensed foundation is dense on 4 n_rod_elements dofs per rod)
 MAX_RODS = 8
 

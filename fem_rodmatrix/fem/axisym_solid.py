@@ -85,40 +85,61 @@ class SolidRodHarmonic:
         t0 = time.perf_counter()
         self.geometry, self.mesh_spec = geometry, mesh or SolidRodMesh()
         a, r_out = geometry.a_over_l, geometry.r_over_l
-        points, cells = quad_arrays(np.linspace(0.0, 1.0, self.mesh_spec.n_x + 1), self.mesh_spec.radii(a, r_out))
+        self.a = a
+        points, cells = quad_arrays(self._axial_nodes(), self.mesh_spec.radii(a, r_out))
         self.mesh = fem_compat.create_mesh_from_arrays(MPI.COMM_SELF, cells, points, "quadrilateral")
         self.space = fem_compat.vector_space(self.mesh, self.mesh_spec.degree)
-        self.a = a
         self._assemble(fem_compat)
         self._facet_dofs(fem_compat)
         self.prepare_time_s = time.perf_counter() - t0
 
-    def _assemble(self, fem_compat) -> None:
-        """``A_rod``, ``A_matrix`` at unit Young's modulus and ``K_G`` at P = 1 (scipy CSR)."""
+    # -- hooks of the scene (the short rod of fem.axisym_short overrides them) ----------------------
+    def _axial_nodes(self) -> np.ndarray:
+        """Axial mesh nodes (lengths / L): the rod spans the matrix, ``n_x`` uniform elements."""
+        return np.linspace(0.0, 1.0, self.mesh_spec.n_x + 1)
+
+    def _is_rod(self, p: np.ndarray) -> np.ndarray:
+        """Cell midpoints ``p`` (3, n) inside the rod: r < a."""
+        return p[1] < self.a
+
+    def _end_markers(self, tol: float) -> tuple:
+        """(rod end faces, matrix end faces) markers of the boundary x = 0, x = 1."""
+        a = self.a
+        ends = lambda p: (np.abs(p[0]) < tol) | (np.abs(p[0] - 1.0) < tol)  # noqa: E731
+        return (lambda p: ends(p) & (p[1] <= a * (1 + tol)), lambda p: ends(p) & (p[1] >= a * (1 - tol)))
+
+    def _geometric_form(self, fem_compat, dx):
+        """UFL K_G at P = 1: the uniform uniaxial pre-stress ``P / (pi a^2)`` in the rod (theta: pi)."""
         import ufl
 
+        r = fem_compat.spatial_coordinate(self.mesh)[1]
+        u, v = fem_compat.trial_test(self.space)
+        return (1.0 / self.a ** 2) * ufl.inner(u.dx(0), v.dx(0)) * r * dx(ROD_CELLS)
+
+    def _assemble(self, fem_compat) -> None:
+        """``A_rod``, ``A_matrix`` at unit Young's modulus and ``K_G`` at P = 1 (scipy CSR)."""
         from .axisym import harmonic_strain, meridian_energy_form
 
         a, mesh = self.a, self.mesh
-        tags = fem_compat.tag_cells(mesh, lambda p: p[1] < a, ROD_CELLS, MATRIX_CELLS)
-        dx = fem_compat.measure_dx_tagged(mesh, 2 * self.mesh_spec.degree + 2, tags)
+        self.cell_tags = fem_compat.tag_cells(mesh, self._is_rod, ROD_CELLS, MATRIX_CELLS)
+        dx = fem_compat.measure_dx_tagged(mesh, 2 * self.mesh_spec.degree + 2, self.cell_tags)
 
         def energy(nu: float, tag: int):
             return meridian_energy_form(self.space, nu, False, dx(tag), harmonic_strain, np.pi)
 
         self.a_rod = fem_compat.assemble_csr(energy(self.geometry.rod.poisson, ROD_CELLS))
         self.a_matrix = fem_compat.assemble_csr(energy(self.geometry.matrix.poisson, MATRIX_CELLS))
-        r = fem_compat.spatial_coordinate(mesh)[1]
-        u, v = fem_compat.trial_test(self.space)
-        self.k_g = fem_compat.assemble_csr((1.0 / a ** 2) * ufl.inner(u.dx(0), v.dx(0)) * r * dx(ROD_CELLS))
         self.rod_modulus = 4.0 / (np.pi * a ** 4)
+        self.k_g = self._assemble_geometric(fem_compat, dx)
+
+    def _assemble_geometric(self, fem_compat, dx) -> sp.csr_matrix | None:
+        """K_G at P = 1 (the short rod's depends on eta: built per solve, None here)."""
+        return fem_compat.assemble_csr(self._geometric_form(fem_compat, dx))
 
     def _facet_dofs(self, fem_compat) -> None:
-        a, r_out, tol = self.a, self.geometry.r_over_l, 1e-10
-        ends = lambda p: (np.abs(p[0]) < tol) | (np.abs(p[0] - 1.0) < tol)  # noqa: E731
-        markers = {_AXIS: lambda p: np.abs(p[1]) < tol,
-                   _ROD_END: lambda p: ends(p) & (p[1] <= a * (1 + tol)),
-                   _MATRIX_END: lambda p: ends(p) & (p[1] >= a * (1 - tol)),
+        r_out, tol = self.geometry.r_over_l, 1e-10
+        rod_end, matrix_end = self._end_markers(tol)
+        markers = {_AXIS: lambda p: np.abs(p[1]) < tol, _ROD_END: rod_end, _MATRIX_END: matrix_end,
                    _OUTER: lambda p: np.abs(p[1] - r_out) < tol * r_out}
         facets = fem_compat.tag_boundary_facets(self.mesh, markers)
         self.dofs = {(g, c): fem_compat.component_dofs(self.space, False, c, fem_compat.tagged_facets(facets, g))

@@ -173,3 +173,95 @@ def build_meridian_mesh(a_over_l: float, r_over_l: float, spec: MeridianMeshSpec
             "radial_ratio": float(r[2] / r[1]) if n_r > 1 else 1.0, "level": spec.level,
             "refine": spec.refine}
     return mesh, tags, info
+
+
+#: largest element-to-element size ratio of the automatic grading beyond a short rod's ends
+END_GROWTH = 1.15
+
+
+def graded_segment(length: float, first_size: float, n_elements: int) -> np.ndarray:
+    r"""Nodes ``0 = s_0 < ... < s_n = length`` of a segment graded away from s = 0:
+    ``s(xi) = length (e^{c xi} - 1) / (e^c - 1)`` at ``xi = k / n``, with c fixed by
+    ``s'(0) / n = first_size`` (so doubling n and halving first_size keeps c: nested refinements);
+    uniform when ``length / n <= first_size``."""
+    from scipy.optimize import brentq
+
+    require_integer_at_least("n_end", n_elements, 1)
+    xi = np.arange(n_elements + 1) / n_elements
+    t = first_size * n_elements / length  # c / (e^c - 1), in (0, 1) for a graded segment
+    if t >= 1.0:
+        return length * xi
+    c = brentq(lambda c: c / np.expm1(c) - t, 1e-12, 700.0, xtol=1e-14, rtol=1e-15)
+    s = length * np.expm1(c * xi) / np.expm1(c)
+    s[-1] = length
+    return s
+
+
+def auto_end_elements(length: float, first_size: float, growth: float = END_GROWTH) -> int:
+    """Elements of a segment graded from ``first_size`` with ratio ``growth`` (0 for an empty one):
+    ``n = ceil(ln(1 + length ln(growth) / first_size) / ln(growth))``."""
+    if length <= 0.0:
+        return 0
+    return max(1, math.ceil(math.log1p(length * math.log(growth) / first_size) / math.log(growth) - 1e-9))
+
+
+def rod_end_grading(n_x: int, first_size: float, growth: float = 1.2) -> tuple[int, int]:
+    """``(m, n_g)`` for :func:`rod_nodes`: the m uniform rod elements (size 1 / n_x) at each end to
+    be replaced by n_g graded ones whose smallest, at the rod end, is about ``first_size`` and whose
+    size ratio is at most about ``growth``; (0, 0) when ``first_size >= 1 / n_x``."""
+    h = 1.0 / n_x
+    if first_size >= h:
+        return 0, 0
+    c = math.log(h / first_size)
+    n_g = max(2, math.ceil(c / math.log(growth)))
+    m = max(1, round(n_g * math.expm1(c) / (c * math.exp(c))))
+    if 2 * m >= n_x:
+        raise ParameterError("rod_end_size", first_size, f"a grading that fits the rod's {n_x} elements "
+                             f"(it would replace {m} at each end)")
+    return m, max(n_g, m + 1)
+
+
+def rod_nodes(n_x: int, grading: tuple[int, int] = (0, 0)) -> np.ndarray:
+    r"""Nodes of the rod [0, 1]: ``n_x`` uniform elements, or with ``grading = (m, n_g)`` the first
+    and last m of them (a zone of length ``D = m / n_x``) replaced by n_g elements graded towards the
+    rod's end, ``s(xi) = D (e^{c xi} - 1) / (e^c - 1)`` from the end, c fixed by the last graded
+    element matching the uniform ones, ``s'(1) / n_g = 1 / n_x``, i.e.
+    ``c e^c / (e^c - 1) = n_g / m``: (k m, k n_g, k n_x) keeps c, so refinements are nested."""
+    from scipy.optimize import brentq
+
+    m, n_g = grading
+    uniform = np.linspace(0.0, 1.0, n_x + 1)
+    if m == 0:
+        return uniform
+    if n_g <= m:
+        raise ParameterError("rod_end_grading", grading, "(m, n_g) with n_g > m (more, smaller elements)")
+    ratio = n_g / m
+    c = brentq(lambda c: c * np.exp(c) / np.expm1(c) - ratio, 1e-9, 700.0, xtol=1e-14, rtol=1e-15)
+    zone = m / n_x
+    from_end = zone * np.expm1(c * np.arange(n_g + 1) / n_g) / np.expm1(c)
+    core = uniform[m:n_x - m + 1]
+    return np.concatenate([from_end[:-1], core, (1.0 - from_end[::-1])[1:]])
+
+
+def short_rod_axial_nodes(matrix_length: float, rod_start: float, n_x: int, n_end: tuple[int, int],
+                          grading: tuple[int, int] = (0, 0)) -> np.ndarray:
+    """Axial nodes (lengths / L, L the rod's length) of a matrix [0, matrix_length] holding the rod
+    [rod_start, rod_start + 1]: the rod's :func:`rod_nodes` (``n_x`` uniform elements, graded towards
+    its ends with ``grading``), ``n_end = (left, right)`` graded elements on the matrix beyond each rod
+    end (:func:`graded_segment`, first element = the rod's end element); the rod ends are nodes. With no
+    matrix beyond the rod and no grading: ``linspace(0, 1, n_x + 1)`` exactly."""
+    rod_local = rod_nodes(n_x, grading)
+    h = float(rod_local[1] - rod_local[0])
+    rod = rod_local if rod_start == 0.0 else rod_start + rod_local
+    parts = []
+    left, right = rod_start, matrix_length - rod_start - 1.0
+    if n_end[0] > 0 and left > 0.0:
+        parts.append(rod_start - graded_segment(left, h, n_end[0])[::-1][:-1])
+    parts.append(rod)
+    if n_end[1] > 0 and right > 0.0:
+        parts.append(rod[-1] + graded_segment(right, h, n_end[1])[1:])
+    nodes = np.concatenate(parts)
+    nodes[0] = 0.0
+    if right > 0.0:
+        nodes[-1] = matrix_length
+    return nodes
