@@ -108,13 +108,42 @@ class CaseSpec:
             f"{scene_tag(self.scene)}"
 
 
-#: the MatrixSpec fields a case's ``scene`` may set (where the rods lie and the section's shape)
-SCENE_KEYS = ("rod_offset_m", "shape", "block_half_width_m", "block_half_width_z_m", "rod_positions_m")
+#: the MatrixSpec fields a case's ``scene`` may set (where the rods lie and the section's shape), and
+#: ``ring`` (rods on a circle about the axis, :func:`ring_positions`; stored as its rod_positions_m)
+SCENE_KEYS = ("rod_offset_m", "shape", "block_half_width_m", "block_half_width_z_m", "rod_positions_m", "ring")
+RING_KEYS = ("rods", "radius_m", "angle_deg")
+
+
+def ring_positions(rods: int, radius_m: float, angle_deg: float = 0.0) -> list:
+    """Centres [[y, z], ...] of ``rods`` rods equally spaced on the circle of ``radius_m`` about the
+    matrix axis, the first at ``angle_deg`` from +y: (r cos t_k, r sin t_k), t_k = angle + 2 pi k / rods
+    (neighbours 2 r sin(pi / rods) apart)."""
+    t = np.radians(angle_deg) + 2 * np.pi * np.arange(rods) / rods
+    centres = radius_m * np.column_stack([np.cos(t), np.sin(t)])
+    centres[np.abs(centres) < 1e-12 * radius_m] = 0.0  # cos(pi / 2) = 6e-17: on the axes exactly
+    return centres.tolist()
+
+
+def _ring(name: str, ring) -> list:
+    """A scene's ``ring = { rods = N, radius_m = r, angle_deg = 0 }`` as rod positions."""
+    from .config import MAX_RODS
+
+    if not isinstance(ring, dict) or not {"rods", "radius_m"} <= set(ring) or set(ring) - set(RING_KEYS):
+        raise ParameterError(name, ring, "a table { rods = N, radius_m = R_RING } (and optionally angle_deg, "
+                             "the first rod's angle from +y)")
+    rods = require_integer_at_least(f"{name}.rods", ring["rods"], 2)
+    if rods > MAX_RODS:
+        raise ParameterError(f"{name}.rods", ring["rods"], f"an integer in 2..{MAX_RODS}")
+    angle = ring.get("angle_deg", 0.0)
+    if isinstance(angle, bool) or not isinstance(angle, (int, float)) or not np.isfinite(angle):
+        raise ParameterError(f"{name}.angle_deg", angle, "a finite angle in degrees")
+    return ring_positions(rods, require_positive(f"{name}.radius_m", ring["radius_m"]), float(angle))
 
 
 def _scene(name: str, scene) -> dict | None:
     """A case's scene table, validated (known keys, each value as MatrixSpec takes it) and made
-    canonical (keys sorted, numbers as floats, positions as [[y, z], ...]); None for an empty one."""
+    canonical (keys sorted, numbers as floats, positions as [[y, z], ...], a ring as its positions);
+    None for an empty one."""
     if scene is None:
         return None
     if not isinstance(scene, dict):
@@ -122,6 +151,11 @@ def _scene(name: str, scene) -> dict | None:
     unknown = sorted(set(scene) - set(SCENE_KEYS))
     if unknown:
         raise ParameterError(f"{name}.{unknown[0]}", scene[unknown[0]], "a scene key: " + ", ".join(SCENE_KEYS))
+    if "ring" in scene:
+        if "rod_positions_m" in scene:
+            raise ParameterError(f"{name}.ring", scene["ring"], "unset with rod_positions_m (a ring gives the positions)")
+        scene = {**{k: v for k, v in scene.items() if k != "ring"},
+                 "rod_positions_m": _ring(f"{name}.ring", scene["ring"])}
     widths = {"block_half_width_m", "block_half_width_z_m"} & set(scene)
     try:  # the values alone (a block's widths as a block's); the study's matrix and rod check the rest
         spec = MatrixSpec(**({"shape": "block"} if widths and "shape" not in scene else {}), **scene)

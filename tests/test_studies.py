@@ -115,3 +115,22 @@ def test_point_ids_without_case_scenes_are_those_of_before_the_field():
                "case": old, "ends": "pinned", "eta": 1e5}
         expected = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
         assert point_id(study, case, "pinned", 1e5) == expected
+
+
+def test_a_ring_scene_is_stored_as_its_rod_positions():
+    """``ring = { rods = N, radius_m = r }``: N centres r (cos t_k, sin t_k), t_k = 2 pi k / N, neighbours
+    2 r sin(pi / N) apart (scene_ring's 10 a); stored (and hashed) as the explicit positions."""
+    import math
+
+    ring = _scene_study({"ring": {"rods": 3, "radius_m": 5.860105e-4}}).cases[1]
+    explicit = _scene_study({"rod_positions_m": ring.scene["rod_positions_m"]}).cases[1]
+    assert ring == explicit
+    centres = ring.scene["rod_positions_m"]
+    assert centres[0] == [5.860105e-4, 0.0]
+    for k in range(3):
+        gap = math.dist(centres[k], centres[(k + 1) % 3])
+        assert gap == pytest.approx(10 * 101.5e-6, rel=1e-6)  # the radius is given to 7 digits
+    with pytest.raises(ParameterError, match=r"case\.1\.scene\.ring = .*allowed a table \{ rods = N"):
+        _scene_study({"ring": {"rods": 3}})
+    with pytest.raises(ParameterError, match=r"case\.1\.scene\.ring\.rods = 9: allowed an integer in 2\.\.8"):
+        _scene_study({"ring": {"rods": 9, "radius_m": 1e-3}})
