@@ -121,23 +121,27 @@ def test_platens_alone_follow_nairns_two_phase_shear_lag():
     assert n.max() < 0.8 * cox(model.rod_modulus, a, eta, NU_M, r_over_a * a, x0, 1.0).peak / ea
 
 
-def test_rod_spanning_the_matrix_is_the_solid_rod_model():
-    """A rod spanning the matrix (matrix_length = the rod's, free outer surface, nu_r = nu_m) is
-    strained uniformly by the platens: U = -eps x, V = nu eps r is exact and in the Q2 space, so
-    N = E_r A eps to round-off and the critical strains times E_r A are the solid-rod model's critical
-    forces on the same mesh. Measured: N / (E_r A) - 1 <= 1e-13, f within 2.3e-11 (ARPACK's
-    convergence; asserted 1e-9)."""
-    geometry = scene(0.01, 10.0, "free", nu_r=0.3, nu_m=0.3)
+@pytest.mark.parametrize("outer, nu_m", [("free", 0.3), ("sleeve", NU_M), ("fixed", NU_M)])
+def test_rod_spanning_the_matrix_is_the_solid_rod_model(outer, nu_m):
+    """A rod spanning the matrix (matrix_length = the rod's) is strained uniformly by the platens:
+    the field is x-independent but for U = -eps x (with a free outer surface and nu_r = nu_m,
+    U = -eps x, V = nu eps r exactly, in the Q2 space), so N(x) is uniform and the critical strains
+    times N are the solid-rod model's critical forces on the same mesh (its uniform pre-stress
+    P / (pi a^2)). Measured: N uniform to 2e-12 (N / (E_r A) = 1 with the free outer surface,
+    1.0002 confined: the matrix's radial pressure), f within 2.3e-11 (free), 1.5e-12 (sleeve),
+    8.6e-13 (fixed): ARPACK's convergence; asserted 1e-9."""
+    geometry = scene(0.01, 10.0, outer, nu_r=0.3, nu_m=nu_m)
     eta = 1e5 * LENGTH_M ** 4 / geometry.rod.bending_stiffness_nm2
     mesh = SolidRodMesh(n_x=20, n_rod=2, n_r=6)
     short = ShortRodHarmonic(geometry, RodPlacement(), mesh)
     result = short.result(eta, "clamped", 3)
-    ea = short.rod_modulus * math.pi * short.a ** 2
-    np.testing.assert_allclose(result.static.force, ea, rtol=1e-11)
+    force = result.static.force
+    np.testing.assert_allclose(force, force.mean(), rtol=1e-10)
+    if outer == "free":
+        assert result.transfer_efficiency == pytest.approx(1.0, rel=1e-11)
     solid = SolidRodHarmonic(geometry, mesh).solve(eta, "clamped", 3)
     np.testing.assert_allclose(result.buckling.f, solid, rtol=1e-9)
-    assert result.transfer_efficiency == pytest.approx(1.0, rel=1e-11)
-    assert result.f_applied == pytest.approx(result.f_peak, rel=1e-11)
+    assert result.f_peak == pytest.approx(result.f_applied * result.transfer_efficiency, rel=1e-12)
 
 
 def test_refusals():
@@ -157,5 +161,95 @@ def test_refusals():
         ShortRodHarmonic(free_ends, RodPlacement(matrix_length_m=0.15))
     with pytest.raises(ParameterError, match="n_end"):
         ShortRodMesh(n_end=(3,))
-    with pytest.raises(ParameterError, match="eta"):
-        solve_short_rod(geometry, RodPlacement(matrix_length_m=0.15), -1.0)
+    for eta in (-1.0, 0.0):
+        with pytest.raises(ParameterError, match="eta"):
+            solve_short_rod(geometry, RodPlacement(matrix_length_m=0.15), eta)
+
+
+def _critical_strain(rod_length_m: float, matrix_length_m: float, matrix_modulus_pa: float) -> float:
+    """eps_cr of a centred rod (a = 1 mm, E_r = 1 GPa) in a sleeved matrix (R = 1 cm) of the given
+    length, sliding platens, pinned rod ends where they meet a platen (coarse graded mesh)."""
+    rod = RodSpec(youngs_modulus_pa=1e9, radius_m=1e-3, length_m=rod_length_m, poisson=0.3)
+    geometry = Geometry(outer="sleeve", matrix_ends="sliding", rod=rod, matrix=MatrixSpec(radius_m=0.01, poisson=NU_M))
+    eta = matrix_modulus_pa * rod_length_m ** 4 / rod.bending_stiffness_nm2
+    a_over_l = 1e-3 / rod_length_m
+    result = solve_short_rod(geometry, RodPlacement(matrix_length_m=matrix_length_m), eta, "pinned",
+                             ShortRodMesh.graded(a_over_l, 25, 2, 6), n_modes=2)
+    return result
+
+
+def test_a_shorter_rod_buckles_at_a_higher_applied_strain():
+    """In one matrix (0.15 m long, R = 1 cm, E_m = 1 MPa = E_r / 1000, sleeve, sliding platens) a rod
+    spanning it (0.15 m, its ends on the platens) and a centred 0.1 m rod (coarse graded mesh, 25 rod
+    elements): the short rod takes its force by shear lag (1 / beta ~ L here), transfer efficiency
+    N_max / (E_r A eps) measured 0.288 (the spanning rod: 1.002, the sleeve's confining pressure), and
+    needs 3.8 times the applied strain, eps_cr 9.7e-2 against 2.55e-2 (asserted > 2x); its peak force
+    at buckling, 87.6 N, is close to the spanning rod's critical force, 80.2 N (the local mode's force
+    hardly depends on the rod's length; the short rod's force is peaked, so its mode sits where the
+    force is: asserted within 15 %)."""
+    full = _critical_strain(0.15, 0.15, 1e6)
+    short = _critical_strain(0.10, 0.15, 1e6)
+    assert full.transfer_efficiency == pytest.approx(1.0, abs=1e-2)
+    assert short.transfer_efficiency < 0.5
+    assert short.critical_strain > 2.0 * full.critical_strain
+    rod = full.buckling.rod
+    force = lambda r: r.f_peak * r.buckling.rod.euler_load_n  # noqa: E731
+    assert force(short) == pytest.approx(force(full), rel=0.15)
+    assert rod.length_m == 0.15 and short.buckling.ends == "embedded" and full.buckling.ends == "pinned"
+
+
+def test_result_fields_are_consistent_and_json_safe():
+    """The short-rod result: f_peak = eps_cr N_max L^2 / (pi^2 E_r I_r), f_applied = eps_cr E_r A L^2 /
+    (pi^2 E_r I_r), their ratio the transfer efficiency; the force profile is symmetric for a centred
+    rod, peaks at the middle, and ``to_json`` is strict JSON with the ``short_rod`` section."""
+    import json
+
+    result = _critical_strain(0.10, 0.15, 1e6)
+    rod = result.buckling.rod
+    fields = result.short_rod_fields()
+    assert fields["f_peak"] / fields["f_applied_strain"] == pytest.approx(result.transfer_efficiency, rel=1e-12)
+    assert fields["peak_force_n"] == pytest.approx(result.f_peak * rod.euler_load_n, rel=1e-12)
+    x, n = result.force_profile()
+    np.testing.assert_allclose(n, n[::-1], rtol=1e-6, atol=1e-9 * n.max())
+    assert x[0] == pytest.approx(0.0, abs=1e-15) and x[-1] == pytest.approx(0.1, rel=1e-12)
+    assert abs(x[np.argmax(n)] - 0.05) < 0.01
+    text = json.dumps(result.to_json(), allow_nan=False)
+    assert '"short_rod"' in text and result.to_json()["short_rod"]["rod_start_m"] == pytest.approx(0.025)
+
+
+def test_galerkin_beam_under_the_fe_force_cross_checks_the_buckling_step():
+    """The buckling step by an independent method: a free-ended Euler-Bernoulli rod (200 Hermite
+    elements) on the exact-finite sleeve foundation taken at the wavenumber q* that minimises
+    q^2 + K(q) / q^2, under the FE's static N(x) (analytic.shear_lag.galerkin_buckling_strain),
+    against the FE's eps_cr (the 0.1 m rod of the 0.15 m matrix, E_m = E_r / 1000, coarse mesh):
+    measured 1.7 % high (asserted 5 %: the Winkler modulus of one wavenumber for a wave packet, the
+    matrix beyond the rod's ends and the beam theory are what the 1D model leaves out)."""
+    from fem_rodmatrix.analytic.shear_lag import galerkin_buckling_strain, winkler_modulus
+
+    result = _critical_strain(0.10, 0.15, 1e6)
+    a, big_r, eta = 0.01, 0.1, result.buckling.eta
+    qs = np.linspace(2.0, 200.0, 400)
+    q = qs[np.argmin([v * v + winkler_modulus(v, a, big_r, eta, NU_M) / (v * v) for v in qs])]
+    static = result.static
+    force = lambda x: np.interp(x, static.x - result.rod_start, static.force)  # noqa: E731
+    eps = galerkin_buckling_strain(force, 1.0, winkler_modulus(q, a, big_r, eta, NU_M))[0]
+    assert eps == pytest.approx(result.critical_strain, rel=5e-2)
+
+
+def test_shear_lag_forms():
+    """analytic.shear_lag: Cox's N(x) solves N'' = beta^2 (N - N_inf) with N = 0 at the rod's ends
+    (central differences, h = 1e-3, beta = 1.7: truncation 3e-7 N_inf beta^2, asserted 1e-5), its peak
+    N_inf (1 - 1 / cosh(beta l / 2)); Nairn's two-phase beta in the dilute, stiff-matrix limit (R / a = 1e3, E_x A_m / (E_r A) =
+    1e3) is ``H / (E_r A)`` with ``H = 2 pi G_m / (ln(R / a) - 3 / 4)`` to O(1e-3) (the matrix's own
+    compliance and the fibre's shear term add 1e-3 and 4e-5)."""
+    ref = cox(10.0, 0.1, 1.0, 0.45, 1.0, 0.5, 20.0)
+    h = 1e-3
+    x = np.linspace(0.5 + 2 * h, 20.5 - 2 * h, 401)
+    second = (ref.force(x + h) - 2 * ref.force(x) + ref.force(x - h)) / h ** 2
+    assert np.abs(second - ref.beta ** 2 * (ref.force(x) - ref.n_inf)).max() < 1e-5 * ref.n_inf * ref.beta ** 2
+    assert ref.force(np.array([0.5, 20.5])) == pytest.approx([0.0, 0.0], abs=1e-12 * ref.n_inf)
+    assert ref.peak == pytest.approx(ref.n_inf * (1 - 1 / math.cosh(10 * ref.beta)), rel=1e-12)
+    e_r, e_m, nu_m, big_r = 1e3, 1.0, 0.45, 1e3
+    nairn = two_phase(e_r, 0.3, 1.0, e_m, nu_m, big_r, 0.0, 100.0, 100.0, "free")
+    h_dilute = 2 * math.pi * e_m / (2 * (1 + nu_m)) / (math.log(big_r) - 0.75)
+    assert nairn.beta ** 2 == pytest.approx(h_dilute / (e_r * math.pi), rel=3e-3)

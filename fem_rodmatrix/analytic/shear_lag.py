@@ -116,3 +116,31 @@ def two_phase(rod_modulus: float, nu_r: float, a: float, matrix_modulus: float, 
     mean = length - 2.0 / beta * math.tanh(0.5 * beta * length)  # int N dx / N_inf
     per_p = (matrix_length - length) / (e_x * math.pi * r_out ** 2) + (length - share * mean) / k_m
     return ShearLag(beta, share * matrix_length / per_p, x0, length)
+
+
+def winkler_modulus(q: float, a: float, r_out: float, matrix_modulus: float, nu_m: float,
+                    outer: str = "sleeve") -> float:
+    """The exact-finite lateral foundation modulus ``K(q) = (K / G_m) G_m`` of a bonded rod section
+    at wavenumber q (:func:`fem_rodmatrix.analytic.foundation_exact.stiffness_over_shear_exact_finite`),
+    per unit length, in the units of the arguments."""
+    from .foundation_exact import stiffness_over_shear_exact_finite
+
+    k_over_g = stiffness_over_shear_exact_finite(q * a, q * r_out, nu_m, outer)
+    return float(np.asarray(k_over_g).ravel()[0]) * matrix_modulus / (2.0 * (1.0 + nu_m))
+
+
+def galerkin_buckling_strain(force_per_strain, bending_stiffness: float, foundation: float,
+                             n_elements: int = 200, n_modes: int = 1) -> np.ndarray:
+    r"""Critical applied strains of a rod of unit length with free ends (embedded) on a Winkler
+    foundation under a variable axial force ``eps N(x)``: the Galerkin (Hermite cubic) form of
+    ``EI w'''' + (eps N w')' + k w = 0``, ``(EI K_b + k M) q = eps K_G[N] q``, ``K_G[N] = int N w' v'``.
+    ``force_per_strain(x)`` on [0, 1] (vectorised), compressive positive. The lowest ``n_modes``."""
+    from scipy.linalg import eigh
+
+    from ..rod.beam import HermiteBeam
+
+    beam = HermiteBeam.uniform(n_elements)
+    k = (bending_stiffness * beam.stiffness() + foundation * beam.mass()).toarray()
+    g = beam._assemble(1, force_per_strain).toarray()
+    mu = eigh(g, k, eigvals_only=True)[::-1]
+    return 1.0 / mu[:n_modes]

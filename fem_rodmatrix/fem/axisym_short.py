@@ -41,6 +41,19 @@ from .axisym_short_static import STATIC_MATRIX_ENDS, STATIC_OUTER, StaticPrestre
 
 MODEL = "axisym"
 COUPLING = "solid"
+#: matrix shear strain at the rod's surface at eps_cr above which the result warns (small strains)
+SHEAR_STRAIN_WARNING = 0.1
+
+
+def require_matrix_eta(eta) -> float:
+    """eta as :func:`fem_rodmatrix.config.require_eta`, and > 0: the matrix carries the platens' load
+    to a short rod (at eta = 0 nothing loads it)."""
+    from ..config import require_eta
+
+    x = require_eta(eta)
+    if x <= 0.0:
+        raise ParameterError("eta", eta, "> 0 for a rod loaded through the matrix (eta = 0 loads nothing)")
+    return x
 
 
 @dataclass(frozen=True)
@@ -166,33 +179,42 @@ class ShortRodHarmonic(SolidRodHarmonic):
     # -- per eta ---------------------------------------------------------------------------------
     def prestress(self, eta: float) -> StaticPrestress:
         """The static solution per unit applied strain at ``eta``."""
-        from ..config import require_eta
+        return self.static.solve(require_matrix_eta(eta))
 
-        return self.static.solve(require_eta(eta))
-
-    def geometric_stiffness(self, static: StaticPrestress) -> sp.csr_matrix:
-        """``K_G = pi int_rod (-sigma_xx) u_{k,x} v_{k,x} r dr dx`` per unit applied strain."""
+    def geometric_stiffness(self, static: StaticPrestress, eta: float | None = None) -> sp.csr_matrix:
+        """``K_G = pi int_rod (-sigma_xx) u_{k,x} v_{k,x} r dr dx`` per unit applied strain; with
+        ``eta`` the matrix's axial pre-stress too (``int_matrix``, its sigma_xx at modulus eta: a
+        measure of what the rod-only pre-stress leaves out, docs/short_rods.md)."""
         import ufl
 
         from ..dolfinx_compat import fem as fem_compat
         from ..dolfinx_compat.fem3d import displacement_function
+        from .axisym_solid import MATRIX_CELLS
 
         w = displacement_function(self.static.space, False, static.u, name="static")
         r = fem_compat.spatial_coordinate(self.mesh)[1]
-        s = -rod_stress_xx(w, r, self.rod_modulus, self.geometry.rod.poisson)
         u, v = fem_compat.trial_test(self.space)
-        return fem_compat.assemble_csr(np.pi * s * ufl.inner(u.dx(0), v.dx(0)) * r * self._dx(ROD_CELLS))
+        grad = ufl.inner(u.dx(0), v.dx(0)) * r
+        s = -rod_stress_xx(w, r, self.rod_modulus, self.geometry.rod.poisson)
+        form = np.pi * s * grad * self._dx(ROD_CELLS)
+        if eta is not None:
+            s_m = -rod_stress_xx(w, r, float(eta), self.geometry.matrix.poisson)
+            form = form + np.pi * s_m * grad * self._dx(MATRIX_CELLS)
+        return fem_compat.assemble_csr(form)
 
-    def eigenpairs(self, eta: float, ends: str, n_modes: int, static: StaticPrestress | None = None):
+    def eigenpairs(self, eta: float, ends: str, n_modes: int, static: StaticPrestress | None = None,
+                   matrix_prestress: bool = False):
         """(eps ascending: the critical applied strains, eigenvectors on every dof, largest backward
         error). ``K`` is SPD after the constraints, ``K_G`` may be indefinite (tensile corners at the
-        rod's ends): the largest ``mu = 1 / eps`` of ``K_G u = mu K u`` (ARPACK, K factorised)."""
+        rod's ends): the largest ``mu = 1 / eps`` of ``K_G u = mu K u`` (ARPACK, K factorised).
+        ``matrix_prestress``: K_G with the matrix's axial pre-stress too (not the default: the
+        solid-rod model's rod-only pre-stress)."""
         from scipy.sparse.linalg import LinearOperator, eigsh, splu
 
         static = static if static is not None else self.prestress(eta)
         t = self.reduction(ends)
         k = (t.T @ (self.rod_modulus * self.a_rod + float(eta) * self.a_matrix) @ t).tocsc()
-        g = (t.T @ self.geometric_stiffness(static) @ t).tocsc()
+        g = (t.T @ self.geometric_stiffness(static, float(eta) if matrix_prestress else None) @ t).tocsc()
         lu = splu(k)
         k_inv = LinearOperator(k.shape, matvec=lu.solve, dtype=float)
         mu, vectors = eigsh(g, k=n_modes, M=k, Minv=k_inv, which="LA", tol=1e-13)
@@ -232,9 +254,10 @@ class ShortRodHarmonic(SolidRodHarmonic):
                                   wall_time_s=wall, residual_max=backward, solver="full", rod=g.rod, matrix=g.matrix,
                                   mesh=mesh, timings_s=(("static_and_eigen", wall),),
                                   prepare_time_s=self.prepare_time_s)
-        return ShortRodResult(buckling=buckling, strains=tuple(float(e) for e in strains),
-                              placement=(self.matrix_length_m, self.rod_start_m), static=static,
-                              axial_stiffness=self.rod_modulus * np.pi * self.a ** 2, rod_start=self.rod_span[0])
+        out = ShortRodResult(buckling=buckling, strains=tuple(float(e) for e in strains),
+                             placement=(self.matrix_length_m, self.rod_start_m), static=static,
+                             axial_stiffness=self.rod_modulus * np.pi * self.a ** 2, rod_start=self.rod_span[0])
+        return out.with_strain_warning()
 
     def ends_label(self, ends: str) -> str:
         """``ends`` where a rod end lies on a platen, ``embedded`` where none does."""
@@ -314,6 +337,28 @@ class ShortRodResult:
         """f_eps = E_r A eps_cr L^2 / (pi^2 E_r I_r): the critical applied strain as a force."""
         return self.critical_strain * self.axial_stiffness / np.pi ** 2
 
+    @property
+    def surface_shear_strain(self) -> float:
+        """Cox's estimate of the matrix shear strain at the rod's surface at eps_cr (the linear
+        buckling model needs it << 1)."""
+        g = self.buckling
+        a, r_out = g.rod.radius_m / g.rod.length_m, g.matrix.radius_m / g.rod.length_m
+        return self.static.surface_shear_strain(a, r_out, self.critical_strain)
+
+    def with_strain_warning(self) -> "ShortRodResult":
+        """This result, its BucklingResult warning when the matrix shear strain at the rod's surface
+        at eps_cr exceeds :data:`SHEAR_STRAIN_WARNING` (the linear buckling strain is then not physical)."""
+        from dataclasses import replace
+
+        gamma = self.surface_shear_strain
+        if not gamma > SHEAR_STRAIN_WARNING:
+            return self
+        message = (f"at the critical applied strain {self.critical_strain:.3g} the matrix shears by ~{gamma:.2g} at "
+                   f"the rod's surface near its ends (Cox's estimate slip / (a ln(R/a))): beyond small strains "
+                   f"there, the linear load transfer and so eps_cr are approximate (docs/short_rods.md; the "
+                   f"peak-force f holds while the rod's buckling zone stays at small strain)")
+        return replace(self, buckling=replace(self.buckling, warnings=self.buckling.warnings + (message,)))
+
     def force_profile(self) -> tuple[np.ndarray, np.ndarray]:
         """(x from the rod's start in m, N(x) at eps_cr in N)."""
         rod = self.buckling.rod
@@ -331,7 +376,7 @@ class ShortRodResult:
                 "f_peak": self.f_peak, "f_applied_strain": self.f_applied,
                 "lambda_peak": self.f_peak * np.pi ** 2, "transfer_efficiency": self.transfer_efficiency,
                 "platen_force_n": self.static.platen_force * self.critical_strain * scale_n,
-                "static_residual": self.static.residual,
+                "static_residual": self.static.residual, "surface_shear_strain": self.surface_shear_strain,
                 "force_profile": {"x_m": x.tolist(), "force_n": n.tolist()}}
 
     def to_json(self) -> dict:
@@ -345,8 +390,6 @@ def solve_short_rod(geometry: Geometry, placement: RodPlacement, eta: float, end
                     mesh: ShortRodMesh | None = None, n_modes: int = 4) -> ShortRodResult:
     """A rod shorter than the matrix (module docstring): the static shear-lag pre-stress, then the
     buckling strains; ``eta = E_m L^4 / (E_r I_r)`` with L the rod's length."""
-    from ..config import require_eta
-
-    require_eta(eta)
+    require_matrix_eta(eta)
     require_integer_at_least("modes", n_modes, 1)
     return ShortRodHarmonic(geometry, placement, mesh).result(eta, ends, n_modes)

@@ -50,6 +50,13 @@ class StaticPrestress:
     force: np.ndarray
     platen_force: float
     residual: float
+    slip: float = float("nan")
+
+    def surface_shear_strain(self, a_over_l: float, r_over_l: float, strain: float) -> float:
+        """Cox's estimate of the matrix shear strain at the rod's surface at applied strain ``strain``:
+        ``gamma(a) = slip / (a ln(R / a))`` with the largest axial displacement of the axis relative to
+        the outer surface (the linear model needs it << 1; docs/short_rods.md)."""
+        return abs(strain) * self.slip / (a_over_l * np.log(r_over_l / a_over_l))
 
 
 def rod_stress_xx(w, r, youngs: float, nu: float):
@@ -111,6 +118,7 @@ class StaticProblem:
                 held.update({int(d): 0.0 for d in dofs(group, V_)[0]})
             held.update({int(d): value for d in dofs(group, U_)[0]})
         self.platen_dofs = np.setdiff1d(dofs(_XL, U_)[0], dofs(_OUTER, U_)[0] if outer == "fixed" else [])
+        self.slip_pairs = _paired_by_x(dofs(_AXIS, U_), dofs(_OUTER, U_))
         keys = np.array(sorted(held), dtype=np.int64)
         return keys, np.array([held[int(d)] for d in keys])
 
@@ -144,7 +152,19 @@ class StaticProblem:
         ku[self.held] = 0.0
         residual = float(np.linalg.norm(ku) / (sparse_norm(k, 1) * np.linalg.norm(u)))
         force = _solve_1d_mass(self.stations, self.moments @ u, self.disc.mesh_spec.degree)
-        return StaticPrestress(u, self.stations, force, platen, residual)
+        axis, outer = self.slip_pairs
+        slip = float(np.max(np.abs(u[axis] - u[outer])))
+        return StaticPrestress(u, self.stations, force, platen, residual, slip)
+
+
+def _paired_by_x(first, second) -> tuple[np.ndarray, np.ndarray]:
+    """The dofs of two boundary lines (dofs, coordinates) paired by their x (the tensor mesh gives both
+    the same axial stations)."""
+    (d1, x1), (d2, x2) = first, second
+    o1, o2 = np.argsort(x1[:, 0], kind="stable"), np.argsort(x2[:, 0], kind="stable")
+    if d1.size != d2.size or not np.allclose(x1[o1, 0], x2[o2, 0], atol=1e-12):
+        raise RuntimeError("axis and outer-surface dofs do not pair up")
+    return d1[o1], d2[o2]
 
 
 def _solve_dirichlet(k: sp.csr_matrix, held: np.ndarray, values: np.ndarray) -> np.ndarray:
