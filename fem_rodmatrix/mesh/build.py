@@ -85,6 +85,9 @@ class MeshData:
     key: str
     path: Path | None  # the cached .msh (None with use_cache=False)
     cache_hit: bool
+    #: the part of the section meshed (``geometry.SECTIONS``): ``full`` (the variant's own mesh), or the
+    #: mirror-built O-grid's ``quarter`` (y, z >= 0), ``half`` (z >= 0) or ``mirrored`` (all of it)
+    section: str = "full"
 
     @property
     def length_scale_m(self) -> float:
@@ -102,19 +105,39 @@ class MeshData:
         return self.matrix.radius_m / self.rod.length_m
 
 
-def cache_parameters(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, sizes: ResolvedSizes) -> dict:
-    """Everything the mesh depends on (dimensionless: a mesh for a scaled geometry is the same)."""
+def cache_parameters(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, sizes: ResolvedSizes,
+                     section: str = "full") -> dict:
+    """Everything the mesh depends on (dimensionless: a mesh for a scaled geometry is the same); the
+    ``section`` only when it is not the full mesh (the keys of the full meshes stay as they were)."""
     import gmsh
 
     params = {"variant": spec.variant, "sizes": sizes.cache_fields(), "geometry_order": spec.geometry_order,
               "gmsh": gmsh.__version__}
     if spec.coupling == "surface":
         params["elements_around_hole"] = spec.elements_around_hole
+    if section != "full":
+        params["section"] = section
     return params
 
 
+def check_section(spec: MeshSpec, matrix: MatrixSpec, section: str) -> None:
+    """Refuse (ValueError: an internal choice, never a user's) a section the mesh kind cannot have:
+    the mirror-built O-grid is the one-rod surface mesh in hexahedra; ``quarter`` needs the rod on
+    the axis (both mirror planes)."""
+    from .geometry import SECTIONS
+
+    if section not in SECTIONS:
+        raise ValueError(f"section {section!r}: one of {SECTIONS}")
+    if section == "full":
+        return
+    if spec.variant != "surface-hex" or matrix.rod_positions_m is not None:
+        raise ValueError(f"section {section!r} needs the one-rod surface-hex mesh, not {spec.variant}")
+    if section == "quarter" and matrix.rod_offset_m != 0.0:
+        raise ValueError("section 'quarter' needs the rod on the axis (the offset breaks the mirror y -> -y)")
+
+
 def build_mesh(rod: RodSpec | None = None, matrix: MatrixSpec | None = None, spec: MeshSpec | None = None,
-               comm=None, *, cache_dir=None, use_cache: bool = True, rank: int = 0) -> MeshData:
+               comm=None, *, cache_dir=None, use_cache: bool = True, rank: int = 0, section: str = "full") -> MeshData:
     """Mesh of the matrix cylinder with the rod on its axis, distributed over ``comm`` (collective).
 
     gmsh runs on ``rank`` only: it reads the cached mesh for these parameters from ``cache_dir``
@@ -130,6 +153,10 @@ def build_mesh(rod: RodSpec | None = None, matrix: MatrixSpec | None = None, spe
         MPI communicator (default ``MPI.COMM_WORLD``).
     use_cache
         False: build in a temporary directory and leave the cache alone.
+    section
+        ``full`` (default): the mesh of ``spec``'s variant. ``quarter`` / ``half`` / ``mirrored``: the
+        mirror-built O-grid of the symmetry-reduced model (:func:`.geometry.add_surface_mirror_model`,
+        docs/symmetry.md), surface-hex and one rod only.
 
     Returns
     -------
@@ -155,19 +182,21 @@ def build_mesh(rod: RodSpec | None = None, matrix: MatrixSpec | None = None, spe
     matrix = MatrixSpec() if matrix is None else matrix
     spec = MeshSpec() if spec is None else spec
     sizes = resolve_sizes(rod, matrix, spec, warn=comm.rank == rank)  # warnings from one rank only
+    check_section(spec, matrix, section)
 
     mesh, cell_tags, facet_tags, info, load_seconds = _distribute_from_rank(
-        rod, matrix, spec, sizes, comm, rank, cache_dir, use_cache)
+        rod, matrix, spec, sizes, comm, rank, cache_dir, use_cache, section)
     record = info["record"]
     stats = _mesh_stats(mesh, record, load_seconds)
     rod_vertices, rod_x, rod_owned, rod_edges, rod_node_x, hole_facets = _rod_entities(
         mesh, facet_tags, spec, sizes, info, comm)
     path = Path(info["path"]) if info["path"] else None
     return MeshData(mesh, cell_tags, facet_tags, rod, matrix, spec, sizes, stats, rod_vertices, rod_x,
-                    rod_owned, rod_edges, rod_node_x, hole_facets, record["key"], path, info["cache_hit"])
+                    rod_owned, rod_edges, rod_node_x, hole_facets, record["key"], path, info["cache_hit"], section)
 
 
-def _distribute_from_rank(rod, matrix, spec, sizes, comm, rank: int, cache_dir, use_cache: bool):
+def _distribute_from_rank(rod, matrix, spec, sizes, comm, rank: int, cache_dir, use_cache: bool,
+                          section: str = "full"):
     """gmsh session on ``rank`` (load or build), then dolfinx distribution (collective).
 
     Returns ``(mesh, cell_tags, facet_tags, info, load_seconds)``: ``info`` from
@@ -186,7 +215,7 @@ def _distribute_from_rank(rod, matrix, spec, sizes, comm, rank: int, cache_dir, 
     try:
         if comm.rank == rank:
             try:
-                info = _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache)
+                info = _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache, section)
                 status = "ok"
             except BaseException as exc:  # noqa: BLE001 - re-raised below after telling the others
                 status = f"{type(exc).__name__}: {exc}"
@@ -235,13 +264,13 @@ def _rod_entities(mesh, facet_tags, spec: MeshSpec, sizes: ResolvedSizes, info: 
     return rod_vertices, rod_x, rod_owned, rod_edges, rod_node_x, hole_facets
 
 
-def _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache) -> dict:
+def _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache, section: str = "full") -> dict:
     """gmsh part (one rank): leaves the mesh loaded in the current gmsh model, returns its record."""
     import gmsh
 
     from . import geometry
 
-    params = cache_parameters(rod, matrix, spec, sizes)
+    params = cache_parameters(rod, matrix, spec, sizes, section)
     key = cache_key(params)
     tmpdir = None
     if use_cache:
@@ -258,7 +287,7 @@ def _load_or_build_on_this_rank(rod, matrix, spec, sizes, cache_dir, use_cache) 
             directory.mkdir(parents=True, exist_ok=True)
             t0 = time.perf_counter()
             gmsh.model.add(f"{spec.variant}-{key}")
-            geometry.add_model(sizes, spec)
+            geometry.add_model(sizes, spec, section)
             build_seconds = time.perf_counter() - t0
             gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
             gmsh.option.setNumber("Mesh.Binary", 1)

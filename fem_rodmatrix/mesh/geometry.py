@@ -41,7 +41,7 @@ import gmsh
 import numpy as np
 
 from .groups import Group
-from .spec import MeshSpec, ResolvedSizes
+from .spec import MeshSpec, ResolvedSizes, mirror_sector_elements
 
 _BBOX_TOL = 1e-6  # gmsh/OCC bounding boxes are padded by ~1e-7
 #: gmsh's 2D algorithm for the section of several rods with hexahedra: BAMG, whose triangles the
@@ -226,6 +226,166 @@ def add_surface_structured_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     _generate(3, spec)
 
 
+#: the parts of the section a mirror-built O-grid covers (``add_surface_mirror_model``): the quadrant
+#: y >= 0, z >= 0, the half z >= 0, or the whole section made of the mirror images of those pieces
+SECTIONS = ("full", "quarter", "half", "mirrored")
+_SECTION_SPAN_DEG = {"quarter": 90, "half": 180, "mirrored": 360}
+
+
+def _unit(angle_deg: int) -> tuple[float, float]:
+    """(cos, sin) of a whole-degree angle, exact at multiples of 90 (points on the mirror planes get
+    coordinates that are exactly 0)."""
+    exact = {0: (1.0, 0.0), 90: (0.0, 1.0), 180: (-1.0, 0.0), 270: (0.0, -1.0)}
+    t = math.radians(angle_deg)
+    return exact.get(angle_deg % 360, (math.cos(t), math.sin(t)))
+
+
+def _mirror_rays(sizes: ResolvedSizes, spec: MeshSpec) -> tuple[list, int]:
+    """(ray angles in degrees about the hole centre, elements per sector) of a mirror-built O-grid.
+
+    Cylinder: rays at 0, 90, 180, 270 degrees, ``elements_around_hole / 4`` elements per sector (the
+    sectors of :func:`_section_curves`). Block: rays at every 45 degrees (the mirror planes and the
+    block's corners), ``ceil(elements_around_hole / 8)`` elements per sector, so a quadrant has two
+    sectors mirror-symmetric about its diagonal (:func:`.spec.mirror_sector_elements`)."""
+    sectors, per_sector = mirror_sector_elements(spec.elements_around_hole, bool(sizes.block_half_widths))
+    return list(range(0, 360, 360 // sectors)), per_sector
+
+
+def _mirror_outer_point(geo, sizes: ResolvedSizes, angle_deg: int) -> int:
+    """The outer end of the ray at ``angle_deg``: on the circle r = R at the same angle (about the
+    axis), or on the block: a corner at odd multiples of 45 degrees, else the side's point on the
+    ray's line (y = e for the vertical rays)."""
+    c, s = _unit(angle_deg)
+    if not sizes.block_half_widths:
+        return geo.addPoint(0, sizes.outer_radius * c, sizes.outer_radius * s)
+    w_y, w_z = sizes.block_half_widths
+    if angle_deg % 90:
+        return geo.addPoint(0, math.copysign(w_y, c), math.copysign(w_z, s))
+    if s == 0.0:
+        return geo.addPoint(0, math.copysign(w_y, c), 0.0)
+    return geo.addPoint(0, sizes.hole_centre_y, math.copysign(w_z, s))
+
+
+def _mirror_section(geo, sizes: ResolvedSizes, spec: MeshSpec, section: str) -> tuple[list, list, list]:
+    """(sectors, their hole arcs, their outer curves) of the O-grid part ``section`` in the plane x = 0,
+    transfinite like :func:`add_surface_structured_model`'s: each sector between two consecutive
+    rays of :func:`_mirror_rays` (a ray on a mirror plane is a mesh line), closed for ``mirrored``."""
+    rays, per_sector = _mirror_rays(sizes, spec)
+    span = _SECTION_SPAN_DEG[section]
+    rays = [t for t in rays if t <= span] if span < 360 else rays
+    a, yc = sizes.hole_radius, sizes.hole_centre_y
+    centre = geo.addPoint(0, 0, 0)
+    hole_centre = geo.addPoint(0, yc, 0) if yc else centre
+    p_hole = [geo.addPoint(0, yc + a * _unit(t)[0], a * _unit(t)[1]) for t in rays]
+    p_out = [_mirror_outer_point(geo, sizes, t) for t in rays]
+    radials = [geo.addLine(p, q) for p, q in zip(p_hole, p_out)]  # oriented outwards
+    n_sectors = len(rays) if span == 360 else len(rays) - 1
+    sectors, holes, outers = [], [], []
+    for k in range(n_sectors):
+        k1 = (k + 1) % len(rays)
+        hole = geo.addCircleArc(p_hole[k], hole_centre, p_hole[k1])
+        outer = (geo.addLine(p_out[k], p_out[k1]) if sizes.block_half_widths
+                 else geo.addCircleArc(p_out[k], centre, p_out[k1]))
+        loop = geo.addCurveLoop([radials[k], outer, -radials[k1], -hole])
+        sectors.append(geo.addPlaneSurface([loop]))
+        holes.append(hole)
+        outers.append(outer)
+        for arc in (hole, outer):
+            geo.mesh.setTransfiniteCurve(arc, per_sector + 1)
+    for line in radials:
+        geo.mesh.setTransfiniteCurve(line, sizes.radial_layers + 1, "Progression", sizes.grading)
+    return sectors, holes, outers
+
+
+def add_surface_mirror_model(sizes: ResolvedSizes, spec: MeshSpec, section: str) -> None:
+    """A part of the section (``quarter`` y, z >= 0; ``half`` z >= 0) meshed as an O-grid whose mirror
+    planes are mesh lines (:func:`_mirror_section`), extruded along x into hexahedra: the domain of
+    the symmetry-reduced 3D model (docs/symmetry.md). ``mirrored``: the whole section as the exact
+    mirror images of the reduced part (the quarter with the rod on the axis, else the half;
+    :func:`_mirror_current_mesh`), the full model's mesh that the reduced model reproduces to
+    round-off. The cylinder's quarter and half are sectors of :func:`add_surface_structured_model`'s
+    O-grid (node for node); its other sectors are their mirror images only to ~5e-10 L (gmsh places
+    the nodes of arcs beyond 90 degrees that far from the exact images). The block's sectors end on
+    its corners and on the mirror planes. Faces on the mirror planes carry no group."""
+    if spec.structured_cell != "hexahedron":
+        raise ValueError("the mirror-built O-grid is meshed in hexahedra only")
+    if section == "mirrored":
+        part = "quarter" if sizes.hole_centre_y == 0.0 else "half"
+        add_surface_mirror_model(sizes, spec, part)
+        _mirror_current_mesh(part)
+        return
+    geo = gmsh.model.geo
+    sectors, _, _ = _mirror_section(geo, sizes, spec, section)
+    for surface in sectors:
+        geo.mesh.setTransfiniteSurface(surface, "Left")
+        geo.mesh.setRecombine(2, surface)
+    extruded = geo.extrude([(2, s) for s in sectors], 1, 0, 0, numElements=[sizes.axial_layers], recombine=True)
+    geo.synchronize()
+    # per sector: top, volume, then the lateral surfaces of its loop: radial_k, outer, radial_k+1, hole
+    volumes = [extruded[6 * k + 1][1] for k in range(len(sectors))]
+    groups = {Group.END_X0: sectors, Group.END_XL: [extruded[6 * k][1] for k in range(len(sectors))],
+              Group.OUTER: [extruded[6 * k + 3][1] for k in range(len(sectors))],
+              Group.ROD_SURFACE: [extruded[6 * k + 5][1] for k in range(len(sectors))]}
+    _add_groups(volumes, groups)
+    _generate(3, spec)
+
+
+def _group_elements(dim: int, group: Group) -> tuple[int, np.ndarray]:
+    """(element type, connectivity by zero-based node index) of one physical group's mesh."""
+    etypes, conns = [], []
+    for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, group):
+        types, _, nodes = gmsh.model.mesh.getElements(dim, entity)
+        for etype, enodes in zip(types, nodes):
+            n_per = gmsh.model.mesh.getElementProperties(etype)[3]
+            etypes.append(int(etype))
+            conns.append(np.asarray(enodes, dtype=np.int64).reshape(-1, n_per) - 1)
+    if len(set(etypes)) != 1:
+        raise RuntimeError(f"group {group.name}: element types {sorted(set(etypes))}")
+    return etypes[0], np.vstack(conns)
+
+
+def _reflected_order(etype: int) -> np.ndarray:
+    """Permutation P of an element's nodes with node j of the reflected element at the reference
+    position of node P[j] mirrored in the first reference coordinate (keeps mirrored cells positively
+    oriented)."""
+    _, dim, _, n_per, local, _ = gmsh.model.mesh.getElementProperties(etype)
+    ref = np.asarray(local).reshape(n_per, dim)
+    mirrored = ref.copy()
+    mirrored[:, 0] = ref[:, 0].min() + ref[:, 0].max() - ref[:, 0]
+    order = np.array([int(np.argmin(np.linalg.norm(ref - m, axis=1))) for m in mirrored])
+    if sorted(order.tolist()) != list(range(n_per)):
+        raise RuntimeError(f"no node permutation reflects element type {etype}")
+    return order
+
+
+def _mirror_current_mesh(part: str) -> None:
+    """Replace the current (meshed) model of a ``quarter`` or ``half`` by a discrete model of the whole
+    section: the part and its images under the mirrors y -> -y, z -> -z (``quarter``) or z -> -z
+    (``half``), nodes on a mirror plane shared (their coordinates there are exactly 0), the same
+    physical groups. Every image coordinate is the exact negation of the part's."""
+    signs = [(1, 1), (-1, 1), (1, -1), (-1, -1)] if part == "quarter" else [(1, 1), (1, -1)]
+    _, _, points = volume_cells()
+    groups = {(3, Group.MATRIX): _group_elements(3, Group.MATRIX)}
+    groups |= {(2, g): _group_elements(2, g) for g in (Group.END_X0, Group.END_XL, Group.OUTER, Group.ROD_SURFACE)}
+    used = np.unique(groups[3, Group.MATRIX][1])  # not the arcs' centre points
+    renumber = np.full(points.shape[0], -1, dtype=np.int64)
+    renumber[used] = np.arange(used.size)
+    groups = {key: (etype, renumber[conn]) for key, (etype, conn) in groups.items()}
+    images = np.vstack([points[used] * np.array([1.0, sy, sz]) + 0.0 for sy, sz in signs])  # + 0.0: no -0.0
+    unique, inverse = np.unique(images, axis=0, return_inverse=True)
+    inverse = inverse.reshape(len(signs), -1)
+    gmsh.model.add("mirrored")
+    volume = gmsh.model.addDiscreteEntity(3)
+    gmsh.model.mesh.addNodes(3, volume, np.arange(1, len(unique) + 1), unique.ravel())
+    for (dim, group), (etype, conn) in groups.items():
+        flip = _reflected_order(etype) if dim == 3 else np.arange(conn.shape[1])
+        cells = [inverse[k][conn if sy * sz > 0 else conn[:, flip]] for k, (sy, sz) in enumerate(signs)]
+        entity = volume if dim == 3 else gmsh.model.addDiscreteEntity(2)
+        gmsh.model.mesh.addElementsByType(entity, etype, [], (np.vstack(cells) + 1).ravel())
+        gmsh.model.addPhysicalGroup(dim, [entity], group)
+        gmsh.model.setPhysicalName(dim, group, group.name)
+
+
 def _outer_loop(geo, sizes: ResolvedSizes, edges_per_curve: int = 0) -> int:
     """The outer boundary of the section: the circle r = R (four arcs) or the block's rectangle;
     with ``edges_per_curve`` each of its four curves gets that many edges (transfinite)."""
@@ -318,9 +478,12 @@ def _generate(dim: int, spec: MeshSpec) -> None:
     gmsh.model.mesh.renumberElements()
 
 
-def add_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
-    """Build and mesh the variant that ``spec`` asks for in the current gmsh model."""
-    if spec.coupling == "line":
+def add_model(sizes: ResolvedSizes, spec: MeshSpec, section: str = "full") -> None:
+    """Build and mesh the variant that ``spec`` asks for in the current gmsh model (``section``
+    other than ``full``: :func:`add_surface_mirror_model`)."""
+    if section != "full":
+        add_surface_mirror_model(sizes, spec, section)
+    elif spec.coupling == "line":
         add_line_model(sizes, spec)
     elif sizes.rod_centres:
         add_surface_section_model(sizes, spec)

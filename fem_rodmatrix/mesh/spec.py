@@ -169,6 +169,16 @@ def mesh_spec_for_level(level: str = "default", coupling: str = "surface", surfa
     return spec.with_changes(**overrides) if overrides else spec
 
 
+def mirror_sector_elements(elements_around_hole: int, block: bool) -> tuple[int, int]:
+    """(sectors, elements per sector) around the hole of the mirror-built O-grid of the
+    symmetry-reduced model (``fem_rodmatrix.mesh.geometry.add_surface_mirror_model``): the cylinder's
+    four 90-degree sectors of ``elements_around_hole / 4``; a block's eight 45-degree sectors (rays on
+    the mirror planes and to the corners) of ``ceil(elements_around_hole / 8)``, so 16 around the hole
+    for 12 asked (3 per quadrant cannot be split evenly by its diagonal)."""
+    per_quadrant = elements_around_hole // 4
+    return (8, math.ceil(per_quadrant / 2)) if block else (4, per_quadrant)
+
+
 @dataclass(frozen=True)
 class ResolvedSizes:
     """Dimensionless sizes (lengths / L) that the builders use; see ``resolve_sizes``."""
