@@ -88,6 +88,18 @@ def component_dofs(space, mixed: bool, component: int, dim: int | None = None, e
     return parent[order], np.asarray(coords_all[local[order]], dtype=float)
 
 
+def pressure_dofs(space):
+    """Owned dofs of the mixed space's pressure (local rows of the assembled matrix) with their
+    coordinates (x / L), as :func:`component_dofs` gives them for a displacement component."""
+    sub = space.sub(1)
+    collapsed, parent_map = sub.collapse()
+    parent = np.asarray(parent_map, dtype=np.int64)
+    coords = collapsed.tabulate_dof_coordinates()
+    owned = parent < owned_dof_count(space)
+    order = np.argsort(parent[owned])
+    return parent[owned][order], np.asarray(coords[np.flatnonzero(owned)[order]], dtype=float)
+
+
 def elasticity_form(space, nu: float, mixed: bool, quadrature_degree: int):
     r"""Bilinear form of the matrix at unit Young's modulus (dimensionless, E_m = eta factored out).
 

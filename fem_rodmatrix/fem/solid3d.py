@@ -75,6 +75,7 @@ from ..mesh.spec import MeshSpec
 from ..result import BucklingResult, mode_records
 from ..rod.beam import HermiteBeam, two_planes
 from ..solve.case import AXIAL, LATERAL, BucklingCase, Geometry, SolverSpec, as_geometry, constrained_faces
+from .symmetry3d import SymmetryReduction, TwinCondensation
 
 MODEL = "3d"
 FORMULATIONS = ("displacement", "mixed")
@@ -148,6 +149,9 @@ class Solid3DDiscretisation:
 
     name = MODEL
     refuses_full_at_zero_eta = True
+    #: the part of the section meshed (:data:`fem_rodmatrix.mesh.geometry.SECTIONS`); the
+    #: symmetry-reduced model (:mod:`fem_rodmatrix.fem.symmetry3d`) meshes a quarter or a half
+    section = "full"
 
     def __init__(self, geometry: Geometry, mesh: MeshSpec | None = None, *, formulation: str = "mixed",
                  degree: int = 2, comm=None, mesh_data=None, use_cache: bool = True):
@@ -194,7 +198,7 @@ class Solid3DDiscretisation:
         t0 = time.perf_counter()
         if mesh_data is None:
             mesh_data = build_mesh(self.geometry.rod, self.geometry.matrix, self.mesh_spec, self.comm,
-                                   use_cache=use_cache)
+                                   use_cache=use_cache, section=self.section)
         self.mesh_data = mesh_data
         self.timings["mesh"] = max_time(self.comm, t0)
         report_stage("mesh", self.timings["mesh"], f"{mesh_data.stats.num_cells} {mesh_data.stats.cell_type} "
@@ -488,8 +492,6 @@ class Solid3DDiscretisation:
         """The picked modes as VTK in metres (:mod:`fem_rodmatrix.post.vtk_files`: the matrix at full
         P2/Q2 resolution, the rod axes at their centres, ``modes.pvd``). Collective; rank 0 writes,
         returns the paths."""
-        from ..dolfinx_compat import fem3d as fem_compat
-        from ..dolfinx_compat.mesh_io import function_vtk_piece
         from ..post import vtk_files as vf
 
         out = vf.prepare_directory(directory, self.comm)
@@ -500,8 +502,7 @@ class Solid3DDiscretisation:
             w = np.array([[self.beam.evaluate(self.rod_block(q, r)[p * nb:(p + 1) * nb], x) for p in (0, 1)]
                           for r in range(self.n_rods)])  # (rods, 2, points)
             scale = 1.0 / max(np.max(np.hypot(w[:, 0], w[:, 1])), np.finfo(float).tiny)  # unit peak deflection
-            u = fem_compat.displacement_function(self.space, self.mixed, field * scale)
-            piece = vf.gather_pieces(self.comm, *function_vtk_piece(u))
+            piece = vf.gather_pieces(self.comm, *self.vtk_piece(field * scale))
             written.append((piece, w * scale, vf.mode_field_data(result, mode, k)))
         if self.comm.rank != 0:
             return []
@@ -513,6 +514,14 @@ class Solid3DDiscretisation:
             else:
                 paths.append(write_rods(out / vf.rod_name(k), x * length, self.rod_centres * length, w, meta))
         return paths + [vf.write_collection(out, [w[2] for w in written])]
+
+    def vtk_piece(self, field: np.ndarray) -> tuple:
+        """This rank's VTK piece (points, connectivity, offsets, types, displacement values) of a field
+        (:meth:`full_field`'s layout)."""
+        from ..dolfinx_compat import fem3d as fem_compat
+        from ..dolfinx_compat.mesh_io import function_vtk_piece
+
+        return function_vtk_piece(fem_compat.displacement_function(self.space, self.mixed, field))
 
 
 def write_rods(path, x_m: np.ndarray, centres_m: np.ndarray, w: np.ndarray, field_data: dict) -> Path:
@@ -535,16 +544,37 @@ def write_rods(path, x_m: np.ndarray, centres_m: np.ndarray, w: np.ndarray, fiel
 
 def prepare_model(case: Geometry | BucklingCase, mesh: MeshSpec | None = None, *, formulation: str = "mixed",
                   degree: int = 2, method: str = "condensed", basis: str = "rod-dofs", ritz_modes: int = 16,
-                  comm=None, mesh_data=None, use_cache: bool = True) -> PreparedModel:
+                  comm=None, mesh_data=None, use_cache: bool = True, symmetry: str = "auto") -> PreparedModel:
     """The 3D model of ``case`` prepared for solves (a BucklingCase also gives the default eta and
-    ends; ``basis="ritz"`` condenses on ``ritz_modes`` bare-beam modes per plane of its ends)."""
+    ends; ``basis="ritz"`` condenses on ``ritz_modes`` bare-beam modes per plane of its ends).
+
+    ``symmetry="auto"`` (default) solves a scene with mirror planes through the rod axis on the
+    quarter or half of its section they make redundant, its symmetry families side by side
+    (:mod:`fem_rodmatrix.fem.symmetry3d`, docs/symmetry.md: the full model's spectrum to round-off,
+    on the mirror-built mesh); where the scene or mesh does not allow it
+    (:func:`fem_rodmatrix.fem.symmetry.symmetry_plan`) and with ``"off"``: the full model."""
+    from .symmetry import symmetry_plan
+
     require_choice("solver", method, ("condensed", "full"))
     require_choice("basis", basis, BASES)
     defaults = case if isinstance(case, BucklingCase) else None
-    discretisation = Solid3DDiscretisation(as_geometry(case), mesh, formulation=formulation, degree=degree,
-                                           comm=comm, mesh_data=mesh_data, use_cache=use_cache)
+    geometry, mesh = as_geometry(case), mesh or MeshSpec()
+    plan = symmetry_plan(geometry, mesh, symmetry, mesh_given=mesh_data is not None)
+    if plan is None:
+        discretisation = Solid3DDiscretisation(geometry, mesh, formulation=formulation, degree=degree,
+                                               comm=comm, mesh_data=mesh_data, use_cache=use_cache)
+    else:
+        discretisation = SymmetricSolid3DDiscretisation(geometry, mesh, plan=plan, formulation=formulation,
+                                                        degree=degree, comm=comm, use_cache=use_cache,
+                                                        twins=method == "condensed")
     return Solid3DPrepared(discretisation, method, basis=basis, ritz_modes=ritz_modes, defaults=defaults,
                            ritz_ends=defaults.ends if defaults is not None else None)
+
+
+class SymmetricSolid3DDiscretisation(SymmetryReduction, Solid3DDiscretisation):
+    """The 3D model on the quarter or half of the section that its mirror planes make redundant, its
+    symmetry families side by side (:class:`fem_rodmatrix.fem.symmetry3d.SymmetryReduction`,
+    docs/symmetry.md): ``SymmetricSolid3DDiscretisation(geometry, mesh, plan=...)``."""
 
 
 class Solid3DPrepared(PreparedModel):
@@ -559,6 +589,33 @@ class Solid3DPrepared(PreparedModel):
       most deflected rod, -1 in opposition, ~0 for a rod that does not move with it).
 
     Several rods are labelled (n, plane, symmetry) by their most deflected rod."""
+
+    def condense(self, basis=None, ends=None):
+        """:meth:`PreparedModel.condense`; a reduced model with its y/z twins reduced wraps the first
+        family's condensation (:class:`fem_rodmatrix.fem.symmetry3d.TwinCondensation`)."""
+        condensation = super().condense(basis, ends)
+        if getattr(self.discretisation, "twins", False):
+            self.condensation = TwinCondensation(condensation, self.discretisation)
+        return self.condensation
+
+    def _full_eigenpairs(self, eta, ends, n_pairs):
+        """The full pencil; of a twin-reduced model with both families' blocks (built on first use)."""
+        d = self.discretisation
+        if not getattr(d, "twins", False):
+            return super()._full_eigenpairs(eta, ends, n_pairs)
+        condensed_blocks, self.blocks = self.blocks, d.stacked_blocks()
+        try:
+            return super()._full_eigenpairs(eta, ends, n_pairs)
+        finally:
+            self.blocks = condensed_blocks
+
+    def with_rod_theory(self, rod_theory: str) -> PreparedModel:
+        """Euler--Bernoulli only (:meth:`Solid3DDiscretisation.with_rod_theory` refuses the others);
+        a twin-reduced model is itself (the core's copy would drop the twin condensation)."""
+        if getattr(self.discretisation, "twins", False):
+            self.discretisation.with_rod_theory(rod_theory)
+            return self
+        return super().with_rod_theory(rod_theory)
 
     def _attempt(self, eta, ends, n_pairs, method, threshold) -> Attempt:
         d = self.discretisation
@@ -637,4 +694,5 @@ def prepare(geometry: Geometry, options, defaults: BucklingCase | None = None) -
     """Registry entry (:mod:`fem_rodmatrix.models`): the 3D model of ``geometry``."""
     require_choice("formulation", options.formulation, FORMULATIONS)
     return prepare_model(defaults if defaults is not None else geometry, mesh_spec(geometry, options),
-                         formulation=options.formulation, method=options.method)
+                         formulation=options.formulation, method=options.method,
+                         symmetry=getattr(options, "symmetry", "auto"))
