@@ -253,3 +253,42 @@ def test_shear_lag_forms():
     nairn = two_phase(e_r, 0.3, 1.0, e_m, nu_m, big_r, 0.0, 100.0, 100.0, "free")
     h_dilute = 2 * math.pi * e_m / (2 * (1 + nu_m)) / (math.log(big_r) - 0.75)
     assert nairn.beta ** 2 == pytest.approx(h_dilute / (e_r * math.pi), rel=3e-3)
+
+
+def test_rod_on_one_platen_takes_the_end_condition_there():
+    """A rod starting on the platen x = 0 (rod_start_m = 0) in a longer matrix: the platen pushes that
+    end (N there is the largest, the far end embedded carries little), the rod-end condition applies on
+    the platen only (clamped needs more strain than pinned: measured 6.56e-2 against 6.10e-2 on the
+    coarse mesh), and the result's ends name it."""
+    geometry = scene(0.01, 10.0, "sleeve")
+    eta = eta_of(0.01, 1000.0)
+    model = ShortRodHarmonic(geometry, RodPlacement(matrix_length_m=0.15, rod_start_m=0.0),
+                             ShortRodMesh.graded(0.01, 25, 2, 6))
+    pinned, clamped = model.result(eta, "pinned", 2), model.result(eta, "clamped", 2)
+    assert pinned.buckling.ends == "pinned" and clamped.buckling.ends == "clamped"
+    assert clamped.critical_strain > 1.03 * pinned.critical_strain
+    force = pinned.static.force
+    assert np.argmax(force) == 0 and force[-1] < 0.1 * force[0]
+
+
+@pytest.mark.slow
+def test_critical_strain_converges_with_the_mesh():
+    """The 0.1 m rod of the 0.15 m matrix (E_m = E_r / 1000, sleeve): meshes (25, 2, 6) x k with the
+    rod's end grading and the matrix segments refined with them (nested), k = 1, 2, 4: eps_cr
+    9.6847e-2, 9.5860e-2, 9.5807e-2 (7k, 27k, 108k dofs), successive changes 9.9e-4 and 5.3e-5: an
+    observed order of 4.2 (asserted > 2; Q2 on the smooth part would give 4 for an eigenvalue), and
+    the k = 4 value within 1e-3 of k = 2. Not asserted: k = 8 (428k dofs, 4.5 min) gives 9.5815e-2,
+    8e-5 above k = 4: the pre-stress is singular at the rod's end corners, so at the 1e-4 level the
+    convergence is no longer monotonic (docs/short_rods.md)."""
+    eps = [_critical_strain_refined(k) for k in (1, 2, 4)]
+    order = math.log2((eps[0] - eps[1]) / (eps[1] - eps[2]))
+    assert order > 2.0
+    assert abs(eps[2] / eps[1] - 1.0) < 1e-3
+
+
+def _critical_strain_refined(k: int) -> float:
+    rod = RodSpec(youngs_modulus_pa=1e9, radius_m=1e-3, length_m=0.1, poisson=0.3)
+    geometry = Geometry(outer="sleeve", matrix_ends="sliding", rod=rod, matrix=MatrixSpec(radius_m=0.01, poisson=NU_M))
+    eta = 1e6 * 0.1 ** 4 / rod.bending_stiffness_nm2
+    mesh = ShortRodMesh.graded(0.01, 25, 2, 6).refined(k, 0.25, 0.25)
+    return solve_short_rod(geometry, RodPlacement(matrix_length_m=0.15), eta, "pinned", mesh, 2).critical_strain

@@ -58,9 +58,11 @@ def require_matrix_eta(eta) -> float:
 
 @dataclass(frozen=True)
 class ShortRodMesh(SolidRodMesh):
-    """:class:`~fem_rodmatrix.fem.axisym_solid.SolidRodMesh` (``n_x`` uniform elements on the rod)
-    plus ``n_end``: the (left, right) graded elements of the matrix beyond the rod's ends (None: the
-    automatic count of :func:`fem_rodmatrix.mesh.meridian.auto_end_elements`, growth 1.15)."""
+    """:class:`~fem_rodmatrix.fem.axisym_solid.SolidRodMesh` (``n_x`` elements on the rod) plus
+    ``n_end``: the (left, right) graded elements of the matrix beyond the rod's ends (None: the
+    automatic count of :func:`fem_rodmatrix.mesh.meridian.auto_end_elements`, growth 1.15), and
+    ``rod_end_grading = (m, n_g)``: the rod's m end elements on each side replaced by n_g graded ones
+    (:func:`fem_rodmatrix.mesh.meridian.rod_nodes`; (0, 0): uniform; :meth:`graded` picks them)."""
 
     n_end: tuple | None = None
     rod_end_grading: tuple = (0, 0)
@@ -82,9 +84,11 @@ class ShortRodMesh(SolidRodMesh):
         """A mesh whose rod elements shrink towards the rod's ends to ``end_size_over_a`` times its
         radius (:func:`fem_rodmatrix.mesh.meridian.rod_end_grading`, growth 1.2): the shear-lag zone
         and the end faces' stress concentration are resolved."""
+        from ..errors import require_nonnegative
         from ..mesh.meridian import rod_end_grading
 
-        grading = rod_end_grading(n_x, end_size_over_a * a_over_l)
+        size = require_nonnegative("end_size_over_a", end_size_over_a) * a_over_l
+        grading = rod_end_grading(n_x, size) if size > 0 else (0, 0)
         return cls(n_x=n_x, n_rod=n_rod, n_r=n_r, degree=degree, rod_end_grading=grading, **kw)
 
     def rod_end_element(self) -> float:
@@ -135,8 +139,11 @@ class ShortRodHarmonic(SolidRodHarmonic):
         if abs(x0 + 1.0 - self.matrix_length) < 1e-12 * self.matrix_length:
             self.matrix_length = x0 + 1.0
         self.rod_span = (x0, x0 + 1.0)
-        if mesh is None or not isinstance(mesh, ShortRodMesh):
-            mesh = ShortRodMesh() if mesh is None else ShortRodMesh(mesh.n_x, mesh.n_rod, mesh.n_r, mesh.degree)
+        if mesh is None:  # graded towards embedded ends; a spanning rod gets the solid-rod model's mesh
+            embedded = x0 > 0.0 or self.rod_span[1] < self.matrix_length
+            mesh = ShortRodMesh.graded(geometry.a_over_l) if embedded else ShortRodMesh()
+        elif not isinstance(mesh, ShortRodMesh):
+            mesh = ShortRodMesh(mesh.n_x, mesh.n_rod, mesh.n_r, mesh.degree)
         super().__init__(geometry, mesh)
 
     # -- the scene's hooks -------------------------------------------------------------------------

@@ -96,7 +96,7 @@ class StaticProblem:
 
     def _platen_conditions(self, fem_compat, matrix_ends: str, outer: str):
         """Held dofs and their values: U = 0 / -L_m on the platens, V = 0 on the axis, on glued
-        platens and on a sleeve."""
+        platens and on a sleeve or fixed outer surface, U = -x on a fixed one."""
         disc = self.disc
         tol, length, r_out = 1e-10, disc.matrix_length, disc.geometry.r_over_l
         markers = {_AXIS: lambda p: np.abs(p[1]) < tol, _X0: lambda p: np.abs(p[0]) < tol,
