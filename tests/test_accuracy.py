@@ -73,3 +73,69 @@ def test_buckle_accuracy_on_the_command_line(capsys):
     exact, _ = winkler_spectrum(1e5, "pinned", PAPER.rod, PAPER.matrix, "exact-finite", "sleeve", n_modes=2,
                                 rod_theory="timoshenko")
     assert out["f_cr"] == pytest.approx(exact.f_cr, rel=1e-3)
+
+
+# -- scenes without axisymmetry: the 3D model's mesh from the cross-section estimate (issue 16) ---------------
+A_M = PAPER.rod.radius_m
+OFFSET = Geometry(outer="sleeve", matrix=MatrixSpec(radius_m=0.01, rod_offset_m=0.0025))  # e = R/4
+PAIR = Geometry(outer="sleeve", matrix=MatrixSpec(radius_m=0.01, rod_positions_m=[[-5 * A_M, 0.0], [5 * A_M, 0.0]]))
+
+
+def test_the_model_follows_the_scene():
+    """The harmonic model for the concentric cylinder (today's choice, unchanged), the 3D model for an
+    offset rod and for two rods; forcing the harmonic model on an offset scene is refused."""
+    from fem_rodmatrix.solve.accuracy3d_choice import choose_model
+
+    assert choose_model(PAPER, 1e5, "pinned", 1e-3) == choose_harmonic(PAPER, 1e5, "pinned", 1e-3)
+    for scene in (OFFSET, PAIR):
+        choice = choose_model(scene, 1e5, "pinned", 1e-3)
+        assert choice.model == "3d" and choice.as_dict()["model"] == "3d" and choice.estimate <= 1e-3
+    with pytest.raises(ParameterError) as err:
+        choose_model(OFFSET, 1e5, "pinned", 1e-3, model="axisym")
+    assert err.value.parameter == "model"
+
+
+def test_3d_choice_tightens_with_the_request_and_stays_in_the_budget():
+    """Tighter requests take more estimated dofs; each choice's estimate is within its request; the
+    chosen MeshSpec resolves to the counts the choice states (nothing meshed)."""
+    from fem_rodmatrix.mesh import resolve_sizes
+    from fem_rodmatrix.solve.accuracy3d import choose_3d, estimated_dofs
+
+    for scene in (OFFSET, PAIR):
+        choices = [choose_3d(scene, 1e5, "pinned", rel) for rel in (1e-2, 3e-3, 1e-3)]
+        assert [c.dofs_estimate for c in choices] == sorted(c.dofs_estimate for c in choices)
+        for rel, c in zip((1e-2, 3e-3, 1e-3), choices):
+            sizes = resolve_sizes(scene.rod, scene.matrix, c.mesh_spec, warn=False)
+            assert c.estimate <= rel and sizes.axial_layers == c.n_axial and sizes.radial_layers == c.radial_layers
+            assert estimated_dofs(sizes, c.elements_around_hole) == c.dofs_estimate
+
+
+def test_3d_request_beyond_the_budget_is_refused_with_the_reachable_range():
+    """A request the 3D model cannot meet within the mesh budget: one line naming accuracy and the
+    range it can meet (here a budget of 60k dofs, so that 1e-3 is out of reach)."""
+    from fem_rodmatrix.solve.accuracy3d import choose_3d, reachable_accuracy
+
+    reach = reachable_accuracy(OFFSET, 1e5, "pinned", max_dofs=6e4)
+    assert 1e-3 < reach < 1e-2
+    with pytest.raises(ParameterError) as err:
+        choose_3d(OFFSET, 1e5, "pinned", 1e-3, max_dofs=6e4)
+    message = str(err.value)
+    assert err.value.parameter == "accuracy" and "\n" not in message and f"[{reach:.2g}, 0.05]" in message
+    assert choose_3d(OFFSET, 1e5, "pinned", 1.05 * reach, max_dofs=6e4).dofs_estimate <= 6e4
+
+
+def _solve_3d(geometry, eta, ends, rel, n_modes=4):
+    """(choice, f of the lowest distinct modes) of the 3D model on the mesh choose_3d picks."""
+    from fem_rodmatrix.fem.solid3d import Solid3DModel
+    from fem_rodmatrix.solve.accuracy3d import choose_3d
+    from fem_rodmatrix.solve.case import BucklingCase
+
+    choice = choose_3d(geometry, eta, ends, rel)
+    case = BucklingCase(eta=eta, ends=ends, outer=geometry.outer, matrix=geometry.matrix, rod=geometry.rod)
+    result = Solid3DModel(case, choice.mesh_spec).solve(eta, ends, n_modes=n_modes)
+    return choice, result
+
+
+def _exact(eta, ends, n_modes=2):
+    exact, _ = winkler_spectrum(eta, ends, PAPER.rod, PAPER.matrix, "exact-finite", "sleeve", n_modes=n_modes)
+    return np.sort(exact.forces[:n_modes])

@@ -1,5 +1,7 @@
 r"""The cheapest harmonic-model mesh and rod theory whose a-priori error estimate meets a requested
-accuracy (``--accuracy REL``; issues 14 and 16, axisymmetric scenes).
+accuracy (``--accuracy REL``; issues 14 and 16, axisymmetric scenes;
+:func:`fem_rodmatrix.solve.accuracy3d_choice.choose_model` picks between it and the 3D model's
+:func:`~fem_rodmatrix.solve.accuracy3d.choose_3d`).
 
 The estimate of the relative error of f_1 and f_2 is the sum of three a-priori terms, each given a
 third of REL:
@@ -52,12 +54,15 @@ class AccuracyChoice:
     estimate_rod_theory: float
     theory_half_waves: int  # m of the rod-theory estimates: n, clamped n + 1
 
+    #: the model this choice is for (:func:`choose_model`)
+    model = "axisym"
+
     @property
     def estimate(self) -> float:
         return self.estimate_rod_elements + self.estimate_radial + self.estimate_rod_theory
 
     def as_dict(self) -> dict:
-        return {"n_x": self.n_x, "n_r": self.n_r, "rod_theory": self.rod_theory, "critical_n": self.critical_n,
+        return {"model": self.model, "n_x": self.n_x, "n_r": self.n_r, "rod_theory": self.rod_theory, "critical_n": self.critical_n,
                 "n_check": self.n_check, "estimate": float(f"{self.estimate:.3g}"),
                 "estimate_rod_elements": float(f"{self.estimate_rod_elements:.3g}"),
                 "estimate_radial": float(f"{self.estimate_radial:.3g}"),
@@ -115,3 +120,4 @@ def accuracy_warnings(choice: AccuracyChoice, rel: float) -> tuple:
     return (f"--accuracy {rel:g} is out of a beam theory's reach here: the Timoshenko rod's own error against a "
             f"solid rod is ~{choice.estimate_rod_theory:.1e} (0.3 (m a/L)^2, m = {choice.theory_half_waves}); the "
             f"mesh chosen meets the rest (total estimate {choice.estimate:.1e})",)
+
