@@ -7,7 +7,8 @@ Scene: a matrix cylinder 0.15 m long, R = 1 cm, nu_m = 0.45, sleeve, sliding pla
 (E_r = 1 GPa, a = 1 mm, nu_r = 0.3) of length 0.15 m (spanning, pinned on the platens) down to 0.05 m;
 E_m = 1 MPa unless --matrix-modulus-pa.
 
-    .venv/bin/python benchmarks/bench_short_rod.py [--lengths 0.15 0.1 0.05] [--refine 1 2 4] [--out FILE]
+    .venv/bin/python benchmarks/bench_short_rod.py [--lengths 0.15 0.1 0.05] [--refine 1 2 4] [--paper-rod]
+                                                   [--out FILE]
 
 Writes benchmarks/results/short_rod.json (rows, mesh series, cross-check, machine with load average).
 """
@@ -79,11 +80,31 @@ def cross_check(rod_length_m: float, modulus: float, k: int) -> dict:
             "fe_efficiency": r.transfer_efficiency}
 
 
+def paper_rod(matrix_modulus_pa: float, matrix_over_rod: float, n_x: int) -> dict:
+    """The paper's rod (RodSpec defaults: 59 GPa, a = 101.5 um, L = 9.7 cm) in its matrix (R = 1 cm,
+    nu_m = 0.495, sleeve, sliding platens), spanning it or centred in one matrix_over_rod times longer."""
+    rod = RodSpec()
+    g = Geometry(outer="sleeve", matrix_ends="sliding", rod=rod, matrix=MatrixSpec())
+    eta = matrix_modulus_pa * rod.length_m ** 4 / rod.bending_stiffness_nm2
+    a = rod.radius_m / rod.length_m
+    mesh = ShortRodMesh.graded(a, n_x, 4, 24) if matrix_over_rod > 1 else ShortRodMesh(n_x=n_x, n_rod=4, n_r=24)
+    t0 = time.perf_counter()
+    model = ShortRodHarmonic(g, RodPlacement(matrix_length_m=matrix_over_rod * rod.length_m), mesh)
+    r = model.result(eta, "pinned", 2)
+    return {"matrix_modulus_pa": matrix_modulus_pa, "matrix_over_rod": matrix_over_rod, "n_x": n_x, "eta": eta,
+            "critical_strain": r.critical_strain, "transfer_efficiency": r.transfer_efficiency,
+            "peak_force_n": r.short_rod_fields()["peak_force_n"], "f_peak": r.f_peak,
+            "critical_n": r.buckling.critical_n, "surface_shear_strain": r.surface_shear_strain,
+            "dofs": r.buckling.dofs, "wall_s": time.perf_counter() - t0}
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--lengths", type=float, nargs="+", default=[0.15, 0.12, 0.10, 0.075, 0.05])
     p.add_argument("--refine", type=int, nargs="+", default=[1, 2, 4])
     p.add_argument("--matrix-modulus-pa", type=float, default=1e6)
+    p.add_argument("--paper-rod", action="store_true", help="also the paper's rod at E_m = 0.1 and 10 MPa "
+                   "(spanning and in a matrix 1.5 L long; ~3 min)")
     p.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "short_rod.json")
     args = p.parse_args(argv)
     e_m = args.matrix_modulus_pa
@@ -99,8 +120,11 @@ def main(argv=None) -> int:
     print("mesh series eps_cr:", eps.tolist(), "observed order", order)
     for c in checks:
         print(c)
+    paper = [paper_rod(e, m, n) for e, n in ((1e5, 100), (1e7, 250)) for m in (1.0, 1.5)] if args.paper_rod else []
+    for r in paper:
+        print(r)
     write_json(args.out, {"machine": machine(), "matrix_modulus_pa": e_m, "rows": rows, "mesh_series": series,
-                          "observed_order": order, "cross_check": checks})
+                          "observed_order": order, "cross_check": checks, "paper_rod": paper})
     return 0
 
 
