@@ -239,9 +239,10 @@ def test_galerkin_beam_under_the_fe_force_cross_checks_the_buckling_step():
 def test_shear_lag_forms():
     """analytic.shear_lag: Cox's N(x) solves N'' = beta^2 (N - N_inf) with N = 0 at the rod's ends
     (central differences, h = 1e-3, beta = 1.7: truncation 3e-7 N_inf beta^2, asserted 1e-5), its peak
-    N_inf (1 - 1 / cosh(beta l / 2)); Nairn's two-phase beta in the dilute, stiff-matrix limit (R / a = 1e3, E_x A_m / (E_r A) =
-    1e3) is ``H / (E_r A)`` with ``H = 2 pi G_m / (ln(R / a) - 3 / 4)`` to O(1e-3) (the matrix's own
-    compliance and the fibre's shear term add 1e-3 and 4e-5)."""
+    N_inf (1 - 1 / cosh(beta l / 2)); Nairn's two-phase beta in the dilute, stiff-matrix limit
+    (R / a = 1e3, E_x A_m / (E_r A) = 1e3) is ``H / (E_r A)`` with ``H = 2 pi G_m / (ln(R / a) - 3 / 4)``
+    to O(1e-3) (the matrix's own compliance and the fibre's shear term add 1e-3 and 4e-5; asserted
+    3e-3)."""
     ref = cox(10.0, 0.1, 1.0, 0.45, 1.0, 0.5, 20.0)
     h = 1e-3
     x = np.linspace(0.5 + 2 * h, 20.5 - 2 * h, 401)
@@ -292,3 +293,14 @@ def _critical_strain_refined(k: int) -> float:
     eta = 1e6 * 0.1 ** 4 / rod.bending_stiffness_nm2
     mesh = ShortRodMesh.graded(0.01, 25, 2, 6).refined(k, 0.25, 0.25)
     return solve_short_rod(geometry, RodPlacement(matrix_length_m=0.15), eta, "pinned", mesh, 2).critical_strain
+
+
+def test_platens_far_from_the_rod_do_not_matter():
+    """The 0.1 m rod 0.025 m (25 a) from each platen: glued platens (V = 0, all held in the buckling
+    step) against sliding ones change eps_cr by 3e-9 (measured; asserted 1e-6): the platens' radial
+    condition decays within ~R of them, the rod's load comes from the matrix around it."""
+    geometry = scene(0.01, 10.0, "sleeve")
+    glued = scene(0.01, 10.0, "sleeve", matrix_ends="glued")
+    eta, mesh, placement = eta_of(0.01, 1000.0), ShortRodMesh.graded(0.01, 25, 2, 6), RodPlacement(matrix_length_m=0.15)
+    sliding = solve_short_rod(geometry, placement, eta, "pinned", mesh, 2).critical_strain
+    assert solve_short_rod(glued, placement, eta, "pinned", mesh, 2).critical_strain == pytest.approx(sliding, rel=1e-6)
