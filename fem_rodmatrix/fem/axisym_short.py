@@ -212,8 +212,9 @@ class ShortRodHarmonic(SolidRodHarmonic):
     def eigenpairs(self, eta: float, ends: str, n_modes: int, static: StaticPrestress | None = None,
                    matrix_prestress: bool = False):
         """(eps ascending: the critical applied strains, eigenvectors on every dof, largest backward
-        error). ``K`` is SPD after the constraints, ``K_G`` may be indefinite (tensile corners at the
-        rod's ends): the largest ``mu = 1 / eps`` of ``K_G u = mu K u`` (ARPACK, K factorised).
+        error). ``K`` is SPD after the constraints, ``K_G`` singular and semi-definite only while the
+        rod's axial stress is compressive everywhere: the largest ``mu = 1 / eps`` of
+        ``K_G u = mu K u`` (ARPACK, K factorised), which needs no definiteness of K_G.
         ``matrix_prestress``: K_G with the matrix's axial pre-stress too (not the default: the
         solid-rod model's rod-only pre-stress)."""
         from scipy.sparse.linalg import LinearOperator, eigsh, splu
