@@ -125,6 +125,7 @@ def child(payload: dict) -> dict:
                               "correlations": mesh.get("mode_rod_correlations"), "warnings": list(result.warnings),
                               "residual_max": result.residual_max})
     out["axial_elements"], out["cells"] = mesh["axial_elements"], mesh["cells"]
+    out["symmetry"] = mesh.get("symmetry")  # the mirror-symmetry reduction used (None: the full model)
     out["wall_s"] = time.perf_counter() - t0
     out["max_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
     return out
@@ -274,18 +275,20 @@ def delivered(rows: dict, exact: list[float]) -> None:
             row["delivered"] = (max(abs(a / b - 1) for a, b in zip(f, ref)) if r != rels[0] or "twin" not in row
                                 else float("nan"))
             if "twin" in row:  # the same mesh's error where the exact answer is known
-                row["twin_error"] = max(abs(m["f"] / e - 1) for m, e in zip(row["twin"]["modes"][:2], exact))
+                twin = distinct_forces([m["f"] for m in row["twin"]["modes"]])[:2]
+                row["twin_error"] = max(abs(f / e - 1) for f, e in zip(twin, exact))
 
 
 def scenes_table(rows: dict) -> str:
     lines = ["| scene | request | mesh (rod el. x around x radial, q) | estimate | delivered | ref. unc. | "
-             "twin's error | dofs | wall (s) | peak RSS (GB) | load |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "twin's error | dofs | section | wall (s) | peak RSS (GB) | load |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, by_rel in rows.items():
         for r in sorted(by_rel, reverse=True):
             row, c = by_rel[r], by_rel[r]["choice"]
             lines.append(f"| {name} | {r:g} | {c['n_axial']} x {c['elements_around_hole']} x {c['radial_layers']}, "
                          f"{c['grading']:.3g} | {c['estimate']:.2g} | {row['delivered']:.2g} | "
-                         f"{row['reference_uncertainty']:.1g} | {row.get('twin_error', float('nan')):.2g} | {row['dofs']} | {row['process_wall_s']:.0f} | "
+                         f"{row['reference_uncertainty']:.1g} | {row.get('twin_error', float('nan')):.2g} | {row['dofs']} | {(row.get('symmetry') or {}).get('section', 'full')} | {row['process_wall_s']:.0f} | "
                          f"{row['max_rss_gb']:.2f} | {row['machine']['loadavg'][0]:.2f} |")
     return "\n".join(lines)
 

@@ -139,3 +139,35 @@ def _solve_3d(geometry, eta, ends, rel, n_modes=4):
 def _exact(eta, ends, n_modes=2):
     exact, _ = winkler_spectrum(eta, ends, PAPER.rod, PAPER.matrix, "exact-finite", "sleeve", n_modes=n_modes)
     return np.sort(exact.forces[:n_modes])
+
+
+def test_3d_estimate_bounds_the_concentric_error():
+    """The calibration scene (the concentric rod, whose exact-finite foundation is the 3D model's
+    reference on the same geometry) at the coarsest request: 12 rod elements, 12 around, q = 1.9
+    (27.6k dofs); measured -3.10e-3 / -3.02e-3 on f_1, f_2 (benchmarks/results/accuracy3d_full.json),
+    estimate 7.4e-3 (2.4x). The three chosen terms are those fitted in docs/resolution.md."""
+    choice, result = _solve_3d(PAPER, 1e5, "pinned", 1e-2)
+    f = np.array([m.f for m in result.modes][:2])
+    error = np.max(np.abs(f / _exact(1e5, "pinned") - 1))
+    assert (choice.n_axial, choice.elements_around_hole) == (12, 12)
+    assert 1e-3 < error <= choice.estimate_mesh <= 1e-2
+
+
+#: e = R/4 at eta = 1e5: f_1 (across the offset) and f_2 (along it) over the concentric f_cr on the same
+#: 3D mesh, measured on the mesh chosen for 1e-3 (25 rod elements, 16 around, q = 1.6, 107k dofs;
+#: benchmarks/results/accuracy3d_full.json): 63.73962 / 63.47786 and 63.99587 / 63.47786. The shift is
+#: mesh-converged far below the requests: 1.004198 / 1.004123 on the 3e-3 / 1e-3 meshes (7.5e-5 apart)
+OFFSET_SHIFT = (63.73961558541829 / 63.47786354367989, 63.99586691172101 / 63.47786354367989)
+
+
+def test_offset_rod_within_its_estimate_against_an_independent_reference():
+    """A scene without a closed form: the offset rod e = R/4 on the mesh chosen for 1e-2 (13 rod
+    elements, 12 around, 29.9k dofs) against the exact concentric f_cr times the offset's shift measured
+    on the 1e-3 mesh (OFFSET_SHIFT, uncertain by ~1e-4). Measured -1.88e-3 (across), -1.90e-3 (along),
+    estimate 8.1e-3 (4.3x); the critical mode lies across the offset (docs/scenes.md)."""
+    choice, result = _solve_3d(OFFSET, 1e5, "pinned", 1e-2)
+    f = np.array([m.f for m in result.modes][:2])
+    reference = _exact(1e5, "pinned")[0] * np.array(OFFSET_SHIFT)
+    error = np.max(np.abs(f / reference - 1))
+    assert choice.model == "3d" and 1e-3 < error <= choice.estimate_mesh <= 1e-2
+    assert abs(dict(result.mesh)["mode_plane_angles_deg"][0] - 90.0) < 1e-4
