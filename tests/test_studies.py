@@ -37,10 +37,17 @@ def test_every_study_file_says_what_question_it_answers():
         assert head[0].startswith(f"# {path.stem}:") and any("Question" in line for line in head), path.name
 
 
-@pytest.mark.parametrize("name", sorted(SHRINK))
+#: shrunk runs over ~20 s (measured at load ~5: scene_ring 124 s, two 3D preparations of 3 and 4 rods,
+#: each condensing onto every rod's dofs; scene_two_rods 71 s with its renders): the slow tier
+SLOW_SHRUNK = ("scene_ring", "scene_two_rods")
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_SHRUNK else n
+                                  for n in sorted(SHRINK)])
 def test_study_runs_shrunk(name, tmp_path):
     study = load_study(name, SHRINK[name])
-    render = name == "paper_fe"  # one study renders its mode shapes (pyvista off-screen)
+    # two studies render their mode shapes: the concentric pictures and a scene's 3D ones
+    render = name in ("paper_fe", "scene_two_rods")
     rows = run_sweep(study, tmp_path, log=lambda *_: None, vtk=render)
     expected = sum(len(study.eta_values(c)) for c in study.cases) * len(study.ends)
     assert len(rows) == expected
@@ -56,7 +63,7 @@ def test_study_runs_shrunk(name, tmp_path):
     assert (tmp_path / "report.md").stat().st_size > 0
     if render:
         pngs = sorted(tmp_path.glob("vtk/*/*/render_*.png"))
-        # two modes x two rod ends for each FE case (axisym and 3d)
+        # two modes x two rod ends for each FE case (one axisym and one 3d in both studies)
         assert len(pngs) == 8, pngs
         for png in pngs:
             assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000

@@ -1,0 +1,196 @@
+"""Rings of rods (issue 16, docs/scenes.md): N rods equally spaced on a circle about the axis of the
+concentric cylinder. The scene has the symmetry D_N (turns by 2 pi / N about the axis, mirrors through
+the rods), so its modes are those of D_N's irreducible representations.
+
+Which multiplicities (group theory, e.g. Tinkham, *Group theory and quantum mechanics*, ch. 3-4): per
+half-wave count n the rods' lateral deflections are 2N numbers (w_y, w_z of each rod), which transform
+as the permutation representation of the N rods times the vector (the in-plane deflection). For N = 3
+that is (A1 + E) x E = 2 E + A1 + A2: two degenerate pairs and two singlets; for N = 4, 2 E + A1 + A2
++ B1 + B2: two pairs and four singlets. A singlet is mapped onto +-itself by the turn, so every rod
+moves with the same amplitude, and for N = 3 (its turn by 120 degrees maps a rod's direction e_k onto
+the next's) rod k's deflection is that of rod 0 turned by theta_k: the correlation of two rods is
+cos(theta_k - theta_j) (the radial "breathing" A1 and the tangential "twist" A2). A pair's vectors are
+any basis of its plane, so their rod amplitudes are not unique; what is: each rod's share of the pair
+(the K_G-orthogonal projector's diagonal blocks), 1/N by symmetry, and the share of the bundle's
+common translation, trace(M^-1 T) / 2N (1 when all rods move alike, 0 for no mean translation).
+
+Mesh: the section triangulated around the rods (BAMG, recombined; not symmetric beyond the rods'
+O-grids), 10 rod elements, eta = 1e4 (critical n = 3), R = 1 cm sleeve, pinned. The pairs are
+degenerate to that mesh asymmetry: measured splits are in the docstrings, tolerances ~10x them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fem_rodmatrix.config import MatrixSpec, RodSpec
+from fem_rodmatrix.solve.case import BucklingCase
+
+ROD = RodSpec()
+RADIUS_M = 0.01
+ETA = 1e4
+SPACING_M = 10 * ROD.radius_m  # neighbours 10 a apart, as the two-rod scene
+#: relative split allowed inside a degenerate pair: the section mesh is not C_N-symmetric (measured
+#: splits up to 7.5e-4 for the ring of 3, 3.5e-4 for the ring of 4); 2x the largest. Distinct
+#: neighbours must lie > 2 PAIR_TOL apart (measured >= 3.4e-3 among the lowest 40 modes of N = 3: the
+#: tolerance sits between the largest split and the smallest gap, 2x from each)
+PAIR_TOL = 1.5e-3
+#: modes solved for: enough for all 2 N modes of the critical n = 3 (the radial/tangential singlets
+#: of N rods lie far up: the last of n = 3 above f = 41 for N = 3)
+N_MODES = {3: 40, 4: 56}
+
+
+def ring_positions(count: int, spacing_m: float = SPACING_M) -> list:
+    """``count`` rod centres on a circle of radius spacing / (2 sin(pi / count)) about the axis, rod 0 on +y."""
+    radius = spacing_m / (2 * math.sin(math.pi / count))
+    return [[radius * math.cos(2 * math.pi * k / count), radius * math.sin(2 * math.pi * k / count)]
+            for k in range(count)]
+
+
+def small_spec(matrix: MatrixSpec):
+    """The mesh family of tests/test_scenes.py: 10 rod elements, far field L/10, grading 2."""
+    from fem_rodmatrix.fem.solid3d import mesh_spec_3d
+
+    h = ROD.length_m / 10
+    return mesh_spec_3d("coarse", "surface", matrix, rod_element_size_m=h, far_field_size_m=h, n_max=3,
+                        elements_per_half_wavelength=3, grading=2.0)
+
+
+def ring_solution(count: int, n_modes: int):
+    """(model, solution) of the ring of ``count`` rods at ETA, pinned."""
+    from fem_rodmatrix.fem.solid3d import Solid3DModel
+
+    matrix = MatrixSpec(radius_m=RADIUS_M, rod_positions_m=ring_positions(count))
+    model = Solid3DModel(BucklingCase(eta=ETA, matrix=matrix), small_spec(matrix))
+    return model, model.solve_with_vectors(ETA, "pinned", n_modes=n_modes)
+
+
+def clusters(f: np.ndarray, tol: float = PAIR_TOL) -> list[list[int]]:
+    """Indices of ascending ``f`` grouped where neighbours are within ``tol`` relative."""
+    groups = [[0]]
+    for j in range(1, len(f)):
+        if f[j] / f[j - 1] - 1.0 < tol:
+            groups[-1].append(j)
+        else:
+            groups.append([j])
+    return groups
+
+
+def rod_blocks(model, q: np.ndarray) -> list[np.ndarray]:
+    nb = model.discretisation.beam.ndofs
+    return [q[2 * nb * k:2 * nb * (k + 1)] for k in range(model.discretisation.n_rods)]
+
+
+def shares(model, q: np.ndarray) -> tuple[np.ndarray, float]:
+    """(each rod's share, the common translation's share) of the span of the columns ``q`` (a pair or a
+    singlet), in the K_G inner product; basis-independent (the span's K_G-orthogonal projector)."""
+    from fem_rodmatrix.rod.beam import two_planes
+
+    g = two_planes(model.discretisation.beam.geometric_stiffness()).toarray()
+    blocks = rod_blocks(model, q)
+    gram = sum(b.T @ g @ b for b in blocks)
+    per_rod = np.array([np.trace(np.linalg.solve(gram, b.T @ g @ b)) for b in blocks]) / q.shape[1]
+    total = sum(blocks)
+    translation = np.trace(np.linalg.solve(gram, total.T @ g @ total)) / (len(blocks) * q.shape[1])
+    return per_rod, float(translation)
+
+
+def family(model, solution, n_modes: int):
+    """The lowest ``n_modes`` eigenpairs grouped into degenerate clusters: a list of (f, columns, n),
+    without the last cluster (a pair may be cut there by the mode count)."""
+    f = np.asarray(solution.f)[:n_modes]
+    q = np.asarray(solution.rod_vectors)[:, :n_modes]
+    modes = solution.result.modes[:n_modes]
+    np.testing.assert_allclose([m.f for m in modes], f, rtol=1e-12)  # the vectors are the reported modes'
+    labels = [m.n for m in modes]
+    return [(f[c], q[:, c], labels[c[0]]) for c in clusters(f)[:-1]], labels
+
+
+def describe(model, solution, groups) -> str:
+    """Per cluster: f, n, size, the split, each rod's share, the translation share, and the reported
+    rod amplitudes (signed by phase) of its modes (printed with ``pytest -s``: docs/scenes.md)."""
+    mesh = dict(solution.result.mesh)
+    lines, start = [], 0
+    for f, q, n in groups:
+        per_rod, translation = shares(model, q)
+        phases = ["[" + " ".join(f"{a if c >= 0 else -a:+.3f}" for a, c in zip(mesh["mode_rod_amplitudes"][j],
+                                                                          mesh["mode_rod_correlations"][j])) + "]"
+                  for j in range(start, start + len(f))]
+        lines.append(f"f = {', '.join(f'{x:.6f}' for x in f)} (n = {n}, split {f[-1] / f[0] - 1:.1e}); rod shares "
+                     f"{np.round(per_rod, 5).tolist()}, translation {translation:.4f}; rods {' '.join(phases)}")
+        start += len(f)
+    return "\n".join(lines)
+
+
+@pytest.fixture(scope="module")
+def ring3():
+    model, solution = ring_solution(3, N_MODES[3])
+    print("\nring of 3:\n" + describe(model, solution, family(model, solution, N_MODES[3])[0]))
+    return model, solution
+
+
+def test_ring_of_three_modes_come_as_its_symmetry_demands(ring3):
+    """Per n: two degenerate pairs (E) and two singlets (A1, A2), nothing else (the module docstring).
+    Checked on the critical n = 3, whose 6 modes are all among the lowest 40: clusters of sizes
+    {2, 2, 1, 1}, pairs split < PAIR_TOL, distinct clusters > 2 PAIR_TOL apart. Measured (f): pairs
+    14.9523/14.9575 (the bundle bending together) and 30.3584/30.3658, singlets 23.8267 and 44.7118."""
+    model, solution = ring3
+    groups, labels = family(model, solution, N_MODES[3])
+    n_cr = solution.result.critical_n
+    mine = [g for g in groups if g[2] == n_cr]
+    assert sorted(len(g[0]) for g in mine) == [1, 1, 2, 2], [(g[0], g[2]) for g in groups]
+    lows = [g[0][0] for g in groups]
+    assert min(b / a - 1 for a, b in zip(lows, lows[1:])) > 2 * PAIR_TOL, lows
+
+
+def test_ring_of_three_rods_share_every_mode_equally(ring3):
+    """Each rod holds 1/3 of every singlet and of every pair's plane (symmetry; the mesh asymmetry
+    moves it by ~1e-4: 2e-3 allowed); the lowest pair is the bundle bending together (translation
+    share ~1), the singlets have no common translation (share 0 by symmetry: 1e-3 allowed)."""
+    model, solution = ring3
+    groups, _ = family(model, solution, N_MODES[3])
+    for f, q, n in groups:
+        per_rod, translation = shares(model, q)
+        np.testing.assert_allclose(per_rod, 1 / 3, atol=2e-3, err_msg=f"f = {f}, n = {n}")
+        if len(f) == 1:
+            assert translation < 1e-3, (f, translation)
+    lowest = shares(model, groups[0][1])[1]
+    assert len(groups[0][0]) == 2 and lowest > 0.9, (groups[0][0], lowest)
+
+
+def test_ring_of_three_singlets_turn_with_the_rods(ring3):
+    """A singlet's rods move alike turned by their angle: amplitudes equal (0.99 allowed) and the
+    correlation of rod k with the most deflected rod j is cos(theta_k - theta_j) (-1/2 for N = 3;
+    2e-2 allowed); read from the result's per-mode fields (mesh.mode_rod_amplitudes/_correlations)."""
+    model, solution = ring3
+    mesh = dict(solution.result.mesh)
+    groups, _ = family(model, solution, N_MODES[3])
+    index = {float(m.f): k for k, m in enumerate(solution.result.modes)}
+    singlets = [g for g in groups if len(g[0]) == 1]
+    assert singlets
+    for f, _, _ in singlets:
+        k = min(index, key=lambda v: abs(v - f[0]))
+        amplitudes, correlations = mesh["mode_rod_amplitudes"][index[k]], mesh["mode_rod_correlations"][index[k]]
+        assert min(amplitudes) > 0.99, amplitudes
+        top = int(np.argmax(amplitudes))
+        expected = [math.cos(2 * math.pi * (j - top) / 3) for j in range(3)]
+        np.testing.assert_allclose(correlations, expected, atol=2e-2)
+
+
+@pytest.mark.slow
+def test_ring_of_four_modes_come_as_its_symmetry_demands():
+    """N = 4: per n two pairs (E) and four singlets (A1, A2, B1, B2); every rod 1/4 of each. Measured
+    for n = 3: pairs 14.0124/14.0141 (bundle) and 33.9159/33.9278, singlets 20.931, 24.398, 31.571,
+    48.630."""
+    model, solution = ring_solution(4, N_MODES[4])
+    groups, _ = family(model, solution, N_MODES[4])
+    print("\nring of 4:\n" + describe(model, solution, groups))
+    n_cr = solution.result.critical_n
+    mine = [g for g in groups if g[2] == n_cr]
+    assert sorted(len(g[0]) for g in mine) == [1, 1, 1, 1, 2, 2], [(g[0], g[2]) for g in groups]
+    for f, q, n in groups:
+        per_rod, _ = shares(model, q)
+        np.testing.assert_allclose(per_rod, 1 / 4, atol=2e-3, err_msg=f"f = {f}, n = {n}")
