@@ -348,6 +348,23 @@ CLI_CASES = [
                          "0.001"], "rod_offset_m", "an offset with rod positions"),
     ("scene-study-axisym", ["sweep", "--study", "paper_fe", "--set", "matrix.rod_offset_m=0.002", "--out", OUT],
      "case.0.model", "an off-axis study with the harmonic model"),
+    # issue 16: a rod shorter than the matrix (the solid-rod harmonic model)
+    ("short-rod-surface", ["buckle", "--eta", "1e5", "--matrix-length-m", "0.15"], "matrix_length_m",
+     "a short rod without --coupling solid"),
+    ("short-rod-3d", ["buckle", "--eta", "1e5", "--model", "3d", "--rod-start-m", "0.01"], "rod_start_m",
+     "a short rod in the 3D model"),
+    ("short-rod-too-long", ["buckle", "--eta", "1e5", "--coupling", "solid", "--matrix-length-m", "0.05"],
+     "matrix_length_m", "a matrix shorter than the rod"),
+    ("short-rod-outside", ["buckle", "--eta", "1e5", "--coupling", "solid", "--matrix-length-m", "0.15",
+                           "--rod-start-m", "0.1"], "rod_start_m", "a rod end beyond the matrix"),
+    ("short-rod-free-platens", ["buckle", "--eta", "1e5", "--coupling", "solid", "--matrix-length-m", "0.15",
+                                "--matrix-ends", "free"], "matrix_ends", "free platens load nothing"),
+    ("short-rod-bare", ["buckle", "--eta", "0", "--coupling", "solid", "--matrix-length-m", "0.15"], "eta",
+     "a bare rod loaded through no matrix"),
+    ("short-rod-end-size", ["buckle", "--eta", "1e5", "--coupling", "solid", "--matrix-length-m", "0.15",
+                            "--rod-end-size-over-a=-1"], "rod_end_size_over_a", "a negative end element"),
+    ("short-rod-accuracy", ["buckle", "--eta", "1e5", "--coupling", "solid", "--matrix-length-m", "0.15",
+                            "--accuracy", "1e-3"], "accuracy", "--accuracy for a short rod"),
 ]
 
 

@@ -17,6 +17,7 @@ from ..errors import (ParameterError, require_choice, require_integer_at_least, 
                       require_open_interval)
 from .common import (add_linear_solver_options, add_rod_matrix_options, add_scene_options, choice_option, print_json,
                      rod_matrix_from_args)
+from .short_rod import add_short_rod_options, check_short_rod_args, format_short_rod, wants_short_rod
 
 if TYPE_CHECKING:
     from ..result import BucklingResult
@@ -75,6 +76,7 @@ def register(subparsers) -> None:
     add_rod_matrix_options(p)
     add_scene_options(p)
     add_linear_solver_options(p)
+    add_short_rod_options(p)
     choice_option(p, "--rod-theory", models.ROD_THEORIES, "rod theory (axisym only): euler-bernoulli, or "
                   "timoshenko (shear-deformable, Cowper shear factor of a solid circle kappa = 6 (1 + nu_r) / "
                   "(7 + 6 nu_r), 0.886 at nu_r = 0.3; tied to the matrix through the section rotation; with the "
@@ -182,6 +184,9 @@ def run(args) -> int:
     if args.model != "axisym" and args.coupling == "solid":
         raise ParameterError("coupling", args.coupling, "surface or line for --model 3d (the solid-rod reference "
                              "is built in the harmonic model only: --model axisym --coupling solid)")
+    if wants_short_rod(args):
+        check_short_rod_args(args)
+        return _run_short_rod(args, case, solver)
     extra_warnings, extra_mesh = apply_accuracy(args, case)
     if args.model != "axisym" and args.rod_theory != "euler-bernoulli":
         raise ParameterError("rod_theory", args.rod_theory, "euler-bernoulli for --model 3d (the Timoshenko rod "
@@ -209,6 +214,25 @@ def run(args) -> int:
         print_json(result.to_json())
     else:
         print(format_result(result))
+    return 0
+
+
+def _run_short_rod(args, case: BucklingCase, solver: SolverSpec) -> int:
+    """``buckle`` with a rod shorter than the matrix (commands/short_rod.py): the same checks of the
+    mode count, then the ShortRodResult on stdout (JSON with its ``short_rod`` section, or text)."""
+    from .short_rod import solve_short_rod_from_args
+
+    n_axial, _ = _axial_and_radial_counts(args, case)
+    _check_mode_count(args.modes, n_axial, case.ends)
+    short = solve_short_rod_from_args(args, case, solver)
+    if lifecycle.launched_rank() != 0:
+        return 0
+    for w in short.buckling.warnings:
+        console.warn(w)
+    if args.json:
+        print_json(short.to_json())
+    else:
+        print(format_short_rod(short, format_result(short.buckling)))
     return 0
 
 
