@@ -196,7 +196,9 @@ def test_offset_half_equals_full_with_participations_and_fields(tmp_path):
 
 def _assert_same_vtk(reduced, full, tmp_path):
     """The written matrix fields agree point by point (a point on a mirror plane is written once per
-    image: each copy must carry the full model's value), up to the eigenvector's sign."""
+    image: each copy must carry the full model's value), up to the eigenvector's sign; the cells'
+    signed volumes add up to the full model's (the mirrored images' cells reordered; without that
+    they cancelled: volume 0)."""
     import meshio
     from scipy.spatial import cKDTree
 
@@ -210,6 +212,10 @@ def _assert_same_vtk(reduced, full, tmp_path):
     ua, ub = a.point_data["displacement"], b.point_data["displacement"][index]
     sign = np.sign(np.sum(ua * ub))
     np.testing.assert_allclose(ua, sign * ub, atol=1e-6 * np.abs(ub).max())  # float32 files
+    import pyvista as pv  # the mirrored cells keep a positive orientation: signed volumes add up
+
+    volumes = [pv.read(str(tmp_path / name / "mode_00.vtu")).volume for name in ("reduced", "full")]
+    assert volumes[0] == pytest.approx(volumes[1], rel=1e-6)
 
 
 def test_rectangular_block_quarter_equals_full():

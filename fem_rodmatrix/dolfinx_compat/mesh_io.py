@@ -246,3 +246,24 @@ def function_vtk_piece(function):
         topology[:, [19, 20]] = topology[:, [20, 19]]  # columns shifted by the leading count
     return (np.asarray(points, dtype=float), topology[:, 1:].ravel(), k * np.arange(1, n_cells + 1, dtype=np.int64),
             np.asarray(cell_types), values)
+
+
+#: node permutations of a VTK hexahedron's cell that reflect it in its first parametric coordinate
+#: (r -> 1 - r): VTK_HEXAHEDRON (12) and VTK_LAGRANGE_HEXAHEDRON of degree 2 (72, 27 nodes: vertices,
+#: edges (0,1) (1,2) (3,2) (0,3) (4,5) (5,6) (7,6) (4,7) (0,4) (1,5) (3,7) (2,6), faces r = 0, 1,
+#: s = 0, 1, t = 0, 1, centre)
+_REFLECT_R = {8: [1, 0, 3, 2, 5, 4, 7, 6],
+              27: [1, 0, 3, 2, 5, 4, 7, 6, 8, 11, 10, 9, 12, 15, 14, 13, 17, 16, 19, 18, 21, 20, 22, 23, 24, 25, 26]}
+
+
+def reflected_cells(connectivity: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """The connectivity of :func:`function_vtk_piece`'s hexahedra with each cell's nodes reordered by
+    a parametric reflection: the cells of a mirror image of the piece (whose points are mirrored)
+    keep a positive orientation (signed volumes, ParaView's normals)."""
+    connectivity = np.asarray(connectivity, dtype=np.int64)
+    if not connectivity.size:
+        return connectivity
+    k = int(offsets[0])
+    if k not in _REFLECT_R or connectivity.size != k * len(offsets):
+        raise ValueError(f"reflected_cells: hexahedra of 8 or 27 nodes only, not {k}")
+    return connectivity.reshape(-1, k)[:, _REFLECT_R[k]].ravel()

@@ -301,17 +301,19 @@ class SymmetryReduction:
         """This rank's VTK piece of the whole section: the part and its mirror images, the image of a
         family's field under the mirrors ``g`` being ``chi_c(g) g u_c(g X)``."""
         from ..dolfinx_compat import fem3d as fem_compat
-        from ..dolfinx_compat.mesh_io import function_vtk_piece
+        from ..dolfinx_compat.mesh_io import function_vtk_piece, reflected_cells
 
         pieces = [function_vtk_piece(fem_compat.displacement_function(self.space, self.mixed, f))
                   for f in self.family_fields(field)]
         points, conn, offsets, types, _ = pieces[0]
         conn, offsets = np.asarray(conn, dtype=np.int64), np.asarray(offsets, dtype=np.int64)
+        mirrored = reflected_cells(conn, offsets)  # an odd number of mirrors reverses the cells
         out = ([], [], [], [], [])
         for k, signs in enumerate(self.plan.images):
             flip = np.array([1.0, *signs])
             values = sum(fam.character(signs) * p[4] * flip for fam, p in zip(self.plan.families, pieces))
-            for lst, item in zip(out, (points * flip, conn + k * len(points), offsets + k * conn.size, types, values)):
+            cells = (conn if np.prod(signs) > 0 else mirrored) + k * len(points)
+            for lst, item in zip(out, (points * flip, cells, offsets + k * conn.size, types, values)):
                 lst.append(item)
         return tuple(np.concatenate(lst) for lst in out)
 
