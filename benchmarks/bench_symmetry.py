@@ -4,14 +4,14 @@ The default-level (or any level's) 3D model of the paper's rod in the R = 1 cm s
 held laterally, sliding matrix ends, eta = 1e5, surface coupling, structured hexahedra, mixed u-p),
 prepared once in full (``symmetry="off"``: today's model) and once reduced (``symmetry="auto"``: the
 quarter of the section; of its two families, 90-degree images of each other here, one factorised;
-``--modes ... reduced-both``: both factorised, the cost of a scene without that image), in interleaved rounds (best of ``--rounds``, default 2), each
-run in a child process of its own so that its peak memory (``ru_maxrss`` at the end of the child) is
-its own. MUMPS, 1 rank, 1 thread (OMP_NUM_THREADS=1: the issue's "today" row). The meshes are built
+``--modes ... reduced-both``: both factorised, the cost of a scene without that image), in
+interleaved rounds (best of ``--rounds``, default 2), each run in a child process of its own so that
+its peak memory (``ru_maxrss`` at the end of the child) is its own. MUMPS, 1 rank, 1 thread (OMP_NUM_THREADS=1: the issue's "today" row). The meshes are built
 (and cached under meshes/) by an untimed warm-up child first, so ``prepare`` reads them from the
 cache; the warm-up's build time is reported apart. Per run: the stage times (mesh, assembly,
 constraints, factorisation, condensation), the whole preparation's wall time, the dofs, the factor
 entries (MUMPS INFOG(29)), the peak memory, and f_n of the lowest 6 distinct modes for pinned and
-clamped rods; the reduced f_n must equal the full model's to 1e-8.
+clamped rods; the reduced f_n must equal the full model's to 1e-8 (exit status 1 otherwise).
 
 Usage::
 
@@ -39,6 +39,7 @@ from _common import ETA, REPO, machine, write_json
 MODES = {"full": "off", "reduced": "auto", "reduced-both": "auto"}
 DEFAULT_MODES = ["full", "reduced"]
 N_MODES = 6
+F_TOL = 1e-8  # issue 15: the reduced model's f_n equal the full model's
 
 
 def child(level: str, mode: str) -> dict:
@@ -142,7 +143,7 @@ def main(argv=None) -> int:
     data = {"levels": []}
     if args.append and args.json and Path(args.json).exists():
         data = json.loads(Path(args.json).read_text())
-    before, t0 = machine(), time.perf_counter()
+    before, t0, status = machine(), time.perf_counter(), 0
     for level in args.levels:
         row = bench_level(level, args.modes, args.rounds, not args.no_warm_up) | {"machine_before": before}
         data["levels"] = [r for r in data["levels"]
@@ -152,8 +153,11 @@ def main(argv=None) -> int:
             c = row["comparison"]
             print(f"{level}: prepare x{c['prepare_speedup']:.2f}, factorisation x{c['factorisation_speedup']:.2f}, "
                   f"memory x{c['memory_ratio']:.2f}, f diff {c['f_max_rel_diff']:.1e}")
+            if not (c["f_max_rel_diff"] <= F_TOL and c["same_mode_count"]):
+                print(f"{level}: the reduced f_n differ from the full model's by more than {F_TOL:g}", file=sys.stderr)
+                status = 1
         write_json(args.json, data)
-    return 0
+    return status
 
 
 if __name__ == "__main__":
