@@ -8,10 +8,10 @@ quarter of the section; of its two families, 90-degree images of each other here
 interleaved rounds (best of ``--rounds``, default 2), each run in a child process of its own so that
 its peak memory (``ru_maxrss`` at the end of the child) is its own. MUMPS, 1 rank, 1 thread
 (OMP_NUM_THREADS=1: the issue's "today" row). The meshes are built (and cached under meshes/) by an
-untimed warm-up child first, so ``prepare`` reads them from the cache; the warm-up's build time is reported apart. Per run: the stage times (mesh, assembly,
-constraints, factorisation, condensation), the whole preparation's wall time, the dofs, the factor
-entries (MUMPS INFOG(29)), the peak memory, and f_n of the lowest 6 distinct modes for pinned and
-clamped rods; the reduced f_n must equal the full model's to 1e-8 (exit status 1 otherwise).
+untimed warm-up child first, so ``prepare`` reads them from the cache; the warm-up's build time is
+reported apart. Per run: the stage times (mesh, assembly, constraints, factorisation,
+condensation), the whole preparation's wall time, the dofs, the factor entries (MUMPS INFOG(29)),
+the peak memory, and f_n of the lowest 6 distinct modes for pinned and clamped rods; the reduced f_n must equal the full model's to 1e-8 (exit status 1 otherwise).
 
 Usage::
 
