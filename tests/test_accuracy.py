@@ -171,3 +171,21 @@ def test_offset_rod_within_its_estimate_against_an_independent_reference():
     error = np.max(np.abs(f / reference - 1))
     assert choice.model == "3d" and 1e-3 < error <= choice.estimate_mesh <= 1e-2
     assert abs(dict(result.mesh)["mode_plane_angles_deg"][0] - 90.0) < 1e-4
+
+
+@pytest.mark.parametrize("rel", [3e-3, pytest.param(1e-3, marks=pytest.mark.slow)])
+def test_large_block_within_its_estimate_against_the_unbounded_foundation(rel):
+    """A scene outside the calibration: a square block of half-width L (outer faces fixed; R/a = 956
+    against 99 calibrated; the mirror-built block O-grid, 16 around the hole for 12 asked), eta = 1e4,
+    against the exact unbounded foundation (analytic exact-infinite, f_cr = 18.0849, n = 3). The held
+    faces add ~exp(-2 q W) ~ 1e-8 at W = L (q = 3 pi / L; docs/scenes.md: +2.27 % at L/4 falling 13x
+    by L/2), so the difference is the mesh's. Measured on f_1, f_2: +1.21e-3 / +1.05e-3 at 3e-3 (12 rod
+    elements, q = 2; estimate 2.8e-3, 2.3x), +7.2e-4 / +4.8e-4 at 1e-3 (17, N = 16, q = 1.75; estimate
+    9.3e-4, 1.3x: the tightest margin measured, the block's corner cells being outside the fit)."""
+    block = Geometry(outer="fixed", matrix=MatrixSpec(shape="block", block_half_width_m=PAPER.rod.length_m))
+    choice, result = _solve_3d(block, 1e4, "pinned", rel)
+    spectrum, _ = winkler_spectrum(1e4, "pinned", PAPER.rod, MatrixSpec(), foundation="exact-infinite", outer="free",
+                                   n_modes=2)
+    f = np.array([m.f for m in result.modes][:2])
+    error = np.max(np.abs(f / np.sort(spectrum.forces[:2]) - 1))
+    assert error <= choice.estimate_mesh <= rel
