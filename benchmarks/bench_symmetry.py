@@ -11,7 +11,8 @@ its peak memory (``ru_maxrss`` at the end of the child) is its own. MUMPS, 1 ran
 untimed warm-up child first, so ``prepare`` reads them from the cache; the warm-up's build time is
 reported apart. Per run: the stage times (mesh, assembly, constraints, factorisation,
 condensation), the whole preparation's wall time, the dofs, the factor entries (MUMPS INFOG(29)),
-the peak memory, and f_n of the lowest 6 distinct modes for pinned and clamped rods; the reduced f_n must equal the full model's to 1e-8 (exit status 1 otherwise).
+the peak memory, and f_n of the lowest 6 distinct modes for pinned and clamped rods; the reduced
+f_n must equal the full model's to 1e-8 (exit status 1 otherwise).
 
 Usage::
 
