@@ -189,3 +189,24 @@ def test_large_block_within_its_estimate_against_the_unbounded_foundation(rel):
     f = np.array([m.f for m in result.modes][:2])
     error = np.max(np.abs(f / np.sort(spectrum.forces[:2]) - 1))
     assert error <= choice.estimate_mesh <= rel
+
+
+#: two rods 10 a apart, eta = 1e5: f_1 (n = 5, in phase along y), f_2 on the mesh chosen for 1e-3 (24 rod
+#: elements, 16 around, q = 1.5, 157k dofs), corrected by the centred single rod's error on the same
+#: section mesh (f x f_exact,cr / f_single,cr): 50.08369 / 53.58873 and 50.08713 / 53.59113 from two
+#: builds of that mesh (benchmarks/results/accuracy3d.json, accuracy3d_full.json; the section's
+#: triangulation is not the same from one build to the next), their mean here; uncertain by ~3e-4 (the
+#: corrected values of the 3e-3 and 1e-3 meshes differ by 2.0e-4 / 2.8e-4 in the two builds)
+PAIR_REFERENCE = ((50.083685661220166 + 50.0871337553724) / 2, (53.58873391273701 + 53.59112743957174) / 2)
+
+
+@pytest.mark.slow
+def test_two_rods_within_their_estimate_against_the_finer_corrected_reference():
+    """The pair on the mesh chosen for 3e-3 (16 rod elements, 12 around, 60k dofs, ~25 s): within its
+    mesh estimate (2.6e-3) of PAIR_REFERENCE; measured 2.0e-4 and 2.8e-4 in the two builds; both rods
+    in phase in the critical mode (docs/scenes.md)."""
+    choice, result = _solve_3d(PAIR, 1e5, "pinned", 3e-3)
+    f = np.array([m.f for m in result.modes][:2])
+    error = np.max(np.abs(f / np.array(PAIR_REFERENCE) - 1))
+    assert choice.model == "3d" and error + 3e-4 <= choice.estimate_mesh <= 3e-3
+    assert min(dict(result.mesh)["mode_rod_correlations"][0]) > 0.99
