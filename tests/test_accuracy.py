@@ -210,3 +210,12 @@ def test_two_rods_within_their_estimate_against_the_finer_corrected_reference():
     error = np.max(np.abs(f / np.array(PAIR_REFERENCE) - 1))
     assert choice.model == "3d" and error + 3e-4 <= choice.estimate_mesh <= 3e-3
     assert min(dict(result.mesh)["mode_rod_correlations"][0]) > 0.99
+
+
+def test_choice_summary_names_the_model_and_the_estimate():
+    from fem_rodmatrix.solve.accuracy3d_choice import choice_summary, choose_model
+
+    for scene, model in ((PAPER, "harmonic model"), (OFFSET, "3d model")):
+        choice = choose_model(scene, 1e5, "pinned", 1e-3)
+        line = choice_summary(choice, 1e-3)
+        assert "\n" not in line and model in line and f"estimate {choice.estimate:.2g}" in line

@@ -32,3 +32,16 @@ def choice_warnings(choice, rel: float) -> tuple:
     """The warnings of either model's choice (:func:`accuracy_warnings`,
     :func:`~fem_rodmatrix.solve.accuracy3d.accuracy_warnings_3d`)."""
     return accuracy_warnings_3d(choice, rel) if choice.model == "3d" else accuracy_warnings(choice, rel)
+
+
+def choice_summary(choice, rel: float) -> str:
+    """One line for stderr: what the choice picked and its estimate (either model)."""
+    if choice.model != "3d":
+        return (f"accuracy {rel:g}: harmonic model, {choice.n_x} x {choice.n_r} meridian elements, {choice.rod_theory} "
+                f"rod (estimate {choice.estimate:.2g}: rod elements {choice.estimate_rod_elements:.1g}, radial "
+                f"{choice.estimate_radial:.1g}, rod theory {choice.estimate_rod_theory:.1g})")
+    return (f"accuracy {rel:g}: 3d model, {choice.n_axial} rod elements, {choice.elements_around_hole} around the hole, "
+            f"{choice.radial_layers} radial layers of ratio {choice.grading:.3g}, ~{choice.dofs_estimate} dofs "
+            f"(~{choice.memory_gb_estimate:.1f} GB without symmetry) (estimate {choice.estimate:.2g}: rod elements "
+            f"{choice.estimate_axial:.1g}, around {choice.estimate_around:.1g}, radial {choice.estimate_radial:.1g}, "
+            f"rod theory {choice.estimate_rod_theory:.1g})")
