@@ -10,7 +10,12 @@ concentric harmonic model's f_cr as the reference the scene departs from:
 * ``offset``: the rod at e = R/4 = 2.5 mm;
 * ``square``: a square block of half-width R (outer faces held as the sleeve);
 * ``rectangle``: half-widths 1.5 R x R;
-* ``pair``: two rods 10 a apart (centres at +-5 a on y) in R = 1 cm.
+* ``pair``: two rods 10 a apart (centres at +-5 a on y) in R = 1 cm;
+* ``ring3``, ``ring4``: rings of 3 and 4 rods about the axis, neighbours 10 a apart
+  (:func:`fem_rodmatrix.study.ring_positions`).
+
+Each row also records the load average before and after, and the process's peak resident memory so
+far (``ru_maxrss``: run one scene per process, e.g. under ``/usr/bin/time -v``, for a per-scene peak).
 
 Usage::
 
@@ -24,7 +29,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
+import resource
 import time
+
+from fem_rodmatrix.study import ring_positions
 
 ETA = 1e5
 RADIUS_M = 0.01
@@ -35,6 +45,8 @@ SCENES = {
     "square": dict(shape="block", block_half_width_m=RADIUS_M),
     "rectangle": dict(shape="block", block_half_width_m=1.5 * RADIUS_M, block_half_width_z_m=RADIUS_M),
     "pair": dict(rod_positions_m=[[-5 * A_M, 0.0], [5 * A_M, 0.0]]),
+    "ring3": dict(rod_positions_m=ring_positions(3, 10 * A_M / (2 * math.sin(math.pi / 3)))),
+    "ring4": dict(rod_positions_m=ring_positions(4, 10 * A_M / (2 * math.sin(math.pi / 4)))),
 }
 
 
@@ -45,6 +57,7 @@ def run_scene(name: str, level: str, n_modes: int) -> dict:
     from fem_rodmatrix.solve.case import BucklingCase
 
     matrix = MatrixSpec(radius_m=RADIUS_M, **SCENES[name])
+    load_before = os.getloadavg()
     t0 = time.perf_counter()
     model = Solid3DModel(BucklingCase(eta=ETA, matrix=matrix), mesh_spec_3d(level, "surface", matrix))
     prepare_s = time.perf_counter() - t0
@@ -60,7 +73,10 @@ def run_scene(name: str, level: str, n_modes: int) -> dict:
         modes.append(mode)
     return {"scene": name, "level": level, "dofs": result.dofs, "cells": mesh["cells"], "prepare_s": prepare_s,
             "solve_s": time.perf_counter() - t0, "f_cr": result.f_cr, "delta_f_over_f_cr": result.delta_f_over_f_cr,
-            "critical_n": result.critical_n, "modes": modes, "warnings": list(result.warnings)}
+            "critical_n": result.critical_n, "modes": modes, "warnings": list(result.warnings),
+            "load_before": load_before, "load_after": os.getloadavg(),
+            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+            "symmetry": mesh.get("symmetry")}
 
 
 def harmonic_reference(level: str) -> float:
@@ -88,7 +104,8 @@ def main() -> None:
         rows.append(row)
         print(f"{name:>10} {row['dofs']:7d} dofs  prepare {row['prepare_s']:6.1f} s  solve {row['solve_s']:5.2f} s  "
               f"f_cr {row['f_cr']:.6f} ({row['f_cr'] / reference - 1:+.4%} vs concentric harmonic)  "
-              f"Delta f/f_cr {row['delta_f_over_f_cr']:.5f}  n_cr {row['critical_n']}")
+              f"Delta f/f_cr {row['delta_f_over_f_cr']:.5f}  n_cr {row['critical_n']}  peak RSS "
+              f"{row['peak_rss_mb']:.0f} MB  load {row['load_before'][0]:.2f} -> {row['load_after'][0]:.2f}")
         for mode in row["modes"]:
             print("            ", json.dumps(mode))
     if args.json:
