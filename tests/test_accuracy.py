@@ -154,17 +154,18 @@ def test_3d_estimate_bounds_the_concentric_error():
 
 
 #: e = R/4 at eta = 1e5: f_1 (across the offset) and f_2 (along it) over the concentric f_cr on the same
-#: 3D mesh, measured on the mesh chosen for 1e-3 (25 rod elements, 16 around, q = 1.6, 107k dofs;
-#: benchmarks/results/accuracy3d_full.json): 63.73962 / 63.47786 and 63.99587 / 63.47786. The shift is
-#: mesh-converged far below the requests: 1.004198 / 1.004123 on the 3e-3 / 1e-3 meshes (7.5e-5 apart)
-OFFSET_SHIFT = (63.73961558541829 / 63.47786354367989, 63.99586691172101 / 63.47786354367989)
+#: 3D mesh, measured on the mesh chosen for 3e-4 (38 rod elements, 28 around, q = 1.4, 417k dofs on the
+#: half section; benchmarks/results/accuracy3d_offset_fine.json): 63.73117 / 63.47179 and 63.98590 /
+#: 63.47179. The shift is mesh-converged far below the requests: the 1e-3 mesh's ratios differ by
+#: 6.0e-5 (the reference's uncertainty), the 3e-3 mesh's by 1.2e-4
+OFFSET_SHIFT = (63.73116617572969 / 63.471793375983154, 63.98590246214682 / 63.471793375983154)
 
 
 def test_offset_rod_within_its_estimate_against_an_independent_reference():
     """A scene without a closed form: the offset rod e = R/4 on the mesh chosen for 1e-2 (13 rod
     elements, 12 around, 29.9k dofs) against the exact concentric f_cr times the offset's shift measured
-    on the 1e-3 mesh (OFFSET_SHIFT, uncertain by ~1e-4). Measured -1.88e-3 (across), -1.90e-3 (along),
-    estimate 8.1e-3 (4.3x); the critical mode lies across the offset (docs/scenes.md)."""
+    on the 3e-4 mesh (OFFSET_SHIFT, uncertain by ~6e-5). Measured -1.85e-3 (across), -1.84e-3 (along),
+    estimate 8.1e-3 (4.4x); the critical mode lies across the offset (docs/scenes.md)."""
     choice, result = _solve_3d(OFFSET, 1e5, "pinned", 1e-2)
     f = np.array([m.f for m in result.modes][:2])
     reference = _exact(1e5, "pinned")[0] * np.array(OFFSET_SHIFT)
