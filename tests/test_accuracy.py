@@ -220,3 +220,17 @@ def test_choice_summary_names_the_model_and_the_estimate():
         choice = choose_model(scene, 1e5, "pinned", 1e-3)
         line = choice_summary(choice, 1e-3)
         assert "\n" not in line and model in line and f"estimate {choice.estimate:.2g}" in line
+
+
+def test_mesh_estimate_of_the_named_levels_bounds_their_measured_errors():
+    """The estimate of a given mesh (the 3D default and fine levels, eta = 1e5 pinned): their measured
+    f_1..f_2 errors against the exact-finite foundation are 3.5e-4 / 5.5e-4 (default, 87.6k dofs;
+    benchmarks/results/accuracy3d_calibration.json row axial-25 is the same mesh) and 1.75e-4 (fine f_cr,
+    benchmarks/results/solid3d_surface.json); nothing for the tet mesh (not fitted)."""
+    from fem_rodmatrix.fem.solid3d import mesh_spec_3d
+    from fem_rodmatrix.mesh import mesh_spec_for_level
+    from fem_rodmatrix.solve.accuracy3d import mesh_estimate
+
+    default, fine = (mesh_estimate(PAPER, mesh_spec_3d(level), 1e5, "pinned")["estimate"] for level in ("default", "fine"))
+    assert 5.5e-4 <= default < 2e-3 and 1.75e-4 <= fine < default
+    assert mesh_estimate(PAPER, mesh_spec_for_level("default", "surface", "tet"), 1e5, "pinned") is None

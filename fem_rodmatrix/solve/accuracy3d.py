@@ -333,3 +333,23 @@ def accuracy_warnings_3d(choice: Accuracy3DChoice, rel: float) -> tuple:
     return (f"--accuracy {rel:g} is out of the 3D model's reach here: its Euler-Bernoulli rod's own error against a "
             f"solid rod is ~{choice.estimate_rod_theory:.1e} (shear and section tilt of the critical mode); the mesh "
             f"chosen meets half the request (mesh estimate {choice.estimate_mesh:.1e}, total {choice.estimate:.1e})",)
+
+
+def mesh_estimate(geometry: Geometry, spec, eta: float, ends: str) -> dict | None:
+    """The estimate of the module docstring for a given 3D ``spec`` (any structured-hexahedron surface
+    mesh, e.g. a named level), term by term, without the rod theory; None for the mesh kinds it was not
+    fitted on (line coupling, tetrahedra, split prisms). For the models' post-solve checks
+    (fem/solid3d.py ``check_resolution`` uses the harmonic model's axial term today, which is 1.3-4x
+    below the 3D model's measured axial error at x = 2.4-4)."""
+    from ..mesh import resolve_sizes
+    from .resolution import gap_error
+
+    if spec.variant != "surface-hex":
+        return None
+    sizes = resolve_sizes(geometry.rod, geometry.matrix, spec, warn=False)
+    _, n_check, _ = reference_half_waves(geometry, eta, ends)
+    x = sizes.axial_layers / n_check
+    gap_t = geometry.matrix.wall_gap_m(geometry.rod) / geometry.rod.length_m * n_check
+    terms = {"axial": max(axial_error(x), gap_error(x, gap_t)), "around": around_error(spec.elements_around_hole),
+             "radial": radial_error_3d(sizes.grading, sizes.rod_centres is not None), "floor": FLOOR}
+    return terms | {"estimate": sum(terms.values()), "n_check": n_check, "elements_per_half_wave": x}
