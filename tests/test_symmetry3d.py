@@ -234,6 +234,26 @@ def test_bad_symmetry_choice_is_refused_before_any_mesh(tmp_path, monkeypatch):
     assert not list(tmp_path.iterdir())
 
 
+def test_symmetry_off_is_todays_full_model_and_equal_to_the_reduced_one():
+    """``symmetry="off"``: the full model on today's O-grid (no ``symmetry`` entry, the full mesh's
+    cache key as before: no ``section`` in it); its f_n equal the reduced model's to 1e-8 although
+    that O-grid is the quarter's mirror image only to 5e-10 L (measured 7e-14)."""
+    from fem_rodmatrix.mesh.build import cache_parameters
+    from fem_rodmatrix.mesh.spec import resolve_sizes
+
+    sizes = resolve_sizes(RodSpec(), CONCENTRIC, _spec(CONCENTRIC))
+    params = cache_parameters(RodSpec(), CONCENTRIC, _spec(CONCENTRIC), sizes)
+    assert "section" not in params
+    assert params == cache_parameters(RodSpec(), CONCENTRIC, _spec(CONCENTRIC), sizes, "full")
+    case = BucklingCase(eta=ETA, outer="sleeve", matrix=CONCENTRIC)
+    full = prepare_model(case, _spec(CONCENTRIC), symmetry="off", use_cache=False)
+    reduced = prepare_model(case, _spec(CONCENTRIC), use_cache=False)
+    assert type(full.discretisation) is Solid3DDiscretisation
+    a, b = reduced.solve(ETA, "pinned", 6), full.solve(ETA, "pinned", 6)
+    assert "symmetry" not in dict(b.mesh)
+    np.testing.assert_allclose([m.f for m in a.modes], [m.f for m in b.modes], rtol=F_TOL)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("matrix", [OFFSET, CONCENTRIC])
 def test_reduced_full_pencil_equals_condensed(matrix):
