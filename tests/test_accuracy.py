@@ -234,3 +234,14 @@ def test_mesh_estimate_of_the_named_levels_bounds_their_measured_errors():
     default, fine = (mesh_estimate(PAPER, mesh_spec_3d(level), 1e5, "pinned")["estimate"] for level in ("default", "fine"))
     assert 5.5e-4 <= default < 2e-3 and 1.75e-4 <= fine < default
     assert mesh_estimate(PAPER, mesh_spec_for_level("default", "surface", "tet"), 1e5, "pinned") is None
+
+
+def test_3d_choice_says_where_the_scene_leaves_the_calibration():
+    """eta = 1e6 and a free outer surface lie outside the calibration (sleeve, sliding ends, eta 1e3..1e5):
+    the warnings say so; the calibrated offset scene at 1e-3 has none."""
+    from fem_rodmatrix.solve.accuracy3d import accuracy_warnings_3d, choose_3d
+
+    assert accuracy_warnings_3d(choose_3d(OFFSET, 1e5, "pinned", 1e-3), 1e-3) == ()
+    free = Geometry(outer="free", matrix=OFFSET.matrix)
+    lines = accuracy_warnings_3d(choose_3d(free, 1e6, "pinned", 3e-3), 3e-3)
+    assert len(lines) == 2 and "eta = 1e+06" in lines[0] and "outer free" in lines[1]

@@ -74,7 +74,8 @@ SECTION_EXTRA = 6e-5
 #: the additive model's residual at the finest meshes (E(41 rod elements, 12, 1.5) minus the three
 #: terms: 1.6e-5 at eta = 1e5 and 1e4), doubled
 FLOOR = 3e-5
-#: fitted ranges: x, N, q (the chooser stays inside them)
+#: fitted ranges: x (1.62-7.25 calibrated), N (12-24 calibrated; 28 and 32, which only requests below
+#: 3e-4 take, checked there: docs/resolution.md, "Tighter requests"), q (1.2-2.0)
 X_RANGE = (1.6, 7.3)
 AROUND_CHOICES = (12, 16, 20, 24, 28, 32)
 GRADING_CHOICES = tuple(round(1.2 + 0.05 * k, 2) for k in range(17))  # 1.2 .. 2.0
@@ -130,6 +131,7 @@ class Accuracy3DChoice:
     estimate_rod_theory: float
     dofs_estimate: int
     rods: int = 1
+    notes: tuple = ()  # where the scene lies outside the calibration (:func:`calibration_notes`)
     model: str = "3d"
     rod_theory: str = "euler-bernoulli"
 
@@ -322,15 +324,29 @@ def choose_3d(geometry: Geometry, eta: float, ends: str, rel: float, max_dofs: f
     rods = len(geometry.matrix.rod_centres_m)
     return Accuracy3DChoice(n_axial, c.around, c.grading, c.radial_layers, far_m,
                             geometry.rod.length_m, n1, n_check, max(axial_error(x), gap_error(x, gap_t)), c.e_around,
-                            c.e_radial, e_theory, int(dofs), rods)
+                            c.e_radial, e_theory, int(dofs), rods, calibration_notes(geometry, eta))
+
+
+def calibration_notes(geometry: Geometry, eta: float) -> tuple:
+    """What of the scene lies outside the calibration (concentric cylinder, sleeve, sliding ends, eta in
+    :data:`ETA_RANGE`): one note each, for the result's warnings."""
+    notes = []
+    if not ETA_RANGE[0] <= eta <= ETA_RANGE[1]:
+        notes.append(f"eta = {eta:g} is outside the 3D estimate's calibration ({ETA_RANGE[0]:g}..{ETA_RANGE[1]:g}, "
+                     "critical n <= 6): the choice applies the fitted terms as they are")
+    if geometry.outer != "sleeve" or geometry.matrix_ends != "sliding":
+        notes.append(f"outer {geometry.outer}, matrix ends {geometry.matrix_ends}: the 3D estimate was calibrated on "
+                     "the sleeve with sliding ends")
+    return tuple(notes)
 
 
 def accuracy_warnings_3d(choice: Accuracy3DChoice, rel: float) -> tuple:
     """A warning when the Euler--Bernoulli rod's own error takes more than half the request (the 3D
-    model has no Timoshenko rod: the mesh got only rel / 2)."""
+    model has no Timoshenko rod: the mesh got only rel / 2), and the choice's calibration notes."""
+    notes = tuple(f"--accuracy {rel:g}: {note}" for note in choice.notes)
     if choice.estimate <= rel:
-        return ()
-    return (f"--accuracy {rel:g} is out of the 3D model's reach here: its Euler-Bernoulli rod's own error against a "
+        return notes
+    return notes + (f"--accuracy {rel:g} is out of the 3D model's reach here: its Euler-Bernoulli rod's own error against a "
             f"solid rod is ~{choice.estimate_rod_theory:.1e} (shear and section tilt of the critical mode); the mesh "
             f"chosen meets half the request (mesh estimate {choice.estimate_mesh:.1e}, total {choice.estimate:.1e})",)
 
