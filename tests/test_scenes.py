@@ -158,7 +158,10 @@ def test_point_ids_of_earlier_studies_are_unchanged_by_the_new_field():
 
     study = load_study("template")
     case = study.cases[0]
-    old = {k: v for k, v in asdict(case).items() if k != "rod_theory"} | {"eta_values": None}
+    from fem_rodmatrix.later_fields import LATER_FIELDS
+
+    # the case's fields before the later ones (rod_theory, the scene table, ...) existed
+    old = {k: v for k, v in asdict(case).items() if k not in LATER_FIELDS} | {"eta_values": None}
     key = {"rod": asdict(study.rod), "matrix": {"radius_m": study.matrix.radius_m, "poisson": study.matrix.poisson},
            "case": old, "ends": "pinned", "eta": 1e5}
     expected = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
