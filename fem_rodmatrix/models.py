@@ -41,7 +41,9 @@ class ModelOptions:
     (element length along the rod, m; overrides the level), ``n_x``/``n_r``/``refine``/``cell``
     (axisym meridian overrides: axial and radial element counts, uniform refinements, cell type),
     ``formulation`` (mixed/displacement), ``method`` (condensed/full), ``foundation`` (winkler),
-    ``rod_theory`` (euler-bernoulli/timoshenko; axisym only, docs/rod_theory.md)."""
+    ``rod_theory`` (euler-bernoulli/timoshenko; axisym only, docs/rod_theory.md), ``symmetry``
+    (auto/off; 3d only: solve a scene with mirror planes through the rod axis on a quarter or half of
+    its section, docs/symmetry.md)."""
 
     level: str = "default"
     coupling: str = "surface"
@@ -54,6 +56,7 @@ class ModelOptions:
     method: str = "condensed"
     foundation: str = "exact-finite"
     rod_theory: str = "euler-bernoulli"
+    symmetry: str = "auto"
 
 
 @dataclass(frozen=True)
@@ -132,7 +135,8 @@ def check_scene(name: str, geometry: Geometry) -> None:
 
 #: options an FE model does not read, with what it would silently do instead (the defaults pass)
 _FOREIGN_OPTIONS = {
-    "axisym": {"coupling": "surface for model axisym (the harmonic model resolves the rod radius)"},
+    "axisym": {"coupling": "surface for model axisym (the harmonic model resolves the rod radius)",
+               "symmetry": "auto for model axisym (the harmonic model is already one Fourier harmonic)"},
     "3d": {name: "unset for model 3d (a meridian-mesh option of the harmonic model)"
            for name in ("n_x", "n_r", "refine", "cell")}
     | {"rod_theory": "euler-bernoulli for model 3d (the Timoshenko rod is wired in the harmonic model only)"},

@@ -348,6 +348,11 @@ CLI_CASES = [
                          "0.001"], "rod_offset_m", "an offset with rod positions"),
     ("scene-study-axisym", ["sweep", "--study", "paper_fe", "--set", "matrix.rod_offset_m=0.002", "--out", OUT],
      "case.0.model", "an off-axis study with the harmonic model"),
+    # issue 15: the mirror symmetry of the 3D model
+    ("symmetry-unknown", ["buckle", "--eta", "1e5", "--model", "3d", "--symmetry", "half"], "symmetry",
+     "an unknown symmetry choice"),
+    ("symmetry-axisym", ["buckle", "--eta", "1e5", "--symmetry", "off"], "symmetry",
+     "--symmetry for the harmonic model"),
     # issue 16: a rod shorter than the matrix (the solid-rod harmonic model)
     ("short-rod-surface", ["buckle", "--eta", "1e5", "--matrix-length-m", "0.15"], "matrix_length_m",
      "a short rod without --coupling solid"),

@@ -15,6 +15,7 @@ from ..config import (COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, 
                       matrix_youngs_modulus_pa)
 from ..errors import (ParameterError, require_choice, require_integer_at_least, require_nonnegative,
                       require_open_interval)
+from ..fem.symmetry import SYMMETRY_CHOICES  # imports no dolfinx
 from .common import (add_linear_solver_options, add_rod_matrix_options, add_scene_options, choice_option, print_json,
                      rod_matrix_from_args)
 from .short_rod import add_short_rod_options, check_short_rod_args, format_short_rod, wants_short_rod
@@ -85,6 +86,9 @@ def register(subparsers) -> None:
     choice_option(mesh, "--formulation", FORMULATIONS, "mixed (P2/P1 or Q2/Q1 displacement-pressure) or "
                   "displacement (P2/Q2 only; locks as nu -> 0.5)", default="mixed")
     choice_option(mesh, "--level", LEVELS, "refinement level", default="default")
+    choice_option(mesh, "--symmetry", SYMMETRY_CHOICES, "3d: auto solves a scene with mirror planes through the rod "
+                  "axis on a quarter or half of its section (the full model's spectrum to round-off, several times "
+                  "faster; docs/symmetry.md), off the whole section", default="auto")
     mesh.add_argument("--rod-element-size-m", type=float, metavar="M", help="element length along the rod in "
                       "m (overrides the level's axial count)")
     ax = p.add_argument_group("axisym options")
@@ -106,6 +110,10 @@ def case_from_args(args) -> tuple[BucklingCase, SolverSpec]:
     require_choice("coupling", args.coupling, BUCKLE_COUPLINGS)
     require_choice("solver", args.solver, SOLVERS)
     require_choice("rod_theory", args.rod_theory, models.ROD_THEORIES)
+    require_choice("symmetry", args.symmetry, SYMMETRY_CHOICES)
+    if args.model != "3d" and args.symmetry != "auto":
+        raise ParameterError("symmetry", args.symmetry, "auto for --model axisym (the harmonic model is already one "
+                             "Fourier harmonic; --symmetry is the 3D model's)")
     require_integer_at_least("modes", args.modes, 2)
     require_open_interval("global_threshold", args.global_threshold, 0.0, float("inf"))
     rod, matrix = rod_matrix_from_args(args)
@@ -124,7 +132,7 @@ def model_options_from_args(args, solver) -> models.ModelOptions:
     return models.ModelOptions(level=args.level, coupling=args.coupling, rod_element_size_m=args.rod_element_size_m,
                                n_x=args.n_x, n_r=args.n_r, refine=args.refine, cell=args.cell,
                                formulation=args.formulation or "mixed", method=solver.method,
-                               rod_theory=args.rod_theory)
+                               rod_theory=args.rod_theory, symmetry=args.symmetry)
 
 
 def apply_accuracy(args, case: BucklingCase) -> tuple[tuple, tuple]:
