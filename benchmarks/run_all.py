@@ -57,6 +57,8 @@ def benchmarks(full: bool) -> dict:
         "sweep_ranks": ["benchmarks/bench_sweep_ranks.py"],
         "memory": ["benchmarks/bench_memory.py", "--levels", *memory_levels],
         "factorize": ["benchmarks/bench_factorize.py"],
+        "symmetry": ["benchmarks/bench_symmetry.py", "--levels", "default", "--modes", "full", "reduced",
+                     "reduced-both"],
     }
 
 
@@ -489,10 +491,49 @@ def _optional_sections(targets) -> list[str]:
     lines = []
     for name, section in (("sweep_reuse", _sweep_section), ("mpi", _mpi_section),
                           ("sweep_ranks", _sweep_ranks_section), ("factorize", _factorize_section),
-                          ("memory", _memory_section)):
+                          ("memory", _memory_section), ("symmetry", _symmetry_section)):
         data, meta = _load(name)
         if data:
             lines += section(data, meta, targets)
+    return lines
+
+
+def _symmetry_rows(data) -> tuple[list, list, list]:
+    """Table rows of bench_symmetry.py (one per level entry and mode, best of its rounds), the
+    full-vs-reduced preparation speed-ups at the default level and the reduced fine level's peak GB."""
+    rows, speedups, fine_gb = [], [], []
+    for entry in data["levels"]:
+        best, full = entry["best"], entry["best"].get("full")
+        for mode, r in best.items():
+            ratio = full["prepare_s"] / r["prepare_s"] if full else float("nan")
+            rows.append([entry["level"], mode, r["section"], r["dofs"], f"{r['factor_entries'] / 1e6:.1f}M",
+                         _fmt(r["timings_s"]["factorisation"], ".3g"), _fmt(r["prepare_s"], ".3g"),
+                         _fmt(ratio, ".2f"), _fmt(r["maxrss_gb"], ".2f"), _fmt(r["loadavg_1min_before"], ".1f")])
+        if full and "reduced" in best and entry["level"] == "default":
+            speedups.append(entry["comparison"]["prepare_speedup"])
+        if "reduced" in best and entry["level"] == "fine":
+            fine_gb.append(best["reduced"]["maxrss_gb"])
+    return rows, speedups, fine_gb
+
+
+def _symmetry_section(data, meta, targets) -> list[str]:
+    rows, speedups, fine_gb = _symmetry_rows(data)
+    f_diff = max(e["comparison"]["f_max_rel_diff"] for e in data["levels"] if "comparison" in e)
+    if speedups:
+        targets.append(("default 3D preparation >= 4x faster than the full model (mirror symmetry)",
+                        min(speedups) >= 4, f"x{min(speedups):.1f}-{max(speedups):.1f}"))
+    if fine_gb:
+        targets.append(("fine 3D level under 3 GB (mirror symmetry)", max(fine_gb) < 3, f"{max(fine_gb):.2f} GB"))
+    targets.append(("reduced = full model's f_n to 1e-8", f_diff <= 1e-8, f"{f_diff:.1e}"))
+    lines = _section_head("3D model on a quarter of the section (mirror symmetry)", meta,
+                          "`benchmarks/bench_symmetry.py` (docs/symmetry.md): the default-level (and fine) 3D "
+                          "preparation of the concentric scene (R = 1 cm sleeve, eta = 1e5), the full model against "
+                          "the reduced one (`reduced`: one quarter family factorised, its 90-degree twin copied; "
+                          "`reduced-both`: both families factorised), a child process per run, best of the rounds; "
+                          "MUMPS, 1 rank, 1 thread. Conditions: " + data.get("notes", ""))
+    lines += _table(["level", "model", "section", "dofs", "factor entries", "factorisation s", "prepare s",
+                     "x full", "peak RSS GB", "load"], rows)
+    lines += ["", f"Largest relative difference of f_n (pinned and clamped, 6 modes) from the full model: {f_diff:.1e}.", ""]
     return lines
 
 
