@@ -38,8 +38,6 @@ CELLS = ("triangle", "quadrilateral")
 
 
 def register(subparsers) -> None:
-    from ..fem.axisym import FORMULATIONS
-
     p = subparsers.add_parser(
         "buckle",
         help="FE linear buckling: f_n, f_cr, Delta f/f_cr, K_eff(n) (axisym or 3d model)",
@@ -82,6 +80,14 @@ def register(subparsers) -> None:
                   "timoshenko (shear-deformable, Cowper shear factor of a solid circle kappa = 6 (1 + nu_r) / "
                   "(7 + 6 nu_r), 0.886 at nu_r = 0.3; tied to the matrix through the section rotation; with the "
                   "geometric stiffness of the tilting section; see docs/rod_theory.md)", default="euler-bernoulli")
+    _add_discretisation_options(p)
+    p.set_defaults(func=run)
+
+
+def _add_discretisation_options(p) -> None:
+    """The mesh, formulation and symmetry options of both FE models and the harmonic meridian's."""
+    from ..fem.axisym import FORMULATIONS
+
     mesh = p.add_argument_group("discretisation (both models)")
     choice_option(mesh, "--formulation", FORMULATIONS, "mixed (P2/P1 or Q2/Q1 displacement-pressure) or "
                   "displacement (P2/Q2 only; locks as nu -> 0.5)", default="mixed")
@@ -97,7 +103,6 @@ def register(subparsers) -> None:
     ax.add_argument("--n-x", type=int, help="axial elements (overrides the level)")
     ax.add_argument("--n-r", type=int, help="radial elements, geometric in r (overrides the level)")
     choice_option(ax, "--cell", CELLS, "meridian cell type", default="triangle")
-    p.set_defaults(func=run)
 
 
 def case_from_args(args) -> tuple[BucklingCase, SolverSpec]:
