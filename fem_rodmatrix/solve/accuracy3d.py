@@ -83,9 +83,10 @@ GRADING_CHOICES = tuple(round(1.2 + 0.05 * k, 2) for k in range(17))  # 1.2 .. 2
 ETA_RANGE = (1e3, 1e5)
 #: the 3D mesh budget (P2 dofs): commands.common.MAX_3D_DOFS (not imported: commands import solve)
 MAX_DOFS = 1_000_000
-#: peak memory ~ GB (dofs / 1e5)^p: the calibration runs (1.04 GB at 45k dofs, 2.02 at 88k, 3.28 at
-#: 144k; benchmarks/results/memory.json: 7.56 at 288k), ru_maxrss of one process
-MEMORY_MODEL = (2.35, 1e5, 1.12)
+#: peak memory ~ GB (dofs / 1e5)^p of the full model (no symmetry): the calibration runs (1.04 GB at 45k
+#: dofs, 2.02 at 88k, 3.28 at 144k), the pair at 1e-3 (4.08 at 158k), benchmarks/results/memory.json
+#: (7.56 at 288k): ru_maxrss of one process; the pair at 6e-4 (326k estimated) was past 10.4 GB when stopped
+MEMORY_MODEL = (2.45, 1e5, 1.15)
 
 
 def axial_error(x: float) -> float:
