@@ -43,7 +43,8 @@ class ModelOptions:
     ``formulation`` (mixed/displacement), ``method`` (condensed/full), ``foundation`` (winkler),
     ``rod_theory`` (euler-bernoulli/timoshenko; axisym only, docs/rod_theory.md), ``symmetry``
     (auto/off; 3d only: solve a scene with mirror planes through the rod axis on a quarter or half of
-    its section, docs/symmetry.md)."""
+    its section, docs/symmetry.md), ``mesh_spec`` (3d only: a whole MeshSpec instead of the level and
+    its overrides, as ``--accuracy`` picks it)."""
 
     level: str = "default"
     coupling: str = "surface"
@@ -57,6 +58,7 @@ class ModelOptions:
     foundation: str = "exact-finite"
     rod_theory: str = "euler-bernoulli"
     symmetry: str = "auto"
+    mesh_spec: Any = None
 
 
 @dataclass(frozen=True)
@@ -136,7 +138,8 @@ def check_scene(name: str, geometry: Geometry) -> None:
 #: options an FE model does not read, with what it would silently do instead (the defaults pass)
 _FOREIGN_OPTIONS = {
     "axisym": {"coupling": "surface for model axisym (the harmonic model resolves the rod radius)",
-               "symmetry": "auto for model axisym (the harmonic model is already one Fourier harmonic)"},
+               "symmetry": "auto for model axisym (the harmonic model is already one Fourier harmonic)",
+               "mesh_spec": "None for model axisym (a 3D MeshSpec)"},
     "3d": {name: "unset for model 3d (a meridian-mesh option of the harmonic model)"
            for name in ("n_x", "n_r", "refine", "cell")}
     | {"rod_theory": "euler-bernoulli for model 3d (the Timoshenko rod is wired in the harmonic model only)"},

@@ -310,8 +310,10 @@ CLI_CASES = [
      "matrix torsion on radial springs (no eta)"),
     # issues 14 and 16: accuracy on request, the solid-rod reference
     ("accuracy-out-of-range", ["buckle", "--eta", "1e5", "--accuracy", "0.5"], "accuracy", "a 50 % request"),
-    ("accuracy-with-3d", ["buckle", "--eta", "1e5", "--model", "3d", "--accuracy", "1e-3"], "accuracy",
-     "--accuracy for a 3D model (not built)"),
+    ("accuracy-3d-unreachable", ["buckle", "--eta", "1e5", "--rod-offset-m", "0.0025", "--accuracy", "1e-5"],
+     "accuracy", "a 3D scene's request beyond the mesh budget"),
+    ("accuracy-with-line", ["buckle", "--eta", "1e5", "--model", "3d", "--coupling", "line", "--accuracy", "1e-3"],
+     "accuracy", "--accuracy with the line coupling (no convergence to estimate)"),
     ("accuracy-with-mesh", ["buckle", "--eta", "1e5", "--accuracy", "1e-3", "--n-x", "40"], "accuracy",
      "--accuracy with an explicit mesh"),
     ("solid-with-3d", ["buckle", "--eta", "1e5", "--model", "3d", "--coupling", "solid"], "coupling",

@@ -47,7 +47,8 @@ def register(subparsers) -> None:
         "surface held laterally (sleeve). Stage times go to stderr, results to stdout.",
     )
     choice_option(p, "--model", FE_MODELS, "axisym: harmonic meridian model (fast; exact 3D physics for "
-                  "this axisymmetric geometry); 3d: gmsh cylinder, 3D elasticity", default="axisym")
+                  "this axisymmetric geometry); 3d: gmsh cylinder or block, 3D elasticity (default axisym; with "
+                  "--accuracy: axisym for the concentric cylinder, 3d for other scenes)", default=None)
     stiffness = p.add_mutually_exclusive_group(required=True)
     stiffness.add_argument("--eta", type=float, help="dimensionless matrix stiffness E_m L^4/(E_r I_r), "
                            f"0 to {ETA_MAX:.0e}".replace("e+", "e"))
@@ -61,9 +62,9 @@ def register(subparsers) -> None:
     choice_option(p, "--coupling", BUCKLE_COUPLINGS, "rod-matrix coupling: surface (resolved rod radius), line "
                   "(3d only; Abaqus *EMBEDDED style, drifts with the mesh) or solid (axisym only: the rod meshed "
                   "as an elastic solid, no beam theory, the reference of docs/rod_theory.md; slower)", default="surface")
-    p.add_argument("--accuracy", type=float, metavar="REL", help="pick the harmonic model's mesh and rod theory "
-                   "whose a-priori error estimate on f_1, f_2 is <= REL (1e-5..0.05; axisymmetric scenes; "
-                   "docs/resolution.md), instead of --level")
+    p.add_argument("--accuracy", type=float, metavar="REL", help="pick the model (harmonic for the concentric "
+                   "cylinder, 3d otherwise) and the mesh (and harmonic rod theory) whose a-priori error estimate on "
+                   "f_1, f_2 is <= REL (1e-5..0.05; docs/resolution.md), instead of --level")
     p.add_argument("--modes", type=int, default=6, help="number of distinct modes to compute (>= 2, at most "
                    "the rod's free dofs per plane: 96 for the default pinned mesh)")
     choice_option(p, "--solver", SOLVERS, "condensed (Schur complement on the rod dofs + dense eigensolve) or "
@@ -116,9 +117,6 @@ def case_from_args(args) -> tuple[BucklingCase, SolverSpec]:
     require_choice("solver", args.solver, SOLVERS)
     require_choice("rod_theory", args.rod_theory, models.ROD_THEORIES)
     require_choice("symmetry", args.symmetry, SYMMETRY_CHOICES)
-    if args.model != "3d" and args.symmetry != "auto":
-        raise ParameterError("symmetry", args.symmetry, "auto for --model axisym (the harmonic model is already one "
-                             "Fourier harmonic; --symmetry is the 3D model's)")
     require_integer_at_least("modes", args.modes, 2)
     require_open_interval("global_threshold", args.global_threshold, 0.0, float("inf"))
     rod, matrix = rod_matrix_from_args(args)
@@ -137,28 +135,33 @@ def model_options_from_args(args, solver) -> models.ModelOptions:
     return models.ModelOptions(level=args.level, coupling=args.coupling, rod_element_size_m=args.rod_element_size_m,
                                n_x=args.n_x, n_r=args.n_r, refine=args.refine, cell=args.cell,
                                formulation=args.formulation or "mixed", method=solver.method,
-                               rod_theory=args.rod_theory, symmetry=args.symmetry)
+                               rod_theory=args.rod_theory, symmetry=args.symmetry,
+                               mesh_spec=getattr(args, "accuracy_mesh_spec", None))
 
 
 def apply_accuracy(args, case: BucklingCase) -> tuple[tuple, tuple]:
-    """``--accuracy``: the harmonic mesh and rod theory it picks written into ``args`` (n_x, n_r,
-    rod_theory), the choice reported on stderr; returns (its warnings, the mesh-description items
-    ``accuracy`` and ``accuracy_choice``), both empty without --accuracy."""
+    """``--accuracy``: the model, mesh and rod theory it picks (solve/accuracy3d_choice.py) written into
+    ``args`` (model; harmonic: n_x, n_r, rod_theory; 3D: ``accuracy_mesh_spec``), the choice reported on
+    stderr; returns (its warnings, the mesh-description items ``accuracy`` and ``accuracy_choice``),
+    both empty without --accuracy."""
     if args.accuracy is None:
         return (), ()
-    from ..solve.accuracy import accuracy_warnings, check_accuracy, choose_harmonic
+    from ..solve.accuracy import check_accuracy
+    from ..solve.accuracy3d_choice import choice_summary, choice_warnings, choose_model
 
     rel = check_accuracy(args.accuracy)
     given = [name for name in ("n_x", "n_r", "rod_element_size_m") if getattr(args, name) is not None]
-    if args.model != "axisym" or args.coupling != "surface" or given or args.refine:
-        raise ParameterError("accuracy", rel, "the harmonic model's surface coupling without --n-x, --n-r, "
-                             "--rod-element-size-m, --refine (it picks the mesh; 3D scenes: not yet)")
-    choice = choose_harmonic(case.geometry, case.eta, case.ends, rel)
-    args.n_x, args.n_r, args.rod_theory = choice.n_x, choice.n_r, choice.rod_theory
-    console.info(f"accuracy {rel:g}: {choice.n_x} x {choice.n_r} meridian elements, {choice.rod_theory} rod "
-                 f"(estimate {choice.estimate:.2g}: rod elements {choice.estimate_rod_elements:.1g}, radial "
-                 f"{choice.estimate_radial:.1g}, rod theory {choice.estimate_rod_theory:.1g})")
-    return accuracy_warnings(choice, rel), (("accuracy", rel), ("accuracy_choice", choice.as_dict()))
+    if args.coupling != "surface" or given or args.refine:
+        raise ParameterError("accuracy", rel, "the surface coupling without --n-x, --n-r, --rod-element-size-m, "
+                             "--refine (it picks the mesh)")
+    choice = choose_model(case.geometry, case.eta, case.ends, rel, model=args.model)
+    args.model = choice.model
+    if choice.model == "3d":
+        args.accuracy_mesh_spec = choice.mesh_spec
+    else:
+        args.n_x, args.n_r, args.rod_theory = choice.n_x, choice.n_r, choice.rod_theory
+    console.info(choice_summary(choice, rel))
+    return choice_warnings(choice, rel), (("accuracy", rel), ("accuracy_choice", choice.as_dict()))
 
 
 def solve_solid_rod(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult:
@@ -190,7 +193,12 @@ def solve_from_args(args, case: BucklingCase, solver: SolverSpec) -> BucklingRes
 
 def run(args) -> int:
     case, solver = case_from_args(args)
+    if args.model is None:  # the harmonic model, unless --accuracy is asked for a scene it cannot solve
+        args.model = "3d" if args.accuracy is not None and not case.geometry.matrix.axisymmetric else "axisym"
     require_choice("model", args.model, FE_MODELS)
+    if args.model != "3d" and args.symmetry != "auto":
+        raise ParameterError("symmetry", args.symmetry, "auto for --model axisym (the harmonic model is already one "
+                             "Fourier harmonic; --symmetry is the 3D model's)")
     if args.model == "axisym" and args.coupling == "line":
         raise ParameterError("coupling", args.coupling, "surface or solid for --model axisym (the harmonic model "
                              "resolves the rod radius)")
@@ -255,7 +263,8 @@ def _axial_and_radial_counts(args, case) -> tuple[int, int | None]:
     from .common import mesh_counts
 
     options = models.ModelOptions(level=args.level, coupling=args.coupling, rod_element_size_m=args.rod_element_size_m,
-                                  n_x=args.n_x, n_r=args.n_r, refine=args.refine, cell=args.cell)
+                                  n_x=args.n_x, n_r=args.n_r, refine=args.refine, cell=args.cell,
+                                  mesh_spec=getattr(args, "accuracy_mesh_spec", None))
     if args.model != "axisym":  # MeridianMeshSpec checks the harmonic level itself ("mesh level")
         require_choice("level", args.level, LEVELS)
     return mesh_counts(args.model, case.geometry, options)

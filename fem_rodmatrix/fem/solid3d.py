@@ -686,6 +686,8 @@ def mesh_spec_3d(level: str = "default", coupling: str = "surface", matrix=None,
 
 def mesh_spec(geometry: Geometry, options) -> MeshSpec:
     """The 3D mesh of registry ``options`` (:class:`fem_rodmatrix.models.ModelOptions`)."""
+    if getattr(options, "mesh_spec", None) is not None:  # chosen whole (--accuracy)
+        return options.mesh_spec
     overrides = {} if options.rod_element_size_m is None else {"rod_element_size_m": options.rod_element_size_m}
     return mesh_spec_3d(options.level, options.coupling, geometry.matrix, **overrides)
 
