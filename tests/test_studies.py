@@ -37,8 +37,9 @@ def test_every_study_file_says_what_question_it_answers():
         assert head[0].startswith(f"# {path.stem}:") and any("Question" in line for line in head), path.name
 
 
-#: shrunk runs over ~20 s (measured at load ~5: scene_ring 124 s, two 3D preparations of 3 and 4 rods,
-#: each condensing onto every rod's dofs; scene_two_rods 71 s with its renders): the slow tier
+#: shrunk runs over ~20 s: the slow tier (scene_ring: two 3D preparations of 3 and 4 rods, each
+#: condensing onto every rod's dofs, 36 s at load 1.7 and 124 s at load 5; scene_two_rods with its
+#: renders 27 s and 71 s)
 SLOW_SHRUNK = ("scene_ring", "scene_two_rods")
 
 
