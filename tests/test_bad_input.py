@@ -355,6 +355,16 @@ CLI_CASES = [
      "an unknown symmetry choice"),
     ("symmetry-axisym", ["buckle", "--eta", "1e5", "--symmetry", "off"], "symmetry",
      "--symmetry for the harmonic model"),
+    # issue 16: scene studies (a case's scene table)
+    ("scene-unknown-key", ["sweep", "--study", "scene_offset", "--set", "case.1.scene={foo=1}", "--out", OUT],
+     "case.1.scene.foo", "an unknown scene key"),
+    ("scene-ring-too-many", ["sweep", "--study", "scene_offset", "--set",
+                             "case.1.scene={ring={rods=9,radius_m=0.001}}", "--out", OUT], "case.1.scene.ring.rods",
+     "a ring of more rods than the model takes"),
+    ("scene-on-harmonic-case", ["sweep", "--study", "scene_offset", "--set", "case.0.scene={rod_offset_m=0.001}",
+                                "--out", OUT], "case.0.model", "a scene on a harmonic case"),
+    ("scene-offset-outside", ["sweep", "--study", "scene_offset", "--set", "case.1.scene={rod_offset_m=0.0099}",
+                              "--out", OUT], "case.1.scene.rod_offset_m", "a case's rod reaching out of the matrix"),
     # issue 16: a rod shorter than the matrix (the solid-rod harmonic model)
     ("short-rod-surface", ["buckle", "--eta", "1e5", "--matrix-length-m", "0.15"], "matrix_length_m",
      "a short rod without --coupling solid"),

@@ -194,3 +194,14 @@ def test_ring_of_four_modes_come_as_its_symmetry_demands():
     for f, q, n in groups:
         per_rod, _ = shares(model, q)
         np.testing.assert_allclose(per_rod, 1 / 4, atol=2e-3, err_msg=f"f = {f}, n = {n}")
+
+
+def test_ring_warns_that_its_lowest_pair_is_split_by_the_mesh(ring3):
+    """Several rods' degenerate pairs are not merged, so the reported Delta f/f_cr of the ring is its
+    lowest pair's mesh splitting (measured 3.5e-4, below SPLIT_PAIR_GAP = 2e-3): the result says so."""
+    from fem_rodmatrix.fem.solid3d import SPLIT_PAIR_GAP
+
+    _, solution = ring3
+    result = solution.result
+    assert result.delta_f_over_f_cr < SPLIT_PAIR_GAP
+    assert any("degenerate pair" in w for w in result.warnings), result.warnings

@@ -95,6 +95,10 @@ LINE_COUPLING_WARNING = (
     "values (README, docs/theory.md section 3.3)")
 
 
+#: below this relative gap the two lowest modes of several rods may be one mesh-split pair (warned)
+SPLIT_PAIR_GAP = 2e-3
+
+
 def _comm_default(comm):
     if comm is None:
         from mpi4py import MPI
@@ -472,7 +476,20 @@ class Solid3DDiscretisation:
         resolution = check_modes(self.beam.nodes, modes, self.geometry, eta, ends, self.formulation,
                                  rod_theory="euler-bernoulli", model="3d")
         line = (LINE_COUPLING_WARNING,) if self.coupling == "line" else ()
-        return tuple(resolution.warnings) + line, {}
+        return tuple(resolution.warnings) + line + self._split_pair_warning(modes), {}
+
+    def _split_pair_warning(self, modes) -> tuple:
+        """Several rods: nothing is merged as a degenerate pair, so when the two lowest local modes lie
+        closer than :data:`SPLIT_PAIR_GAP` their Delta f/f_cr may be a symmetric arrangement's pair split
+        by the section mesh (6e-5..7.5e-4 measured on rings, tests/test_scenes_ring.py), not a gap."""
+        if len(self.geometry.matrix.rod_centres_m) < 2:
+            return ()
+        f = sorted(m.f for m in modes if m.kind == "local")
+        if len(f) < 2 or (f[1] - f[0]) / f[0] >= SPLIT_PAIR_GAP:
+            return ()
+        return (f"Delta f/f_cr = {(f[1] - f[0]) / f[0]:.2g} between the two lowest modes of several rods: below "
+                f"{SPLIT_PAIR_GAP:g} this may be one degenerate pair of a symmetric arrangement split by the mesh "
+                "(several rods' pairs are not merged); read the gap to the next distinct mode (docs/scenes.md)",)
 
     def mesh_description(self, resolution_info: dict, twin_split: float, basis: str = "rod-dofs") -> dict:
         """Mesh variant and sizes, cells, rod elements, degree, formulation, basis, ranks, dofs."""
