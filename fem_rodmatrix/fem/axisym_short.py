@@ -36,7 +36,7 @@ import scipy.sparse as sp
 from ..config import RodPlacement
 from ..errors import ParameterError, require_integer_at_least
 from ..solve.case import Geometry
-from .axisym_solid import _AXIS, _OUTER, ROD_CELLS, V_, W_, SolidRodHarmonic, SolidRodMesh
+from .axisym_solid import _AXIS, _OUTER, ROD_CELLS, V_, W_, SolidRodHarmonic, SolidRodMesh, backward_error
 from .axisym_short_static import STATIC_MATRIX_ENDS, STATIC_OUTER, StaticPrestress, StaticProblem, rod_stress_xx
 
 MODEL = "axisym"
@@ -231,10 +231,7 @@ class ShortRodHarmonic(SolidRodHarmonic):
         values = 1.0 / mu
         order = np.argsort(values)
         values, vectors = values[order], vectors[:, order]
-        ku, gu = k @ vectors, g @ vectors
-        backward = np.linalg.norm(ku - gu * values, axis=0) / (np.linalg.norm(ku, axis=0) +
-                                                               values * np.linalg.norm(gu, axis=0))
-        return values, t @ vectors, float(backward.max())
+        return values, t @ vectors, backward_error(k, g, values, vectors)
 
     def solve_strains(self, eta: float, ends: str = "pinned", n_modes: int = 4) -> np.ndarray:
         """The lowest ``n_modes`` critical applied strains (each a degenerate lateral pair)."""

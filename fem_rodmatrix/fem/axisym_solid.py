@@ -194,10 +194,7 @@ class SolidRodHarmonic:
         values, vectors = eigsh(k, k=n_modes, M=g, sigma=0.0, which="LM")
         order = np.argsort(values)
         values, vectors = values[order], vectors[:, order]
-        ku, gu = k @ vectors, g @ vectors
-        backward = np.linalg.norm(ku - gu * values, axis=0) / (np.linalg.norm(ku, axis=0) +
-                                                               values * np.linalg.norm(gu, axis=0))
-        return values, t @ vectors, float(backward.max())
+        return values, t @ vectors, backward_error(k, g, values, vectors)
 
     def result(self, eta: float, ends: str, n_modes: int = 4):
         """A :class:`~fem_rodmatrix.result.BucklingResult` (model axisym, coupling solid): modes labelled
@@ -235,3 +232,13 @@ class SolidRodHarmonic:
         w = beam.interpolation_matrix(xv[:, 0]) @ q
         u_y = 0.5 * (vectors[dv] - vectors[dw])
         return np.abs(np.sum(u_y * w, axis=0)) / np.maximum(np.sum(w * w, axis=0), np.finfo(float).tiny)
+
+
+def backward_error(k, g, values: np.ndarray, vectors: np.ndarray) -> float:
+    """The largest normwise backward error of the pencil's eigenpairs,
+    ``|K u - lambda G u| / (|K u| + lambda |G u|)``."""
+    ku, gu = k @ vectors, g @ vectors
+    scale = np.linalg.norm(ku, axis=0) + values * np.linalg.norm(gu, axis=0)
+    backward = np.linalg.norm(ku - gu * values, axis=0) / scale
+    return float(backward.max())
+

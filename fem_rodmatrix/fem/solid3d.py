@@ -263,17 +263,22 @@ class Solid3DDiscretisation:
         nb = self.beam.ndofs
         return q[2 * nb * k:2 * nb * (k + 1)]
 
-    def _locate(self, fem_compat) -> None:
-        from mpi4py import MPI
-
+    def _locate_boundary_dofs(self, fem_compat) -> int:
+        """``dofs_on``: (group, component) -> (this rank's dofs on the end faces and the outer surface,
+        their coordinates / L); returns the facet dimension."""
         fdim = self.mesh_data.mesh.topology.dim - 1
         facet_tags = self.mesh_data.facet_tags
-        #: (group, component) -> (this rank's dofs, their coordinates / L)
         self.dofs_on = {}
         for g in (Group.END_X0, Group.END_XL, Group.OUTER):
             facets = np.asarray(facet_tags.find(int(g)), dtype=np.int32)
             for c in (X_, Y_, Z_):
                 self.dofs_on[g, c] = fem_compat.component_dofs(self.space, self.mixed, c, fdim, facets)
+        return fdim
+
+    def _locate(self, fem_compat) -> None:
+        from mpi4py import MPI
+
+        fdim = self._locate_boundary_dofs(fem_compat)
         tied, rows, fixed = self._tie_rows(fem_compat, fdim)
         tied = np.concatenate(tied)
         t_local = sp.vstack(rows).tocsr() if rows else sp.csr_matrix((0, 2 * self.beam.ndofs))

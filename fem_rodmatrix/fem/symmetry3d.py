@@ -104,13 +104,7 @@ class SymmetryReduction:
     def _locate(self, fem_compat) -> None:
         from mpi4py import MPI
 
-        fdim = self.mesh_data.mesh.topology.dim - 1
-        facet_tags = self.mesh_data.facet_tags
-        self.dofs_on = {}
-        for g in (Group.END_X0, Group.END_XL, Group.OUTER):
-            facets = np.asarray(facet_tags.find(int(g)), dtype=np.int32)
-            for c in (X_, Y_, Z_):
-                self.dofs_on[g, c] = fem_compat.component_dofs(self.space, self.mixed, c, fdim, facets)
+        fdim = self._locate_boundary_dofs(fem_compat)
         self._all_component_dofs = {c: fem_compat.component_dofs(self.space, self.mixed, c) for c in (X_, Y_, Z_)}
         self._pressure_dofs = fem_compat.pressure_dofs(self.space) if self.mixed else None
         tied, rows, _ = self._tie_rows(fem_compat, fdim)
