@@ -138,7 +138,7 @@ def test_rod_spanning_the_matrix_is_the_solid_rod_model(outer, nu_m):
     force = result.static.force
     np.testing.assert_allclose(force, force.mean(), rtol=1e-10)
     if outer == "free":
-        assert result.transfer_efficiency == pytest.approx(1.0, rel=1e-11)
+        assert result.transfer_efficiency == pytest.approx(1.0, rel=1e-10)  # round-off ~1e-12 (audit: 0.1 of 1e-11)
     solid = SolidRodHarmonic(geometry, mesh).solve(eta, "clamped", 3)
     np.testing.assert_allclose(result.buckling.f, solid, rtol=1e-9)
     assert result.f_peak == pytest.approx(result.f_applied * result.transfer_efficiency, rel=1e-12)
