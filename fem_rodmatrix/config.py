@@ -268,6 +268,16 @@ class RodPlacement:
 MAX_RODS = 8
 
 
+def ring_positions(rods: int, radius_m: float, angle_deg: float = 0.0) -> list:
+    """Centres [[y, z], ...] of ``rods`` rods equally spaced on the circle of ``radius_m`` about the
+    matrix axis, the first at ``angle_deg`` from +y: (r cos t_k, r sin t_k), t_k = angle + 2 pi k / rods
+    (neighbours 2 r sin(pi / rods) apart)."""
+    t = np.radians(angle_deg) + 2 * np.pi * np.arange(rods) / rods
+    centres = radius_m * np.column_stack([np.cos(t), np.sin(t)])
+    centres[np.abs(centres) < 1e-12 * radius_m] = 0.0  # cos(pi / 2) = 6e-17: on the axes exactly
+    return centres.tolist()
+
+
 def _rod_positions(value) -> tuple:
     """``value`` as ((y, z), ...) of 1..MAX_RODS finite pairs (ParameterError otherwise)."""
     allowed = f"a list of 1..{MAX_RODS} rod centres [y, z] in m, e.g. [[-0.02, 0], [0.02, 0]]"

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from .analytic.winkler import MODES_MAX
-from .config import COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec
+from .config import COUPLINGS, ETA_MAX, MATRIX_ENDS, OUTER_SURFACE, ROD_ENDS, MatrixSpec, RodSpec, ring_positions
 from .errors import ParameterError, require_choice, require_integer_at_least, require_nonnegative, require_positive
 from .models import AXISYMMETRIC_MODELS, ROD_THEORIES, model_names
 from .later_fields import LATER_FIELDS
@@ -109,19 +109,9 @@ class CaseSpec:
 
 
 #: the MatrixSpec fields a case's ``scene`` may set (where the rods lie and the section's shape), and
-#: ``ring`` (rods on a circle about the axis, :func:`ring_positions`; stored as its rod_positions_m)
+#: ``ring`` (rods on a circle about the axis, :func:`fem_rodmatrix.config.ring_positions`; stored as its rod_positions_m)
 SCENE_KEYS = ("rod_offset_m", "shape", "block_half_width_m", "block_half_width_z_m", "rod_positions_m", "ring")
 RING_KEYS = ("rods", "radius_m", "angle_deg")
-
-
-def ring_positions(rods: int, radius_m: float, angle_deg: float = 0.0) -> list:
-    """Centres [[y, z], ...] of ``rods`` rods equally spaced on the circle of ``radius_m`` about the
-    matrix axis, the first at ``angle_deg`` from +y: (r cos t_k, r sin t_k), t_k = angle + 2 pi k / rods
-    (neighbours 2 r sin(pi / rods) apart)."""
-    t = np.radians(angle_deg) + 2 * np.pi * np.arange(rods) / rods
-    centres = radius_m * np.column_stack([np.cos(t), np.sin(t)])
-    centres[np.abs(centres) < 1e-12 * radius_m] = 0.0  # cos(pi / 2) = 6e-17: on the axes exactly
-    return centres.tolist()
 
 
 def _ring(name: str, ring) -> list:

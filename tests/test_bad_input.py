@@ -355,6 +355,12 @@ CLI_CASES = [
      "an unknown symmetry choice"),
     ("symmetry-axisym", ["buckle", "--eta", "1e5", "--symmetry", "off"], "symmetry",
      "--symmetry for the harmonic model"),
+    ("ring-syntax", ["buckle", "--eta", "1e5", "--model", "3d", "--rod-ring-m", "3"], "rod_ring_m",
+     "a ring without a radius"),
+    ("ring-too-many", ["buckle", "--eta", "1e5", "--model", "3d", "--rod-ring-m", "9,0.002"], "rod_ring_m",
+     "a ring of more rods than the model takes"),
+    ("ring-and-positions", ["buckle", "--eta", "1e5", "--model", "3d", "--rod-ring-m", "3,0.002",
+                            "--rod-positions-m=0,0"], "rod_ring_m", "a ring and explicit positions"),
     # issue 16: scene studies (a case's scene table)
     ("scene-unknown-key", ["sweep", "--study", "scene_offset", "--set", "case.1.scene={foo=1}", "--out", OUT],
      "case.1.scene.foo", "an unknown scene key"),

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 
 from ..config import MatrixSpec, RodSpec
+from ..errors import ParameterError
 
 _ROD_DEFAULTS = RodSpec()
 _MATRIX_DEFAULTS = MatrixSpec()
@@ -98,6 +100,10 @@ def rod_matrix_from_args(args) -> tuple[RodSpec, MatrixSpec]:
     scene = {name: getattr(args, name) for name in _SCENE_FIELDS if hasattr(args, name)}
     if scene.get("rod_positions_m") is not None:
         scene["rod_positions_m"] = [_position_pair(text) for text in scene["rod_positions_m"].split(";")]
+    if getattr(args, "rod_ring_m", None) is not None:
+        if scene.get("rod_positions_m") is not None:
+            raise ParameterError("rod_ring_m", args.rod_ring_m, "not with --rod-positions-m (a ring is its rod positions)")
+        scene["rod_positions_m"] = _ring_positions(args.rod_ring_m)
     matrix = MatrixSpec(args.matrix_radius_m, args.matrix_poisson, **scene)
     matrix.check_contains(rod)
     return rod, matrix
@@ -121,6 +127,22 @@ def _position_pair(text: str) -> tuple[float, float]:
                              "--rod-positions-m='-0.02,0;0.02,0'") from None
 
 
+def _ring_positions(text: str) -> list:
+    """``"N,RADIUS[,ANGLE_DEG]"`` (``--rod-ring-m``) as the centres of N rods on that circle about
+    the matrix axis (:func:`fem_rodmatrix.config.ring_positions`)."""
+    from ..config import MAX_RODS, ring_positions
+
+    allowed = f"N,RADIUS[,ANGLE_DEG]: 2..{MAX_RODS} rods on a circle of RADIUS m > 0 about the axis, e.g. 3,0.002"
+    try:
+        parts = [float(p) for p in text.split(",")]
+    except ValueError:
+        raise ParameterError("rod_ring_m", text, allowed) from None
+    if not 2 <= len(parts) <= 3 or parts[0] != int(parts[0]) or not 2 <= parts[0] <= MAX_RODS or not parts[1] > 0 \
+            or not all(math.isfinite(p) for p in parts):
+        raise ParameterError("rod_ring_m", text, allowed)
+    return ring_positions(int(parts[0]), parts[1], parts[2] if len(parts) == 3 else 0.0)
+
+
 def add_scene_options(parser) -> None:
     """--rod-offset-m, --matrix-shape, --block-half-width-m, --block-half-width-z-m: the scene options
     of the 3D model (docs/scenes.md)."""
@@ -142,6 +164,9 @@ def add_scene_options(parser) -> None:
                        "its own ends) centred at these (y, z) in m, e.g. --rod-positions-m='-0.02,0;0.02,0' (the = keeps a "
                        "leading minus from reading as an option); the modes say which rods move and whether in phase "
                        "(mesh: an O-grid around each rod in a triangulated section)")
+    group.add_argument("--rod-ring-m", metavar="N,RADIUS[,ANGLE_DEG]", help="N rods equally spaced on a circle of "
+                       "RADIUS m about the matrix axis, the first at ANGLE_DEG from +y (the same as their "
+                       "--rod-positions-m); e.g. --rod-ring-m 3,0.002")
 
 
 #: largest 3D mesh accepted, in P2 displacement dofs. Measured peak memory (docs/benchmarks.md): the
