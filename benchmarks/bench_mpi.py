@@ -33,7 +33,7 @@ from _common import ETA, REPO, machine, write_json
 TOL = 1e-6
 
 
-def worker(level: str, coupling: str, out: str) -> int:
+def worker(level: str, coupling: str, out: str, symmetry: str = "auto") -> int:
     from mpi4py import MPI
 
     from fem_rodmatrix.fem.solid3d import Solid3DModel, mesh_spec_3d
@@ -43,7 +43,7 @@ def worker(level: str, coupling: str, out: str) -> int:
     comm.barrier()
     t0 = time.perf_counter()
     case = BucklingCase(eta=ETA, outer="sleeve", matrix_ends="sliding")
-    model = Solid3DModel(case, mesh_spec_3d(level, coupling, case.matrix), comm=comm)
+    model = Solid3DModel(case, mesh_spec_3d(level, coupling, case.matrix), comm=comm, symmetry=symmetry)
     prepare = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
     rows = {}
     for ends in ("pinned", "clamped"):
@@ -54,13 +54,13 @@ def worker(level: str, coupling: str, out: str) -> int:
                       "solve_s": comm.allreduce(time.perf_counter() - t1, op=MPI.MAX)}
     total = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
     if comm.rank == 0:
-        Path(out).write_text(json.dumps({"ranks": comm.size, "level": level, "coupling": coupling,
+        Path(out).write_text(json.dumps({"ranks": comm.size, "level": level, "coupling": coupling, "symmetry": symmetry,
                                          "dofs": model.dofs, "stages_s": dict(model.timings),
                                          "prepare_s": prepare, "total_s": total, "results": rows}))
     return 0
 
 
-def launch(ranks: int, level: str, coupling: str) -> dict:
+def launch(ranks: int, level: str, coupling: str, symmetry: str = "auto") -> dict:
     mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
     if mpirun is None:
         raise SystemExit("mpirun not found (make setup installs mpi-default-bin)")
@@ -69,7 +69,7 @@ def launch(ranks: int, level: str, coupling: str) -> dict:
         cmd = [mpirun, "-n", str(ranks)]
         if os.geteuid() == 0:
             cmd.insert(1, "--allow-run-as-root")
-        cmd += [sys.executable, str(Path(__file__).resolve()), "--worker", "--level", level,
+        cmd += [sys.executable, str(Path(__file__).resolve()), "--worker", "--level", level, "--symmetry", symmetry,
                 "--coupling", coupling, "--out", str(out)]
         env = dict(os.environ, OMP_NUM_THREADS="1")
         t0 = time.perf_counter()
@@ -88,15 +88,17 @@ def main(argv=None) -> int:
     p.add_argument("--out", help=argparse.SUPPRESS)
     p.add_argument("--level", default="coarse")
     p.add_argument("--coupling", default="surface")
+    p.add_argument("--symmetry", default="auto", choices=("auto", "off"),
+                   help="the 3D model's mirror reduction (off: the whole section, as measured before issue 15's symmetry)")
     p.add_argument("--ranks", nargs="+", type=int, default=[1, 2])
     p.add_argument("--json", metavar="FILE")
     args = p.parse_args(argv)
     if args.worker:
-        return worker(args.level, args.coupling, args.out)
+        return worker(args.level, args.coupling, args.out, args.symmetry)
     before = machine()
     runs = []
     for n in args.ranks:
-        r = launch(n, args.level, args.coupling)
+        r = launch(n, args.level, args.coupling, args.symmetry)
         runs.append(r)
         st = r["stages_s"]
         print(f"{n} rank(s): dofs {r['dofs']} | mesh {st.get('mesh', 0):.2f} asm {st.get('assembly', 0):.2f} "

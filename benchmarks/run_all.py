@@ -389,10 +389,14 @@ def _sweep_section(sw, sw_meta, targets) -> list[str]:
 
 def _mpi_section(mp, mp_meta, targets) -> list[str]:
     """3D model on 1 and N ranks: stage times and the largest relative f_n difference."""
+    first = mp["runs"][0]
+    section = {"auto": "the mirror-reduced section where the scene allows it", "off": "the whole section"}
     lines = _section_head(
         "MPI: 3D model, 1 vs 2 ranks", mp_meta,
-        "Surface coupling, coarse mesh, R = 1 cm, sleeve, sliding ends, eta = 1e5, pinned and clamped "
-        "(`mpirun -n N`, one process set per run; times are max over ranks).")
+        f"Surface coupling, {first.get('level', 'coarse')} mesh, "
+        f"{section.get(first.get('symmetry', 'off'))} (runs stored before the mirror symmetry: the whole section), "
+        "R = 1 cm, sleeve, sliding ends, eta = 1e5, pinned and clamped (`mpirun -n N`, one process set per run; "
+        "times are max over ranks).")
     rows = []
     for r in mp["runs"]:
         st = r["stages_s"]
