@@ -168,13 +168,11 @@ def solve_solid_rod(args, case: BucklingCase, solver: SolverSpec) -> BucklingRes
     """``--coupling solid``: the harmonic solid-rod reference (fem.axisym_solid) on the level's axial
     count (or --n-x / --n-r), with radial layers in the rod ~ a quarter of the axial element size."""
     from ..fem.axisym_solid import SolidRodHarmonic, SolidRodMesh
-    from ..mesh.meridian import MeridianMeshSpec
+    from .short_rod import solid_rod_counts
 
     if args.vtk:
         raise ParameterError("vtk", args.vtk, "not with --coupling solid (the solid-rod reference writes no fields)")
-    n_x, n_r = MeridianMeshSpec(level=args.level, n_x=args.n_x, n_r=args.n_r, refine=args.refine,
-                                rod_element_size_m=args.rod_element_size_m).counts(case.rod.length_m)
-    n_rod = max(2, round(4 * n_x * case.rod.radius_m / case.rod.length_m))
+    n_x, n_rod, n_r = solid_rod_counts(args, case.rod)
     model = SolidRodHarmonic(case.geometry, SolidRodMesh(n_x=n_x, n_rod=n_rod, n_r=n_r))
     return model.result(case.eta, case.ends, solver.n_modes)
 

@@ -43,12 +43,22 @@ def check_short_rod_args(args) -> None:
                                  f"the short-rod model {why})")
 
 
+def solid_rod_counts(args, rod) -> tuple[int, int, int]:
+    """(axial elements on the rod, radial layers in the rod, radial layers in the matrix) of the
+    solid-rod meshes (``--coupling solid``, the short rod): the level's axial count (or --n-x / --n-r /
+    --refine / --rod-element-size-m), the rod's layers ~ a quarter of the axial element size (>= 2)."""
+    from ..mesh.meridian import MeridianMeshSpec
+
+    n_x, n_r = MeridianMeshSpec(level=args.level, n_x=args.n_x, n_r=args.n_r, refine=args.refine,
+                                rod_element_size_m=args.rod_element_size_m).counts(rod.length_m)
+    return n_x, max(2, round(4 * n_x * rod.radius_m / rod.length_m)), n_r
+
+
 def solve_short_rod_from_args(args, case, solver):
     """The ShortRodResult of the options (mesh: the level's axial count on the rod, radial layers in
     the rod ~ a quarter of the axial element size, as ``--coupling solid``)."""
     from ..config import RodPlacement
     from ..fem.axisym_short import ShortRodMesh, solve_short_rod
-    from ..mesh.meridian import MeridianMeshSpec
 
     placement = RodPlacement(matrix_length_m=args.matrix_length_m, rod_start_m=args.rod_start_m)
     end_size = DEFAULT_END_SIZE_OVER_A if args.rod_end_size_over_a is None else args.rod_end_size_over_a
@@ -56,9 +66,7 @@ def solve_short_rod_from_args(args, case, solver):
     length_m, start_m = placement.resolve(case.rod)  # refuse a rod that does not fit before meshing
     if start_m == 0.0 and abs(start_m + case.rod.length_m - length_m) <= 1e-12 * length_m:
         end_size = 0.0  # a spanning rod: the solid-rod model's uniform mesh
-    n_x, n_r = MeridianMeshSpec(level=args.level, n_x=args.n_x, n_r=args.n_r, refine=args.refine,
-                                rod_element_size_m=args.rod_element_size_m).counts(case.rod.length_m)
-    n_rod = max(2, round(4 * n_x * case.rod.radius_m / case.rod.length_m))
+    n_x, n_rod, n_r = solid_rod_counts(args, case.rod)
     mesh = ShortRodMesh.graded(case.geometry.a_over_l, n_x=n_x, n_rod=n_rod, n_r=n_r, end_size_over_a=end_size)
     return solve_short_rod(case.geometry, placement, case.eta, case.ends, mesh, solver.n_modes)
 
