@@ -112,7 +112,7 @@ def test_axial_resolution_follows_the_highest_mode():
     assert sizes.axial_layers == 97
 
 
-def test_structured_radial_layers_are_geometric_and_honour_far_size():
+def teststructured_radial_layers_are_geometric_and_honour_far_size():
     rod, matrix = RodSpec(), MatrixSpec()
     sizes = resolve_sizes(rod, matrix, MeshSpec())
     a, R = sizes.hole_radius, sizes.outer_radius

@@ -14,9 +14,10 @@ any basis of its plane, so their rod amplitudes are not unique; what is: each ro
 (the K_G-orthogonal projector's diagonal blocks), 1/N by symmetry, and the share of the bundle's
 common translation, trace(M^-1 T) / 2N (1 when all rods move alike, 0 for no mean translation).
 
-Mesh: the section triangulated around the rods (BAMG, recombined; not symmetric beyond the rods'
-O-grids), 10 rod elements, eta = 1e4 (critical n = 3), R = 1 cm sleeve, pinned. The pairs are
-degenerate to that mesh asymmetry: measured splits are in the docstrings, tolerances ~10x them.
+Mesh: the sector about one rod in transfinite patches, turned N times (C_N-symmetric to round-off,
+fem_rodmatrix.mesh.geometry.add_surface_ring_model), 10 rod elements, eta = 1e4 (critical n = 3),
+R = 1 cm sleeve, pinned. The pairs are degenerate to round-off (measured splits <= 3.3e-14), so the
+checks of symmetry hold to ~1e-9, far above round-off and far below any physical split.
 """
 
 from __future__ import annotations
@@ -33,11 +34,14 @@ ROD = RodSpec()
 RADIUS_M = 0.01
 ETA = 1e4
 SPACING_M = 10 * ROD.radius_m  # neighbours 10 a apart, as the two-rod scene
-#: relative split allowed inside a degenerate pair: the section mesh is not C_N-symmetric (measured
-#: splits up to 7.5e-4 for the ring of 3, 3.5e-4 for the ring of 4); 2x the largest. Distinct
-#: neighbours must lie > 2 PAIR_TOL apart (measured >= 3.4e-3 among the lowest 40 modes of N = 3: the
-#: tolerance sits between the largest split and the smallest gap, 2x from each)
-PAIR_TOL = 1.5e-3
+#: relative split allowed inside a degenerate pair: the mesh is C_N-symmetric, so pairs split by
+#: round-off and the eigensolver's residual (measured <= 3.3e-14 for N = 3 and 4); 1e-9 leaves 3e4 of
+#: margin. Distinct neighbours must lie > 2 PAIR_TOL apart (measured >= 3.3e-3 among the lowest 40
+#: modes of N = 3)
+PAIR_TOL = 1e-9
+#: a symmetric quantity's allowed deviation (rod shares, singlet amplitudes and correlations): the
+#: eigenvectors' round-off (measured <= 1e-6: the reported amplitudes are rounded to 6 digits)
+SYM_TOL = 1e-5
 #: modes solved for: enough for all 2 N modes of the critical n = 3 (the radial/tangential singlets
 #: of N rods lie far up: the last of n = 3 above f = 41 for N = 3)
 N_MODES = {3: 40, 4: 56}
@@ -136,7 +140,7 @@ def test_ring_of_three_modes_come_as_its_symmetry_demands(ring3):
     """Per n: two degenerate pairs (E) and two singlets (A1, A2), nothing else (the module docstring).
     Checked on the critical n = 3, whose 6 modes are all among the lowest 40: clusters of sizes
     {2, 2, 1, 1}, pairs split < PAIR_TOL, distinct clusters > 2 PAIR_TOL apart. Measured (f): pairs
-    14.9523/14.9575 (the bundle bending together) and 30.3584/30.3658, singlets 23.8267 and 44.7118."""
+    14.9515 (the bundle bending together) and 30.3422, singlets 23.8191 and 44.6879."""
     model, solution = ring3
     groups, labels = family(model, solution, N_MODES[3])
     n_cr = solution.result.critical_n
@@ -147,24 +151,24 @@ def test_ring_of_three_modes_come_as_its_symmetry_demands(ring3):
 
 
 def test_ring_of_three_rods_share_every_mode_equally(ring3):
-    """Each rod holds 1/3 of every singlet and of every pair's plane (symmetry; the mesh asymmetry
-    moves it by ~1e-4: 2e-3 allowed); the lowest pair is the bundle bending together (translation
-    share ~1), the singlets have no common translation (share 0 by symmetry: 1e-3 allowed)."""
+    """Each rod holds 1/3 of every singlet and of every pair's plane (symmetry: SYM_TOL); the lowest
+    pair is the bundle bending together (translation share 0.994 measured), the singlets have no
+    common translation (share 0 by symmetry: SYM_TOL)."""
     model, solution = ring3
     groups, _ = family(model, solution, N_MODES[3])
     for f, q, n in groups:
         per_rod, translation = shares(model, q)
-        np.testing.assert_allclose(per_rod, 1 / 3, atol=2e-3, err_msg=f"f = {f}, n = {n}")
+        np.testing.assert_allclose(per_rod, 1 / 3, atol=SYM_TOL, err_msg=f"f = {f}, n = {n}")
         if len(f) == 1:
-            assert translation < 1e-3, (f, translation)
+            assert translation < SYM_TOL, (f, translation)
     lowest = shares(model, groups[0][1])[1]
     assert len(groups[0][0]) == 2 and lowest > 0.9, (groups[0][0], lowest)
 
 
 def test_ring_of_three_singlets_turn_with_the_rods(ring3):
-    """A singlet's rods move alike turned by their angle: amplitudes equal (0.99 allowed) and the
-    correlation of rod k with the most deflected rod j is cos(theta_k - theta_j) (-1/2 for N = 3;
-    2e-2 allowed); read from the result's per-mode fields (mesh.mode_rod_amplitudes/_correlations)."""
+    """A singlet's rods move alike turned by their angle: amplitudes equal (SYM_TOL) and the
+    correlation of rod k with the reference rod j (the most deflected) is cos(theta_k - theta_j) (-1/2 for N = 3;
+    SYM_TOL); read from the result's per-mode fields (mesh.mode_rod_amplitudes/_correlations)."""
     model, solution = ring3
     mesh = dict(solution.result.mesh)
     groups, _ = family(model, solution, N_MODES[3])
@@ -174,17 +178,17 @@ def test_ring_of_three_singlets_turn_with_the_rods(ring3):
     for f, _, _ in singlets:
         k = min(index, key=lambda v: abs(v - f[0]))
         amplitudes, correlations = mesh["mode_rod_amplitudes"][index[k]], mesh["mode_rod_correlations"][index[k]]
-        assert min(amplitudes) > 0.99, amplitudes
-        top = int(np.argmax(amplitudes))
+        assert min(amplitudes) > 1 - SYM_TOL, amplitudes
+        top = int(np.argmax(correlations))  # the reference rod (correlation 1 with itself)
         expected = [math.cos(2 * math.pi * (j - top) / 3) for j in range(3)]
-        np.testing.assert_allclose(correlations, expected, atol=2e-2)
+        np.testing.assert_allclose(correlations, expected, atol=SYM_TOL)
 
 
 @pytest.mark.slow
 def test_ring_of_four_modes_come_as_its_symmetry_demands():
     """N = 4: per n two pairs (E) and four singlets (A1, A2, B1, B2); every rod 1/4 of each. Measured
-    for n = 3: pairs 14.0124/14.0141 (bundle) and 33.9159/33.9278, singlets 20.931, 24.398, 31.571,
-    48.630."""
+    for n = 3: pairs 14.0113 (bundle) and 33.9129, singlets 20.927, 24.395, 31.547 and a fourth
+    higher."""
     model, solution = ring_solution(4, N_MODES[4])
     groups, _ = family(model, solution, N_MODES[4])
     print("\nring of 4:\n" + describe(model, solution, groups))
@@ -193,15 +197,71 @@ def test_ring_of_four_modes_come_as_its_symmetry_demands():
     assert sorted(len(g[0]) for g in mine) == [1, 1, 1, 1, 2, 2], [(g[0], g[2]) for g in groups]
     for f, q, n in groups:
         per_rod, _ = shares(model, q)
-        np.testing.assert_allclose(per_rod, 1 / 4, atol=2e-3, err_msg=f"f = {f}, n = {n}")
+        np.testing.assert_allclose(per_rod, 1 / 4, atol=SYM_TOL, err_msg=f"f = {f}, n = {n}")
 
 
-def test_ring_warns_that_its_lowest_pair_is_split_by_the_mesh(ring3):
+def test_ring_warns_that_its_lowest_pair_is_one_degenerate_pair(ring3):
     """Several rods' degenerate pairs are not merged, so the reported Delta f/f_cr of the ring is its
-    lowest pair's mesh splitting (measured 3.5e-4, below SPLIT_PAIR_GAP = 2e-3): the result says so."""
+    lowest pair's split (round-off on the turned mesh, below SPLIT_PAIR_GAP = 2e-3): the result says
+    it is a pair of the ring's 3-fold symmetry and names the gap to the next distinct mode (measured
+    0.239: the pair at n = 2 above the bundle's pair at n = 3)."""
     from fem_rodmatrix.fem.solid3d import SPLIT_PAIR_GAP
 
     _, solution = ring3
     result = solution.result
     assert result.delta_f_over_f_cr < SPLIT_PAIR_GAP
-    assert any("degenerate pair" in w for w in result.warnings), result.warnings
+    f = sorted(m.f for m in result.modes if m.kind == "local")
+    gap = next(x for x in f if x / f[0] - 1 >= SPLIT_PAIR_GAP) / f[0] - 1
+    warning = [w for w in result.warnings if "degenerate pair" in w]
+    assert warning and "3-fold symmetry" in warning[0] and f"{gap:.3g} above" in warning[0], result.warnings
+
+
+@pytest.mark.parametrize("count", [3, 5])
+def test_ring_mesh_is_turned_onto_itself(count):
+    """The ring's mesh (add_surface_ring_model) maps onto itself under the turn by 2 pi / N: every
+    node's turned image is a node to 1e-12 L (round-off of the turn: ~1e-14 measured), every cell
+    positively oriented (scaled Jacobian > 0.2; 0.37 measured for N = 5), N sectors of equal cells."""
+    import gmsh
+    from scipy.spatial import cKDTree
+
+    from fem_rodmatrix.mesh import geometry
+    from fem_rodmatrix.mesh.quality import hex_scaled_jacobian
+    from fem_rodmatrix.mesh.spec import resolve_sizes, ring_order
+
+    matrix = MatrixSpec(radius_m=RADIUS_M, rod_positions_m=ring_positions(count))
+    spec = small_spec(matrix)
+    sizes = resolve_sizes(ROD, matrix, spec, warn=False)
+    assert ring_order(sizes, spec) == count
+    gmsh.initialize()
+    try:
+        geometry._quiet_options()
+        gmsh.model.add("ring")
+        geometry.add_model(sizes, spec)
+        _, conn, points = geometry.volume_cells()
+    finally:
+        gmsh.finalize()
+    used = points[np.unique(conn)]
+    turned = used @ geometry._turn_matrix(2 * math.pi / count).T
+    assert cKDTree(used).query(turned)[0].max() < 1e-12
+    assert hex_scaled_jacobian(points[conn]).min() > 0.2
+    assert len(conn) % count == 0
+
+
+def test_ring_order_needs_a_ring_about_the_axis():
+    """Three rods on a circle 120 degrees apart are a ring (3); moved by 1e-6 of the radius, or with
+    one rod closer to the axis, or meshed in split prisms, they are not (0): the whole section is
+    meshed as before."""
+    from dataclasses import replace
+
+    from fem_rodmatrix.mesh.spec import resolve_sizes, ring_order
+
+    def order(positions, **changes):
+        matrix = MatrixSpec(radius_m=RADIUS_M, rod_positions_m=positions)
+        spec = replace(small_spec(matrix), **changes)
+        return ring_order(resolve_sizes(ROD, matrix, spec, warn=False), spec)
+
+    ring = ring_positions(3)
+    assert order(ring) == 3
+    assert order([ring[0], ring[1], [ring[2][0] * (1 + 1e-6), ring[2][1]]]) == 0
+    assert order([ring[0], ring[1], [0.5 * ring[2][0], 0.5 * ring[2][1]]]) == 0
+    assert order(ring, structured_cell="tetrahedron") == 0

@@ -485,16 +485,25 @@ class Solid3DDiscretisation:
 
     def _split_pair_warning(self, modes) -> tuple:
         """Several rods: nothing is merged as a degenerate pair, so when the two lowest local modes lie
-        closer than :data:`SPLIT_PAIR_GAP` their Delta f/f_cr may be a symmetric arrangement's pair split
-        by the section mesh (6e-5..7.5e-4 measured on rings, tests/test_scenes_ring.py), not a gap."""
+        closer than :data:`SPLIT_PAIR_GAP` their Delta f/f_cr is likely a symmetric arrangement's pair:
+        degenerate to round-off for a ring meshed by turns (:func:`fem_rodmatrix.mesh.spec.ring_order`),
+        else split by the section mesh's asymmetry; the warning names the gap to the next distinct mode."""
+        from ..mesh.spec import ring_order
+
         if len(self.geometry.matrix.rod_centres_m) < 2:
             return ()
         f = sorted(m.f for m in modes if m.kind == "local")
         if len(f) < 2 or (f[1] - f[0]) / f[0] >= SPLIT_PAIR_GAP:
             return ()
+        ring = ring_order(self.mesh_data.sizes, self.mesh_spec)
+        why = (f"one degenerate pair of the ring's {ring}-fold symmetry (its mesh has that symmetry)" if ring
+               else "one degenerate pair of a symmetric arrangement split by the mesh")
+        distinct = [x for x in f if (x - f[0]) / f[0] >= SPLIT_PAIR_GAP]
+        after = (f"; the next distinct mode is {(distinct[0] - f[0]) / f[0]:.3g} above" if distinct
+                 else "; no distinct mode among those solved")
         return (f"Delta f/f_cr = {(f[1] - f[0]) / f[0]:.2g} between the two lowest modes of several rods: below "
-                f"{SPLIT_PAIR_GAP:g} this may be one degenerate pair of a symmetric arrangement split by the mesh "
-                "(several rods' pairs are not merged); read the gap to the next distinct mode (docs/scenes.md)",)
+                f"{SPLIT_PAIR_GAP:g} this is likely {why} (several rods' pairs are not merged){after} "
+                "(docs/scenes.md)",)
 
     def mesh_description(self, resolution_info: dict, twin_split: float, basis: str = "rod-dofs") -> dict:
         """Mesh variant and sizes, cells, rod elements, degree, formulation, basis, ranks, dofs."""

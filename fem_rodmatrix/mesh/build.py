@@ -18,7 +18,7 @@ from ..config import MatrixSpec, RodSpec
 from ..atomic import atomic_path
 from .cache import MESH_FORMAT_VERSION, cache_key, default_cache_dir, entry_paths, load_entry, write_json_atomic
 from .groups import Group
-from .spec import MeshSpec, ResolvedSizes, resolve_sizes
+from .spec import MeshSpec, ResolvedSizes, resolve_sizes, ring_order
 
 
 @dataclass(frozen=True)
@@ -108,7 +108,8 @@ class MeshData:
 def cache_parameters(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, sizes: ResolvedSizes,
                      section: str = "full") -> dict:
     """Everything the mesh depends on (dimensionless: a mesh for a scaled geometry is the same); the
-    ``section`` only when it is not the full mesh (the keys of the full meshes stay as they were)."""
+    ``section`` only when it is not the full mesh (the keys of the full meshes stay as they were), the
+    ring's order when it is meshed by turns (:func:`.spec.ring_order`)."""
     import gmsh
 
     params = {"variant": spec.variant, "sizes": sizes.cache_fields(), "geometry_order": spec.geometry_order,
@@ -117,6 +118,8 @@ def cache_parameters(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, sizes: Re
         params["elements_around_hole"] = spec.elements_around_hole
     if section != "full":
         params["section"] = section
+    if section == "full" and ring_order(sizes, spec):
+        params["ring"] = ring_order(sizes, spec)  # turned copies of one sector (not the older whole section)
     return params
 
 

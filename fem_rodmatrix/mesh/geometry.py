@@ -23,7 +23,9 @@ surface, several rods (``rod_centres``)
     The same O-grid annulus a <= r <= r_0 around every rod; the rest of the section triangulated
     (BAMG) with graded size and recombined into quadrilaterals (or left as triangles for
     ``structured_cell = "tetrahedron"``), all extruded in ``axial_layers`` uniform layers
-    (:func:`add_surface_section_model`).
+    (:func:`add_surface_section_model`). A ring of three or more rods about the cylinder's axis
+    (:func:`.spec.ring_order`) is instead meshed on the sector about one rod in transfinite patches
+    and turned N times (:func:`add_surface_ring_model`): a C_N-symmetric mesh.
 surface, tet
     OpenCASCADE cylinder r <= R (or box) minus the cylinder of radius a, meshed with graded
     tetrahedra of size ``min(h_hole + (grading - 1) d, h_far)``, d the distance from the hole; the
@@ -41,7 +43,7 @@ import gmsh
 import numpy as np
 
 from .groups import Group
-from .spec import MeshSpec, ResolvedSizes, mirror_sector_elements
+from .spec import MeshSpec, ResolvedSizes, mirror_sector_elements, ring_order, structured_radial_layers
 
 _BBOX_TOL = 1e-6  # gmsh/OCC bounding boxes are padded by ~1e-7
 #: gmsh's 2D algorithm for the section of several rods with hexahedra: BAMG, whose triangles the
@@ -364,22 +366,34 @@ def _mirror_current_mesh(part: str) -> None:
     (``half``), nodes on a mirror plane shared (their coordinates there are exactly 0), the same
     physical groups. Every image coordinate is the exact negation of the part's."""
     signs = [(1, 1), (-1, 1), (1, -1), (-1, -1)] if part == "quarter" else [(1, 1), (1, -1)]
+    points, groups = _current_groups()
+    images = np.vstack([points * np.array([1.0, sy, sz]) + 0.0 for sy, sz in signs])  # + 0.0: no -0.0
+    unique, inverse = np.unique(images, axis=0, return_inverse=True)
+    _write_images("mirrored", unique, inverse.reshape(len(signs), -1), groups, [sy * sz < 0 for sy, sz in signs])
+
+
+def _current_groups() -> tuple[np.ndarray, dict]:
+    """(coordinates of the nodes the volume cells use, {(dim, group): (element type, connectivity by
+    index into those nodes)}) of the current meshed model's groups (not the arcs' centre points)."""
     _, _, points = volume_cells()
     groups = {(3, Group.MATRIX): _group_elements(3, Group.MATRIX)}
     groups |= {(2, g): _group_elements(2, g) for g in (Group.END_X0, Group.END_XL, Group.OUTER, Group.ROD_SURFACE)}
-    used = np.unique(groups[3, Group.MATRIX][1])  # not the arcs' centre points
+    used = np.unique(groups[3, Group.MATRIX][1])
     renumber = np.full(points.shape[0], -1, dtype=np.int64)
     renumber[used] = np.arange(used.size)
-    groups = {key: (etype, renumber[conn]) for key, (etype, conn) in groups.items()}
-    images = np.vstack([points[used] * np.array([1.0, sy, sz]) + 0.0 for sy, sz in signs])  # + 0.0: no -0.0
-    unique, inverse = np.unique(images, axis=0, return_inverse=True)
-    inverse = inverse.reshape(len(signs), -1)
-    gmsh.model.add("mirrored")
+    return points[used], {key: (etype, renumber[conn]) for key, (etype, conn) in groups.items()}
+
+
+def _write_images(name: str, unique: np.ndarray, inverse: np.ndarray, groups: dict, flipped: list) -> None:
+    """A new discrete gmsh model ``name`` with nodes ``unique`` and, per group of
+    :func:`_current_groups`, the cells of every image k (node j of the part is node ``inverse[k, j]``;
+    ``flipped[k]``: image k is a reflection, its volume cells' nodes reordered to stay positive)."""
+    gmsh.model.add(name)
     volume = gmsh.model.addDiscreteEntity(3)
     gmsh.model.mesh.addNodes(3, volume, np.arange(1, len(unique) + 1), unique.ravel())
     for (dim, group), (etype, conn) in groups.items():
         flip = _reflected_order(etype) if dim == 3 else np.arange(conn.shape[1])
-        cells = [inverse[k][conn if sy * sz > 0 else conn[:, flip]] for k, (sy, sz) in enumerate(signs)]
+        cells = [inverse[k][conn[:, flip] if flipped[k] else conn] for k in range(len(flipped))]
         entity = volume if dim == 3 else gmsh.model.addDiscreteEntity(2)
         gmsh.model.mesh.addElementsByType(entity, etype, [], (np.vstack(cells) + 1).ravel())
         gmsh.model.addPhysicalGroup(dim, [entity], group)
@@ -402,13 +416,14 @@ def _outer_loop(geo, sizes: ResolvedSizes, edges_per_curve: int = 0) -> int:
     return geo.addCurveLoop(curves)
 
 
-def _annulus(geo, sizes: ResolvedSizes, spec: MeshSpec, y: float, z: float) -> tuple[list, int]:
+def _annulus(geo, sizes: ResolvedSizes, spec: MeshSpec, y: float, z: float, turn: float = 0.0) -> tuple[list, list, list]:
     """The O-grid a <= r <= r_0 about (y, z): four transfinite sectors (as the structured variant's:
-    quadrilaterals, recombined, or triangles "Alternate"); returns (sectors, the curve loop of its
-    outer circle)."""
+    quadrilaterals, recombined, or triangles "Alternate") between rays at ``turn + k pi / 2``;
+    returns (sectors, the four arcs of its outer circle (arc k from ray k to ray k + 1), the rays'
+    outer points)."""
     a, r0 = sizes.hole_radius, sizes.near_field_radius
     centre = geo.addPoint(0, y, z)
-    angles = [k * math.pi / 2 for k in range(4)]
+    angles = [turn + k * math.pi / 2 for k in range(4)]
     p_hole = [geo.addPoint(0, y + a * math.cos(t), z + a * math.sin(t)) for t in angles]
     p_out = [geo.addPoint(0, y + r0 * math.cos(t), z + r0 * math.sin(t)) for t in angles]
     arcs_hole = [geo.addCircleArc(p_hole[k], centre, p_hole[(k + 1) % 4]) for k in range(4)]
@@ -420,12 +435,18 @@ def _annulus(geo, sizes: ResolvedSizes, spec: MeshSpec, y: float, z: float) -> t
         geo.mesh.setTransfiniteCurve(arc, spec.elements_around_hole // 4 + 1)
     for line in radials:
         geo.mesh.setTransfiniteCurve(line, sizes.radial_layers + 1, "Progression", sizes.grading)
+    _transfinite_patches(geo, spec, sectors)
+    return sectors, arcs_out, p_out
+
+
+def _transfinite_patches(geo, spec: MeshSpec, surfaces) -> None:
+    """Mesh ``surfaces`` as transfinite patches: quadrilaterals (recombined) for hexahedra, else
+    triangles ("Alternate" diagonals)."""
     hexes = spec.structured_cell == "hexahedron"
-    for surface in sectors:
+    for surface in surfaces:
         geo.mesh.setTransfiniteSurface(surface, "Left" if hexes else "Alternate")
         if hexes:
             geo.mesh.setRecombine(2, surface)
-    return sectors, geo.addCurveLoop(arcs_out)
 
 
 def add_surface_section_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
@@ -438,11 +459,11 @@ def add_surface_section_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     geo = gmsh.model.geo
     hexes = spec.structured_cell == "hexahedron"
     annuli = [_annulus(geo, sizes, spec, y, z) for y, z in sizes.rod_centres]
-    sectors = [s for sectors, _ in annuli for s in sectors]
+    sectors = [s for sectors, _, _ in annuli for s in sectors]
     # hexahedra: every boundary loop of the region in an even number of edges, so that the Blossom
     # recombination can make it quadrilaterals only
     outer_edges = spec.elements_around_hole // 4 if hexes else 0
-    region = geo.addPlaneSurface([_outer_loop(geo, sizes, outer_edges)] + [loop for _, loop in annuli])
+    region = geo.addPlaneSurface([_outer_loop(geo, sizes, outer_edges)] + [geo.addCurveLoop(arcs) for _, arcs, _ in annuli])
     if hexes:
         geo.mesh.setRecombine(2, region)
     extruded = geo.extrude([(2, s) for s in sectors + [region]], 1, 0, 0, numElements=[sizes.axial_layers],
@@ -470,6 +491,126 @@ def add_surface_section_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
                            "cannot read): use structured_cell tetrahedron for this arrangement of rods")
 
 
+def add_surface_ring_model(sizes: ResolvedSizes, spec: MeshSpec, count: int) -> None:
+    """A ring of ``count`` rods (:func:`ring_order`): the sector |theta - theta_0| <= pi / N about the
+    first rod at angle theta_0, meshed in transfinite patches (:func:`_ring_sector`), extruded along
+    x, then replaced by its N turned copies (:func:`_turn_current_mesh`). The mesh is C_N-symmetric
+    to round-off, so the modes that symmetry makes degenerate are degenerate to round-off, not to a
+    mesh asymmetry."""
+    geo = gmsh.model.geo
+    annulus, patches, outer = _ring_sector(geo, sizes, spec, count)
+    surfaces = annulus + patches
+    extruded = geo.extrude([(2, s) for s in surfaces], 1, 0, 0, numElements=[sizes.axial_layers],
+                           recombine=spec.structured_cell == "hexahedron")
+    geo.synchronize()
+    # per surface: top, volume, then the lateral surfaces of its loop (an annulus sector's fourth is
+    # the hole; ``outer``: (surface, loop position) of the curves on r = R)
+    k_all = range(len(surfaces))
+    _add_groups([extruded[6 * k + 1][1] for k in k_all],
+                {Group.END_X0: surfaces, Group.END_XL: [extruded[6 * k][1] for k in k_all],
+                 Group.OUTER: [extruded[6 * (len(annulus) + k) + 2 + j][1] for k, j in outer],
+                 Group.ROD_SURFACE: [extruded[6 * k + 5][1] for k in range(len(annulus))]})
+    _generate(3, spec)
+    _turn_current_mesh(count)
+
+
+def _ring_sector(geo, sizes: ResolvedSizes, spec: MeshSpec, count: int) -> tuple[list, list, list]:
+    """(annulus sectors, patches, (patch, loop position) of each curve on r = R) of the ring's sector
+    about its first rod (at distance rho from the axis, angle theta_0).
+
+    Inner zone r <= rho_b = min(rho + s / 2, R) (s: the spacing of neighbours): the rod's O-grid
+    annulus (:func:`_annulus`) with rays towards the zone's corners (rho_b at theta_0 and at
+    theta_0 +- pi / N, the axis), each continued by a connector line to its corner; patch k between
+    connectors k and k + 1, the annulus and one boundary piece (arc, side, side, arc) with the annulus
+    arc's ``elements_around_hole / 4`` edges. Outer zone rho_b <= r <= R (when rho_b < R): two
+    patches between radial lines at theta_0 and theta_0 +- pi / N. Radial lines (connectors, outer
+    lines): layers in geometric progression from the tangential size there (ratio <= grading,
+    thickness <= the far-field size); the inner sides are uniform, so a side and its turned image
+    have the same nodes."""
+    (y0, z0), R, half = sizes.rod_centres[0], sizes.outer_radius, math.pi / count
+    theta0, rho = math.atan2(z0, y0), math.hypot(y0, z0)
+    rho_b = min(rho + rho * math.sin(half), R)
+    has_outer = rho_b < R * (1 - 1e-9)
+    per_arc = spec.elements_around_hole // 4
+    sectors, arcs, ray_points = _annulus(geo, sizes, spec, y0, z0, turn=theta0)
+    centre = geo.addPoint(0, 0, 0)
+    polar = lambda r, t: (r * math.cos(t), r * math.sin(t))  # noqa: E731
+    corners_yz = [polar(rho_b, theta0), polar(rho_b, theta0 + half), (0.0, 0.0), polar(rho_b, theta0 - half)]
+    corners = [geo.addPoint(0, *corners_yz[0]), geo.addPoint(0, *corners_yz[1]), centre,
+               geo.addPoint(0, *corners_yz[3])]
+    connectors = [geo.addLine(p, c) for p, c in zip(ray_points, corners)]
+    pieces = [geo.addCircleArc(corners[0], centre, corners[1]), geo.addLine(corners[1], corners[2]),
+              geo.addLine(corners[2], corners[3]), geo.addCircleArc(corners[3], centre, corners[0])]
+    r0 = sizes.near_field_radius
+    ends = [polar(r0, theta0 + k * math.pi / 2) for k in range(4)]
+    longest = max(math.dist((y0 + e[0], z0 + e[1]), c) for e, c in zip(ends, corners_yz))
+    _progression(geo, connectors, longest, sizes.size_at_rod, sizes)
+    for piece in pieces:
+        geo.mesh.setTransfiniteCurve(piece, per_arc + 1)
+    patches = [geo.addPlaneSurface([geo.addCurveLoop([connectors[k], pieces[k], -connectors[(k + 1) % 4], -arcs[k]])])
+               for k in range(4)]
+    outer = [(0, 1), (3, 1)]
+    if has_outer:
+        patches += _ring_outer_zone(geo, sizes, (corners[3], corners[0], corners[1]), (pieces[3], pieces[0]),
+                                    rho_b, theta0, half, per_arc)
+        outer = [(4, 1), (5, 1)]
+    _transfinite_patches(geo, spec, patches)
+    return sectors, patches, outer
+
+
+def _ring_outer_zone(geo, sizes: ResolvedSizes, inner_points: tuple, inner_arcs: tuple, rho_b: float,
+                     theta0: float, half: float, per_arc: int) -> list:
+    """The two patches rho_b <= r <= R of the ring's sector (:func:`_ring_sector`): radial lines from
+    ``inner_points`` (at theta_0 - pi / N, theta_0, theta_0 + pi / N) to r = R, arcs there with
+    ``per_arc`` edges each; patch j: [radial j, outer arc j, -radial j + 1, -inner arc j]."""
+    R = sizes.outer_radius
+    centre = geo.addPoint(0, 0, 0)
+    rims = [geo.addPoint(0, R * math.cos(t), R * math.sin(t)) for t in (theta0 - half, theta0, theta0 + half)]
+    radials = [geo.addLine(p, q) for p, q in zip(inner_points, rims)]
+    arcs = [geo.addCircleArc(rims[0], centre, rims[1]), geo.addCircleArc(rims[1], centre, rims[2])]
+    _progression(geo, radials, R - rho_b, rho_b * half / per_arc, sizes)
+    for arc in arcs:
+        geo.mesh.setTransfiniteCurve(arc, per_arc + 1)
+    return [geo.addPlaneSurface([geo.addCurveLoop([radials[j], arcs[j], -radials[j + 1], -inner_arcs[j]])])
+            for j in range(2)]
+
+
+def _progression(geo, lines, length: float, first: float, sizes: ResolvedSizes) -> None:
+    """Make ``lines`` transfinite with the layers of a geometric progression over ``length`` from
+    ``first`` (ratio <= sizes.grading, thickness <= sizes.far_size), from each line's start."""
+    n, q = structured_radial_layers(0.0, length, first, sizes.grading, sizes.far_size)
+    for line in lines:
+        geo.mesh.setTransfiniteCurve(line, n + 1, "Progression", q)
+
+
+def _turn_matrix(angle: float) -> np.ndarray:
+    """The turn by ``angle`` about the x axis, acting on (x, y, z) column vectors."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _turn_current_mesh(count: int) -> None:
+    """Replace the current (meshed) sector model by a discrete model of its ``count`` turned copies
+    (turns by 2 pi k / N about the axis), the nodes the copies share (the sector's sides, the axis)
+    merged where they coincide to 1e-9 of the section's size, the same physical groups."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    points, groups = _current_groups()
+    images = np.vstack([points @ _turn_matrix(2 * math.pi * k / count).T for k in range(count)])
+    pairs = cKDTree(images).query_pairs(1e-9 * np.abs(images).max(), output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(images),) * 2)
+    _, label = connected_components(graph, directed=False)
+    first = np.full(label.max() + 1, len(images))
+    np.minimum.at(first, label, np.arange(len(images)))
+    kept = np.sort(first)
+    position = np.empty(label.max() + 1, dtype=np.int64)
+    position[label[kept]] = np.arange(len(kept))
+    inverse = position[label].reshape(count, -1)
+    _write_images("ring", images[kept], inverse, groups, [False] * count)
+
+
 def _generate(dim: int, spec: MeshSpec) -> None:
     gmsh.model.mesh.generate(dim)
     if spec.geometry_order > 1:
@@ -485,6 +626,8 @@ def add_model(sizes: ResolvedSizes, spec: MeshSpec, section: str = "full") -> No
         add_surface_mirror_model(sizes, spec, section)
     elif spec.coupling == "line":
         add_line_model(sizes, spec)
+    elif sizes.rod_centres and ring_order(sizes, spec):
+        add_surface_ring_model(sizes, spec, ring_order(sizes, spec))
     elif sizes.rod_centres:
         add_surface_section_model(sizes, spec)
     elif spec.surface_mesh == "structured":

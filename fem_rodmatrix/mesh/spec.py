@@ -208,7 +208,25 @@ class ResolvedSizes:
         return out
 
 
-def _structured_radial_layers(a: float, R: float, t0: float, q: float, far: float) -> tuple[int, float]:
+def ring_order(sizes: ResolvedSizes, spec: MeshSpec) -> int:
+    """N if the section is meshed by turns (:func:`.geometry.add_surface_ring_model`): the rods (three
+    or more; surface coupling, hexahedra) are a ring about the axis of the cylinder, i.e. the turn by
+    2 pi / N maps the set of rod centres onto itself (to 1e-9 of their radius), so the section has the
+    rotation symmetry C_N; else 0 (a block, split prisms: the whole section is meshed at once)."""
+    if spec.coupling != "surface" or spec.structured_cell != "hexahedron":
+        return 0
+    centres = np.asarray(sizes.rod_centres or (), dtype=float).reshape(-1, 2)
+    n = len(centres)
+    radius = np.hypot(centres[:, 0], centres[:, 1]) if n else np.empty(0)
+    if n < 3 or sizes.block_half_widths or radius.min() <= 0 or np.ptp(radius) > 1e-9 * radius.max():
+        return 0
+    c, s = math.cos(2 * math.pi / n), math.sin(2 * math.pi / n)
+    turned = centres @ np.array([[c, s], [-s, c]])
+    gaps = np.linalg.norm(turned[:, None] - centres[None], axis=2).min(axis=1)
+    return n if gaps.max() <= 1e-9 * radius.max() else 0
+
+
+def structured_radial_layers(a: float, R: float, t0: float, q: float, far: float) -> tuple[int, float]:
     """(layers, ratio) of a geometric progression from r = a (first thickness <= ~t0, ratio <= q) to R.
 
     The ratio is lowered until the outermost layer, span (q - 1) q^(n-1) / (q^n - 1), is not thicker
@@ -263,7 +281,7 @@ def resolve_sizes(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, warn: bool =
         # layers and ratio of the concentric annulus whatever the offset e: the meshes of every e are one
         # smooth family (each radial line's layers scale with its length, R - e - a .. R + e - a), so
         # f(e) is smooth and even in e; first_layer is the concentric one
-        n_r, q = _structured_radial_layers(a, R, tangential, g, far)
+        n_r, q = structured_radial_layers(a, R, tangential, g, far)
         t0 = (R - a) / n_r if q == 1.0 else (R - a) * (q - 1.0) / (q**n_r - 1.0)
         return ResolvedSizes(a, R, axial, n_axial, axial, far, q, n_r, t0, e, block)
     # graded tet mesh: isotropic size at the hole, bounded by the circumference resolution
@@ -305,7 +323,7 @@ def _section_sizes(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, block) -> R
     n_axial = max(1, math.ceil(L / h_axial_m - 1e-9))
     far = spec.far_field_size_m / L
     tangential = 2.0 * math.pi * a / spec.elements_around_hole
-    n_r, q = _structured_radial_layers(a, r0, tangential, spec.grading, far)
+    n_r, q = structured_radial_layers(a, r0, tangential, spec.grading, far)
     t0 = (r0 - a) / n_r if q == 1.0 else (r0 - a) * (q - 1.0) / (q**n_r - 1.0)
     h0 = 2.0 * math.pi * r0 / spec.elements_around_hole
     return ResolvedSizes(a, R, 1.0 / n_axial, n_axial, h0, max(far, h0), q, n_r, t0, 0.0, block,
