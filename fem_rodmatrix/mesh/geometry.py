@@ -206,10 +206,7 @@ def add_surface_structured_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
         geo.mesh.setTransfiniteCurve(arc, per_arc + 1)
     for line in radials:  # first layer at the hole, growing by sizes.grading outwards
         geo.mesh.setTransfiniteCurve(line, sizes.radial_layers + 1, "Progression", sizes.grading)
-    for surface in sectors:
-        geo.mesh.setTransfiniteSurface(surface, "Alternate" if not hexes else "Left")
-        if hexes:
-            geo.mesh.setRecombine(2, surface)
+    _transfinite_patches(geo, spec, sectors)
     extruded = geo.extrude([(2, s) for s in sectors], 1, 0, 0, numElements=[sizes.axial_layers],
                            recombine=hexes)
     geo.synchronize()
@@ -318,9 +315,7 @@ def add_surface_mirror_model(sizes: ResolvedSizes, spec: MeshSpec, section: str)
         return
     geo = gmsh.model.geo
     sectors, _, _ = _mirror_section(geo, sizes, spec, section)
-    for surface in sectors:
-        geo.mesh.setTransfiniteSurface(surface, "Left")
-        geo.mesh.setRecombine(2, surface)
+    _transfinite_patches(geo, spec, sectors)
     extruded = geo.extrude([(2, s) for s in sectors], 1, 0, 0, numElements=[sizes.axial_layers], recombine=True)
     geo.synchronize()
     # per sector: top, volume, then the lateral surfaces of its loop: radial_k, outer, radial_k+1, hole
@@ -534,15 +529,14 @@ def _ring_sector(geo, sizes: ResolvedSizes, spec: MeshSpec, count: int) -> tuple
     per_arc = spec.elements_around_hole // 4
     sectors, arcs, ray_points = _annulus(geo, sizes, spec, y0, z0, turn=theta0)
     centre = geo.addPoint(0, 0, 0)
-    polar = lambda r, t: (r * math.cos(t), r * math.sin(t))  # noqa: E731
-    corners_yz = [polar(rho_b, theta0), polar(rho_b, theta0 + half), (0.0, 0.0), polar(rho_b, theta0 - half)]
+    corners_yz = [_polar(rho_b, theta0), _polar(rho_b, theta0 + half), (0.0, 0.0), _polar(rho_b, theta0 - half)]
     corners = [geo.addPoint(0, *corners_yz[0]), geo.addPoint(0, *corners_yz[1]), centre,
                geo.addPoint(0, *corners_yz[3])]
     connectors = [geo.addLine(p, c) for p, c in zip(ray_points, corners)]
     pieces = [geo.addCircleArc(corners[0], centre, corners[1]), geo.addLine(corners[1], corners[2]),
               geo.addLine(corners[2], corners[3]), geo.addCircleArc(corners[3], centre, corners[0])]
     r0 = sizes.near_field_radius
-    ends = [polar(r0, theta0 + k * math.pi / 2) for k in range(4)]
+    ends = [_polar(r0, theta0 + k * math.pi / 2) for k in range(4)]
     longest = max(math.dist((y0 + e[0], z0 + e[1]), c) for e, c in zip(ends, corners_yz))
     _progression(geo, connectors, longest, sizes.size_at_rod, sizes)
     for piece in pieces:
@@ -556,6 +550,10 @@ def _ring_sector(geo, sizes: ResolvedSizes, spec: MeshSpec, count: int) -> tuple
         outer = [(4, 1), (5, 1)]
     _transfinite_patches(geo, spec, patches)
     return sectors, patches, outer
+
+
+def _polar(r: float, t: float) -> tuple[float, float]:
+    return r * math.cos(t), r * math.sin(t)
 
 
 def _ring_outer_zone(geo, sizes: ResolvedSizes, inner_points: tuple, inner_arcs: tuple, rho_b: float,
