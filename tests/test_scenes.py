@@ -392,10 +392,10 @@ def test_rods_far_apart_recover_the_single_rod():
 @pytest.mark.slow
 def test_square_array_modes_come_in_degenerate_pairs():
     """Four rods at the corners (+-5 a, +-5 a) of a square: a quarter turn maps the scene onto
-    itself, so its lateral modes pair up (the vector representation of the square's symmetry group),
-    degenerate to the mesh's asymmetry (the section beyond the rods' O-grids has no exact symmetry):
-    measured splits 1.9e-5, 4.6e-5, 7.3e-6 for the n = 3, 2, 4 pairs, against 17 % between pairs;
-    5e-4 allowed (~10x the largest)."""
+    itself, so its lateral modes pair up (the vector representation of the square's symmetry group).
+    The square array is a ring of 4, meshed by turns (C_4-symmetric): measured splits 6.2e-15, 0,
+    4.7e-15 for the n = 3, 2, 4 pairs, against 17 % between pairs; 5e-4 allowed (the bound the
+    whole-section mesh needed, splits up to 4.6e-5: it also holds for arrangements meshed that way)."""
     s = 5 * ROD.radius_m
     result = rods_result([[s, s], [-s, s], [-s, -s], [s, -s]], RADIUS_M, n_modes=6)
     f = [m.f for m in result.modes]
