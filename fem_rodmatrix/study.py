@@ -66,11 +66,21 @@ class CaseSpec:
     #: [matrix], e.g. ``scene = { rod_offset_m = 0.0025 }``, so a 3D scene and its concentric
     #: reference (a harmonic case) share one study, sweep and report
     scene: dict | None = None
+    #: ``buckle --accuracy REL`` for the case (docs/resolution.md, "In studies"): the mesh (and the
+    #: harmonic rod theory) the a-priori estimate picks for the case's worst point
+    #: (:func:`fem_rodmatrix.backends.case_accuracy_choice`), instead of ``mesh``
+    accuracy: float | None = None
+    #: a rod shorter than the matrix (``buckle --coupling solid --matrix-length-m ...``; coupling
+    #: solid; docs/short_rods.md "In studies"): :class:`fem_rodmatrix.config.RodPlacement`'s fields
+    #: and the rod end elements over the rod radius (None: the CLI's default)
+    matrix_length_m: float | None = None
+    rod_start_m: float | None = None
+    rod_end_size_over_a: float | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "scene", _scene("case.scene", self.scene))
         require_choice("case.model", self.model, MODELS)
-        require_choice("case.coupling", self.coupling, COUPLINGS)
+        require_choice("case.coupling", self.coupling, CASE_COUPLINGS)
         require_choice("case.outer", self.outer, OUTER_SURFACE)
         require_choice("case.matrix_ends", self.matrix_ends, MATRIX_ENDS)
         require_choice("case.mesh", self.mesh, MESH_LEVELS)
@@ -86,9 +96,11 @@ class CaseSpec:
         for name in ("rod_element_size_m", "matrix_radius_m"):
             if getattr(self, name) is not None:
                 require_positive(f"case.{name}", getattr(self, name))
-        if self.model == "axisym" and self.coupling != "surface":
-            raise ParameterError("case.coupling", self.coupling, "surface for model axisym (the harmonic "
+        if self.model == "axisym" and self.coupling == "line":
+            raise ParameterError("case.coupling", self.coupling, "surface or solid for model axisym (the harmonic "
                                  "model resolves the rod radius)")
+        self._check_solid_rod()
+        self._check_accuracy()
         if self.model == "winkler" and self.foundation == "exact-finite" and self.outer == "fixed":
             raise ParameterError("case.outer", self.outer, "free or sleeve for the exact-finite foundation")
         if self.eta_values is not None:
@@ -97,15 +109,89 @@ class CaseSpec:
             raise ParameterError("case.label", self.label, "a string (or leave it out for the default label)")
         object.__setattr__(self, "label", safe_name("case.label", self.label or self.default_label()))
 
+    def _check_solid_rod(self) -> None:
+        """``coupling = "solid"`` (the harmonic solid-rod reference, buckle --coupling solid) and the
+        short-rod keys (only with it), as ``buckle`` refuses them (commands/short_rod.py)."""
+        short = self.short_rod_keys()
+        if short and self.coupling != "solid":
+            name = next(iter(short))
+            raise ParameterError(f"case.{name}", short[name], "only with model axisym, coupling solid (the short "
+                                 "rod is the solid-rod harmonic model)")
+        if self.coupling != "solid":
+            return
+        if self.model != "axisym":
+            raise ParameterError("case.coupling", self.coupling, f"surface or line for model {self.model} (the "
+                                 "solid-rod reference is built in the harmonic model only: model axisym)")
+        if self.rod_theory != "euler-bernoulli":
+            raise ParameterError("case.rod_theory", self.rod_theory, "left out with coupling solid (the rod is an "
+                                 "elastic solid: no beam theory)")
+        if self.accuracy is not None:
+            raise ParameterError("case.accuracy", self.accuracy, "left out with coupling solid (the solid-rod "
+                                 "models have no a-priori estimate)")
+        if short:
+            self._check_short_rod()
+
+    def _check_short_rod(self) -> None:
+        from .config import RodPlacement
+        from .fem.axisym_short_static import STATIC_MATRIX_ENDS, STATIC_OUTER
+
+        try:
+            RodPlacement(self.matrix_length_m, self.rod_start_m)
+        except ParameterError as exc:
+            raise ParameterError(f"case.{exc.parameter}", exc.value, exc.allowed) from None
+        if self.rod_end_size_over_a is not None:
+            require_nonnegative("case.rod_end_size_over_a", self.rod_end_size_over_a)
+        require_choice("case.matrix_ends", self.matrix_ends, STATIC_MATRIX_ENDS)
+        require_choice("case.outer", self.outer, STATIC_OUTER)
+
+    def _check_accuracy(self) -> None:
+        """``accuracy``: in buckle's range, and none of the settings it picks itself."""
+        if self.accuracy is None:
+            return
+        from .solve.accuracy import ACCURACY_RANGE, check_accuracy
+
+        try:
+            object.__setattr__(self, "accuracy", check_accuracy(self.accuracy))
+        except ParameterError:
+            lo, hi = ACCURACY_RANGE
+            raise ParameterError("case.accuracy", self.accuracy, f"a relative error in [{lo:g}, {hi:g}] (as buckle "
+                                 "--accuracy)") from None
+        picked = {"mesh": (self.mesh, "default"), "rod_element_size_m": (self.rod_element_size_m, None),
+                  "rod_theory": (self.rod_theory, "euler-bernoulli"), "coupling": (self.coupling, "surface")}
+        for name, (value, unset) in picked.items():
+            if value != unset:
+                raise ParameterError(f"case.{name}", value, f"left out with accuracy = {self.accuracy:g} (it picks the "
+                                     "mesh and rod theory; the surface coupling only)")
+        if self.model == "winkler":
+            raise ParameterError("case.accuracy", self.accuracy, "left out for model winkler (an analytic model: "
+                                 "no mesh to pick)")
+
+    def short_rod_keys(self) -> dict:
+        """The short-rod keys this case sets (name -> value)."""
+        return {name: getattr(self, name) for name in SHORT_ROD_KEYS if getattr(self, name) is not None}
+
     def default_label(self) -> str:
         if self.model == "winkler":
             return f"winkler-{self.foundation}"
-        coupling = f"-{self.coupling}" if self.model == "3d" else ""
+        coupling = f"-{self.coupling}" if self.model == "3d" or self.coupling == "solid" else ""
         size = f"-h{self.rod_element_size_m:g}" if self.rod_element_size_m else ""
+        mesh = f"acc{self.accuracy:g}" if self.accuracy is not None else self.mesh
         radius = f"-R{self.matrix_radius_m:g}" if self.matrix_radius_m else ""
         theory = "-timoshenko" if self.rod_theory == "timoshenko" else ""
-        return f"{self.model}{coupling}-{self.outer}-{self.matrix_ends}-{self.mesh}{size}{radius}{theory}" \
+        short = "".join(f"-{tag}{getattr(self, name):g}" for name, tag in zip(SHORT_ROD_KEYS, ("Lm", "x0", "end"))
+                        if getattr(self, name) is not None)
+        return f"{self.model}{coupling}-{self.outer}-{self.matrix_ends}-{mesh}{size}{radius}{theory}{short}" \
             f"{scene_tag(self.scene)}"
+
+
+#: the couplings a case may name: the registry's and the harmonic solid-rod reference (buckle's)
+CASE_COUPLINGS = (*COUPLINGS, "solid")
+#: the short-rod keys of a case (buckle's --matrix-length-m, --rod-start-m, --rod-end-size-over-a)
+SHORT_ROD_KEYS = ("matrix_length_m", "rod_start_m", "rod_end_size_over_a")
+#: case fields added after studies were first run (with accuracy and the short rod), at the default
+#: that reproduces earlier studies: left out of point ids and of the resolved study at that default,
+#: so earlier run directories resume with their points (as later_fields.LATER_FIELDS for the others)
+CASE_LATER_FIELDS = {"accuracy": None, **{name: None for name in SHORT_ROD_KEYS}}
 
 
 #: the MatrixSpec fields a case's ``scene`` may set (where the rods lie and the section's shape), and
@@ -262,6 +348,7 @@ class StudySpec:
                                      f"{len(matrix.rod_centres_m)} rod(s); the harmonic and Winkler models solve "
                                      "the concentric cylinder only)")
         _refuse_duplicate_cases(self.cases)
+        self.check_case_placements()
         total = len(self.ends) * sum(len(self.eta_values(c)) for c in self.cases)
         if total > MAX_POINTS:
             raise ParameterError("eta.points", self.eta.points, f"a study of at most {MAX_POINTS} points (MAX_POINTS; "
@@ -270,17 +357,8 @@ class StudySpec:
     def matrix_for(self, case: CaseSpec) -> MatrixSpec:
         """The study's matrix with the case's radius and scene overrides applied (a case scene with
         shape "cylinder" drops the study block's half-widths)."""
-        changes = dict(case.scene or {})
-        if case.matrix_radius_m is not None:
-            changes["radius_m"] = case.matrix_radius_m
-        if changes.get("shape") == "cylinder":
-            changes = {"block_half_width_m": None, "block_half_width_z_m": None, **changes}
-        if "rod_positions_m" in changes and changes["rod_positions_m"] is not None and "rod_offset_m" not in changes:
-            changes["rod_offset_m"] = 0.0
-        if not changes:
-            return self.matrix
         try:
-            return replace(self.matrix, **changes)
+            return case_matrix(self.matrix, case)
         except ParameterError as exc:
             where = next((f"case.{i}.scene" for i, c in enumerate(self.cases) if c is case), "case.scene")
             raise ParameterError(where, case.scene, f"a scene this study's "
@@ -294,8 +372,47 @@ class StudySpec:
         return {
             "name": self.name, "description": self.description, "rod": asdict(self.rod),
             "matrix": asdict(self.matrix), "ends": list(self.ends), "eta": asdict(self.eta),
-            "cases": [asdict(c) for c in self.cases],
+            "cases": [_without_later_defaults(asdict(c)) for c in self.cases],
         }
+
+    def check_case_placements(self) -> None:
+        """A short-rod case's rod fits inside its matrix and its eta values are > 0 (buckle refuses
+        both before meshing); the names are the case's."""
+        from .fem.axisym_short import require_matrix_eta
+
+        for index, case in enumerate(self.cases):
+            if not case.short_rod_keys():
+                continue
+            from .config import RodPlacement
+
+            try:
+                RodPlacement(case.matrix_length_m, case.rod_start_m).resolve(self.rod)
+            except ParameterError as exc:
+                raise ParameterError(f"case.{index}.{exc.parameter}", exc.value, exc.allowed) from None
+            for eta in self.eta_values(case):
+                try:
+                    require_matrix_eta(eta)
+                except ParameterError as exc:
+                    name = f"case.{index}.eta_values" if case.eta_values is not None else "eta.start"
+                    raise ParameterError(name, eta, exc.allowed) from None
+
+
+def case_matrix(matrix: MatrixSpec, case: CaseSpec) -> MatrixSpec:
+    """``matrix`` with the case's radius and scene overrides applied (:meth:`StudySpec.matrix_for`,
+    which names the case in a refusal)."""
+    changes = dict(case.scene or {})
+    if case.matrix_radius_m is not None:
+        changes["radius_m"] = case.matrix_radius_m
+    if changes.get("shape") == "cylinder":
+        changes = {"block_half_width_m": None, "block_half_width_z_m": None, **changes}
+    if "rod_positions_m" in changes and changes["rod_positions_m"] is not None and "rod_offset_m" not in changes:
+        changes["rod_offset_m"] = 0.0
+    return replace(matrix, **changes) if changes else matrix
+
+
+def _without_later_defaults(table: dict) -> dict:
+    """A case's fields without those of :data:`CASE_LATER_FIELDS` at their default."""
+    return {k: v for k, v in table.items() if k not in CASE_LATER_FIELDS or v != CASE_LATER_FIELDS[k]}
 
 
 def _key_fields(spec) -> dict:
@@ -326,7 +443,8 @@ def _refuse_duplicate_cases(cases) -> None:
 
 def point_id(study: StudySpec, case: CaseSpec, ends: str, eta: float) -> str:
     """Hash of everything that determines one result: resumable sweeps skip ids already stored."""
-    key = {"rod": asdict(study.rod), "matrix": _key_fields(study.matrix), "case": _key_fields(case) | {"eta_values": None},
+    key = {"rod": asdict(study.rod), "matrix": _key_fields(study.matrix),
+           "case": _without_later_defaults(_key_fields(case)) | {"eta_values": None},
            "ends": ends, "eta": eta_key(eta)}
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -413,15 +531,29 @@ def study_from_document(document: dict, name: str) -> StudySpec:
     ends = head.get("ends", list(ROD_ENDS))
     if isinstance(ends, str) or not isinstance(ends, list) or not ends:
         raise ParameterError("study.ends", ends, "a non-empty list of pinned, clamped")
+    matrix = _build(MatrixSpec, _table(document, "matrix"), "matrix")
     return StudySpec(
         name=head.get("name", name),
         description=head.get("description", ""),
         rod=_build(RodSpec, _table(document, "rod"), "rod"),
-        matrix=_build(MatrixSpec, _table(document, "matrix"), "matrix"),
+        matrix=matrix,
         ends=tuple(ends),
         eta=_build(EtaGrid, _table(document, "eta"), "eta"),
-        cases=tuple(_build(CaseSpec, c, f"case.{i}") for i, c in enumerate(_cases(document))),
+        cases=tuple(_build_case(c, f"case.{i}", matrix) for i, c in enumerate(_cases(document))),
     )
+
+
+def _build_case(table: dict, where: str, matrix: MatrixSpec) -> CaseSpec:
+    """A ``[[case]]`` table as a CaseSpec. With ``accuracy`` and no ``model`` the scene picks the model
+    as ``buckle --accuracy`` does: the harmonic one for the concentric cylinder, 3d otherwise."""
+    case = _build(CaseSpec, table, where)
+    if case.accuracy is None or "model" in table:
+        return case
+    try:
+        axisymmetric = case_matrix(matrix, case).axisymmetric
+    except ParameterError:  # refused by StudySpec, naming the case
+        return case
+    return case if axisymmetric else _build(CaseSpec, {**table, "model": "3d"}, where)
 
 
 def resolve_study_path(study) -> Path:

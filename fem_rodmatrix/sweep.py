@@ -89,8 +89,10 @@ def _winkler_columns(study: StudySpec, ends: str, eta: float, case) -> dict:
 def check_points(study: StudySpec) -> None:
     """Refuse, before anything is written, a case whose largest eta the analytic spectra cannot
     reach (term count, critical half-wave count; they grow with eta, and the pinned spectrum carries
-    both limits): the Winkler cases themselves and the reference columns of every case."""
+    both limits): the Winkler cases themselves and the reference columns of every case; and an
+    ``accuracy`` the chooser cannot meet (:func:`fem_rodmatrix.backends.case_accuracy_choice`)."""
     for index, case in enumerate(study.cases):
+        backends.case_accuracy_choice(study, case)  # a request the chooser refuses (case.N.accuracy)
         eta = float(max(study.eta_values(case)))
         try:
             _winkler_columns(study, "pinned", eta, case)
@@ -110,15 +112,15 @@ def _settings_columns(case) -> dict:
     return {"model": case.model, "coupling": None if winkler else case.coupling,
             "outer": case.outer if (exact or not winkler) else None,
             "matrix_ends": case.matrix_ends if (exact or not winkler) else None,
-            "mesh_level": None if winkler else case.mesh}
+            "mesh_level": None if winkler or case.accuracy is not None else case.mesh,
+            **({"accuracy": case.accuracy} if case.accuracy is not None else {})}
 
 
 def _make_row(study: StudySpec, case, ends: str, eta: float, prepared) -> dict:
     """One sweep row: the result schema's per-point fields (``BucklingResult.point_fields``: its
     ``wall_time_s`` is this point's solve, ``prepare_time_s`` the preparation the case's points
     share) with the study context and the analytic reference columns."""
-    result = prepared.solve(eta, ends)
-    fields = result.point_fields()
+    fields = prepared.point_fields(eta, ends)
     n_cr = int(fields["critical_n"] or 0)
     matrix = study.matrix_for(case)
     row = {
@@ -384,7 +386,7 @@ def _run_case(study: StudySpec, case, out_dir: Path, saver: _Saver, log, vtk: bo
     prepared = _prepare(study, case, log) if pending else None
     for ends, eta in pending:
         saver.add(_make_row(study, case, ends, eta, prepared))
-    if vtk and backends.writes_mode_shapes(case.model):
+    if vtk and backends.case_writes_mode_shapes(case):
         missing = ranks.from_root(lambda: missing_showcases(case, saver.rows, out_dir))
         if missing:
             showcase_modes(prepared or _prepare(study, case, log), case, missing, log, ranks.root)
@@ -503,7 +505,7 @@ class _RootSpread:
 
     def __init__(self, study: StudySpec, cases: list[int], out_dir: Path, saver: _Saver, log, vtk: bool):
         self.study, self.out_dir, self.saver, self.log = study, out_dir, saver, log
-        self.shaped = {i for i in cases if vtk and backends.writes_mode_shapes(study.cases[i].model)}
+        self.shaped = {i for i in cases if vtk and backends.case_writes_mode_shapes(study.cases[i])}
         self.left = {}  # case index -> tasks not done
         #: cases whose mode shapes are due (all rows in): at first those with no missing point
         self.showcases = [i for i in sorted(self.shaped)
@@ -588,4 +590,6 @@ def _prepare(study: StudySpec, case, log):
     t0 = time.perf_counter()
     prepared = backends.prepare(study, case)
     log(f"prepared {case.label}: {prepared.dofs} dofs in {time.perf_counter() - t0:.2f} s")
+    if getattr(prepared, "choice", None) is not None:
+        log(f"{case.label}: {prepared.choice.summary()}")
     return prepared
