@@ -8,22 +8,15 @@ docs/theory.md section 2)."""
 
 from __future__ import annotations
 
-import json
-
 import pytest
 
-from fem_rodmatrix.cli import main
-
-
-def _json(capsys, argv) -> dict:
-    assert main(argv) == 0
-    return json.loads(capsys.readouterr().out)
+from helpers import cli_json
 
 
 def test_concentric_3d_request_is_delivered(capsys):
     rel = 1e-2
-    fe = _json(capsys, ["buckle", "--model", "3d", "--eta", "1e5", "--accuracy", str(rel), "--modes", "2", "--json"])
-    exact = _json(capsys, ["winkler", "--ends", "pinned", "--eta", "1e5", "--json"])
+    fe = cli_json(capsys, ["buckle", "--model", "3d", "--eta", "1e5", "--accuracy", str(rel), "--modes", "2", "--json"])
+    exact = cli_json(capsys, ["winkler", "--ends", "pinned", "--eta", "1e5", "--json"])
     assert fe["model"] == "3d" and fe["mesh"]["accuracy_choice"]["model"] == "3d"
     error = abs(fe["f_cr"] / exact["f_cr"] - 1.0)
     assert error <= rel  # the request itself is the tolerance (measured ~3e-3 at 1e-2: bench_accuracy.py)
@@ -31,11 +24,11 @@ def test_concentric_3d_request_is_delivered(capsys):
 
 
 def test_an_off_axis_scene_gets_the_3d_model_by_itself(capsys):
-    out = _json(capsys, ["buckle", "--eta", "1e5", "--rod-offset-m", "0.0025", "--accuracy", "1e-2", "--modes", "2",
+    out = cli_json(capsys, ["buckle", "--eta", "1e5", "--rod-offset-m", "0.0025", "--accuracy", "1e-2", "--modes", "2",
                          "--json"])
     assert out["model"] == "3d"
     assert out["mesh"]["symmetry"]["section"] == "half"  # one mirror plane: through the axis and the offset
     # the concentric 3D choice at the same request is within 1e-2 of exact; an offset of R/4 raises f_cr by
     # ~0.4 % (docs/scenes.md): the two together bound this f_cr to a few per cent of the exact concentric one
-    exact = _json(capsys, ["winkler", "--ends", "pinned", "--eta", "1e5", "--json"])
+    exact = cli_json(capsys, ["winkler", "--ends", "pinned", "--eta", "1e5", "--json"])
     assert out["f_cr"] == pytest.approx(exact["f_cr"], rel=0.03)

@@ -7,25 +7,18 @@ mesh the options describe. Refusals are in tests/test_bad_input.py."""
 
 from __future__ import annotations
 
-import json
-
 import pytest
 
-from fem_rodmatrix.cli import main
 from fem_rodmatrix.config import RodPlacement
 from fem_rodmatrix.solve.case import BucklingCase
+from helpers import cli_json
 
 COMMON = ["buckle", "--coupling", "solid", "--eta", "1e4", "--level", "coarse", "--modes", "3", "--json"]
 
 
-def _json(capsys, argv) -> dict:
-    assert main(argv) == 0
-    return json.loads(capsys.readouterr().out)
-
-
 def test_a_spanning_rod_is_the_solid_rod_reference(capsys):
-    uniform = _json(capsys, COMMON)
-    spanning = _json(capsys, [*COMMON, "--matrix-length-m", "0.097"])  # the rod's default length
+    uniform = cli_json(capsys, COMMON)
+    spanning = cli_json(capsys, [*COMMON, "--matrix-length-m", "0.097"])  # the rod's default length
     f_uniform = [m["f"] for m in uniform["modes"]]
     f_spanning = [m["f"] for m in spanning["modes"]]
     # same mesh, same physics: only the route to the pre-stress differs (2e-11 in tests/test_short_rod.py,
@@ -43,7 +36,7 @@ def test_an_embedded_rod_is_the_apis_result(capsys):
     from fem_rodmatrix.fem.axisym_short import ShortRodMesh, solve_short_rod
     from fem_rodmatrix.mesh.meridian import MeridianMeshSpec
 
-    out = _json(capsys, [*COMMON, "--matrix-length-m", "0.12", "--rod-start-m", "0.01"])
+    out = cli_json(capsys, [*COMMON, "--matrix-length-m", "0.12", "--rod-start-m", "0.01"])
     case = BucklingCase(eta=1e4)
     n_x, n_r = MeridianMeshSpec(level="coarse").counts(case.rod.length_m)
     mesh = ShortRodMesh.graded(case.geometry.a_over_l, n_x=n_x, n_rod=max(2, round(4 * n_x * case.rod.radius_m

@@ -6,23 +6,16 @@ on the whole section, the same spectrum."""
 
 from __future__ import annotations
 
-import json
-
 import pytest
 
-from fem_rodmatrix.cli import main
+from helpers import cli_json
 
 COMMON = ["buckle", "--model", "3d", "--level", "coarse", "--eta", "1e5", "--modes", "4", "--json"]
 
 
-def _json(capsys, argv) -> dict:
-    assert main(argv) == 0
-    return json.loads(capsys.readouterr().out)
-
-
 def test_symmetry_auto_is_the_full_model_on_a_quarter(capsys):
-    reduced = _json(capsys, COMMON)
-    full = _json(capsys, [*COMMON, "--symmetry", "off"])
+    reduced = cli_json(capsys, COMMON)
+    full = cli_json(capsys, [*COMMON, "--symmetry", "off"])
     assert reduced["mesh"]["symmetry"]["section"] == "quarter"
     assert "symmetry" not in full["mesh"]  # the whole section
     # the full section's free dofs are about 4x a quarter family's (shared plane dofs aside)

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from helpers import mpirun
 
 pytestmark = pytest.mark.mpi
 
@@ -25,17 +25,8 @@ TIMEOUT_S = 120  # a coarse run takes 2-15 s; a hang never ends
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 
 
-def _mpirun() -> list[str]:
-    exe = shutil.which("mpirun")
-    if exe is None:
-        pytest.skip("mpirun not installed")
-    version = subprocess.run([exe, "--version"], capture_output=True, text=True).stdout
-    extra = ["--allow-run-as-root", "--oversubscribe"] if "Open MPI" in version else []
-    return [exe, *extra, "-n", "2"]
-
-
 def _cli(*args, ranks: int = 1, cwd=None) -> subprocess.CompletedProcess:
-    prefix = _mpirun() if ranks == 2 else []
+    prefix = mpirun() if ranks == 2 else []
     command = [*prefix, sys.executable, "-m", "fem_rodmatrix.cli", *args]
     try:
         return subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S, env=ENV, cwd=cwd or REPO)
@@ -125,7 +116,7 @@ def test_a_full_disk_on_rank_0_mid_sweep_stops_every_rank(tmp_path):
     must stop (one error line, exit 1), not wait for ever (review of issue 11)."""
     (tmp_path / "driver.py").write_text(_FAILING_RANK0)
     (tmp_path / "s.toml").write_text(_STUDY)
-    command = [*_mpirun(), sys.executable, str(tmp_path / "driver.py"), str(tmp_path / "s.toml"), str(tmp_path / "out")]
+    command = [*mpirun(), sys.executable, str(tmp_path / "driver.py"), str(tmp_path / "s.toml"), str(tmp_path / "out")]
     try:
         proc = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S, env=ENV, cwd=REPO)
     except subprocess.TimeoutExpired:

@@ -446,17 +446,15 @@ def test_pair_under_two_ranks_equals_serial():
     different summation order only) and the same rod phases (stored to 6 digits: 1e-5)."""
     import json
     import os
-    import shutil
     import subprocess
     import sys
     from pathlib import Path
 
-    mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
-    if mpirun is None:
-        pytest.fail("mpirun not found: the MPI agreement test needs it (make setup installs mpi-default-bin)")
+    from helpers import mpirun
+
     argv = [sys.executable, "-m", "fem_rodmatrix.cli", "-q", "buckle", "--model", "3d", "--eta", "1e4", "--level",
             "coarse", f"--rod-positions-m=-{5 * ROD.radius_m},0;{5 * ROD.radius_m},0", "--json"]
-    parallel = [mpirun, "--allow-run-as-root", "-n", "2"] if os.geteuid() == 0 else [mpirun, "-n", "2"]
+    parallel = mpirun()
     env = dict(os.environ, OMP_NUM_THREADS="1")
     repo = Path(__file__).resolve().parents[1]
     out = [json.loads(subprocess.run(cmd, capture_output=True, text=True, timeout=900, env=env, cwd=repo,

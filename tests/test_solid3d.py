@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -28,6 +27,7 @@ from fem_rodmatrix.config import MatrixSpec, RodSpec
 from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.fem.solid3d import Solid3DModel, mesh_spec_3d
 from fem_rodmatrix.solve.case import BucklingCase
+from helpers import mpirun
 
 ETA = 1e5
 SLEEVE = MatrixSpec(radius_m=0.01)
@@ -264,13 +264,7 @@ def _mpi_case_f():
 
 @pytest.mark.mpi
 def test_mpi_two_ranks_agree_with_serial(line_model):
-    mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
-    if mpirun is None:
-        pytest.fail("mpirun not found: the MPI agreement test needs it (make setup installs mpi-default-bin)")
-    cmd = [mpirun, "-n", "2"]
-    if os.geteuid() == 0:
-        cmd.insert(1, "--allow-run-as-root")
-    cmd += [sys.executable, str(Path(__file__).resolve())]
+    cmd = [*mpirun(), sys.executable, str(Path(__file__).resolve())]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env, cwd=REPO)
     assert proc.returncode == 0, proc.stderr[-3000:]

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -26,6 +25,7 @@ import pytest
 
 from fem_rodmatrix.study import load_study, point_id
 from fem_rodmatrix.sweep import read_rows, run_sweep, spread_tasks
+from helpers import mpirun
 
 REPO = Path(__file__).resolve().parents[1]
 TIMEOUT_S = 300  # a run takes 10-40 s on this shared 2-core machine; a hang never ends
@@ -98,20 +98,13 @@ sys.exit(main(["sweep", "--study", study, "--out", out, "--no-report", "-q"]))
 """
 
 
-def _mpirun() -> list[str]:
-    exe = shutil.which("mpirun")
-    if exe is None:
-        pytest.fail("mpirun not found (mpi-default-bin is part of make setup)")
-    return [exe, "-n", "2"]
-
-
 def _run(tmp_path: Path, out: Path, mode: str = "plain", ranks: int = 2) -> subprocess.CompletedProcess:
     """The driver under ``mpirun -n 2`` (``ranks=1``: as a plain serial process, same environment)."""
     (tmp_path / "driver.py").write_text(DRIVER)
     (tmp_path / "spread.toml").write_text(STUDY)
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
-    prefix = _mpirun() if ranks == 2 else []
+    prefix = mpirun() if ranks == 2 else []
     command = [*prefix, sys.executable, str(tmp_path / "driver.py"), str(tmp_path / "spread.toml"), str(out), mode]
     try:
         return subprocess.run(command, capture_output=True, text=True, cwd=REPO, env=env, timeout=TIMEOUT_S)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 import warnings
@@ -32,6 +31,7 @@ from fem_rodmatrix.fem.solid3d import (Solid3DDiscretisation, SymmetricSolid3DDi
                                        prepare_model)
 from fem_rodmatrix.fem.symmetry import HALF, QUARTER, symmetry_plan
 from fem_rodmatrix.solve.case import BucklingCase, Geometry
+from helpers import mpirun
 
 REPO = Path(__file__).resolve().parent.parent
 ETA = 1e3  # critical n = 2-3 on 10 rod elements: inside the resolution check's limits
@@ -283,13 +283,7 @@ def _mpi_f() -> dict:
 def test_mpi_two_ranks_agree_with_serial():
     """2 ranks (distributed mesh, the families' blocks stacked per rank) against 1: f_n and
     participations to 1e-8 (round-off of two factorisation orders)."""
-    mpirun = shutil.which("mpirun") or shutil.which("mpiexec")
-    if mpirun is None:
-        pytest.fail("mpirun not found: the MPI agreement test needs it (make setup installs mpi-default-bin)")
-    cmd = [mpirun, "-n", "2"]
-    if os.geteuid() == 0:
-        cmd.insert(1, "--allow-run-as-root")
-    cmd += [sys.executable, str(Path(__file__).resolve())]
+    cmd = [*mpirun(), sys.executable, str(Path(__file__).resolve())]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=dict(os.environ, OMP_NUM_THREADS="1"),
                           cwd=REPO)
     assert proc.returncode == 0, proc.stderr[-3000:]
