@@ -84,3 +84,19 @@ def test_merged_records_keep_the_first_with_both_planes():
     merged, split = merge_pair_records(records, [(0, 1), (2,)])
     assert [m.plane for m in merged] == ["yz", "y"] and merged[0].kind == "global"
     assert merged[0].participation == 0.7 and merged[0].residual == 3e-10 and split == pytest.approx(1e-13)
+
+
+def test_a_pairs_rod_amplitudes_do_not_depend_on_its_basis():
+    """A ring's pair: every rod's amplitude 1 (its share 1/N), for the pair's basis and for a turned
+    and scaled basis of the same plane; a vector on one rod only: amplitudes (1, 0, 0)."""
+    from fem_rodmatrix.post.ring_modes import span_rod_amplitudes
+
+    _, turn, gram = ring(3)
+    g = gram[:2 * N_BEAM, :2 * N_BEAM]
+    pair = irreducible(turn, 3, 1, seed=3)
+    mixed = pair @ np.array([[0.3, -2.0], [1.1, 0.4]])
+    for basis in (pair, mixed):
+        np.testing.assert_allclose(span_rod_amplitudes(basis, g, 3), 1.0, atol=1e-12)
+    one = np.zeros((6 * N_BEAM, 1))
+    one[:2 * N_BEAM, 0] = 1.0
+    np.testing.assert_allclose(span_rod_amplitudes(one, g, 3), [1.0, 0.0, 0.0], atol=1e-12)

@@ -89,3 +89,15 @@ def merge_pair_records(records, groups) -> tuple[tuple, float]:
                             residual=float(np.nanmax([first.residual, other.residual])))
         merged.append(first)
     return tuple(merged), split
+
+
+def span_rod_amplitudes(q: np.ndarray, gram_rod: np.ndarray, n_rods: int) -> np.ndarray:
+    r"""Each rod's amplitude in the span of the columns ``q`` (a degenerate pair), independent of the
+    pair's basis: sqrt of rod k's share trace(M^-1 B_k^T g B_k) (M = sum_k B_k^T g B_k, B_k rod k's
+    rows, g = ``gram_rod`` of one rod's two planes), over the largest (1 for every rod of a ring)."""
+    m = q.shape[0] // n_rods
+    blocks = [q[m * k:m * (k + 1)] for k in range(n_rods)]
+    parts = [b.T @ gram_rod @ b for b in blocks]
+    total = sum(parts)
+    shares = np.array([np.trace(np.linalg.solve(total, p)) for p in parts])
+    return np.sqrt(np.maximum(shares, 0.0) / shares.max())
