@@ -14,6 +14,11 @@ Rod. Euler--Bernoulli, Hermite cubic, in the two lateral planes y and z, dofs
 ``q = [w_y, w_y', ... | w_z, w_z', ...]`` (:func:`fem_rodmatrix.rod.two_planes`):
 ``K_rod = int w_y''^2 + w_z''^2``, ``K_G = int w_y'^2 + w_z'^2`` (unit compressive force).
 Buckling pencil: ``(K_rod + eta S_1) q = lambda K_G q`` (condensed) or the full FE pencil.
+With ``rod_theory="timoshenko"`` (docs/rod_theory.md sections 1 and 9) each plane is a
+:class:`~fem_rodmatrix.rod.timoshenko.TimoshenkoBeam`, dofs ``[w, psi]`` per node (the section
+rotation ``psi`` in place of the slope): ``K_rod = int psi'^2 + (1/phi) int (w' - psi)^2`` per
+plane, ``K_G = int w'^2 + (a^2/4) int psi'^2`` (with the section term), semi-definite on ``psi``
+(the inverted pencil); the section is tied through ``psi`` (below).
 
 Scenes (docs/scenes.md): the matrix is the cylinder r <= R or a block |y| <= W_y, |z| <= W_z; the
 rod's centre is on the axis or at (e, 0) (``MatrixSpec.rod_offset_m``), or several rods stand at given
@@ -26,7 +31,8 @@ Coupling (a prolongation ``u_tied = T q``, never a penalty):
 * ``surface`` (resolved radius): every displacement dof on a hole of radius a/L about (y_k, z_k)
   follows rod k's rigid section, ``u_y = w_y(x)``, ``u_z = w_z(x)``,
   ``u_x = -((y - y_k) w_y'(x) + (z - z_k) w_z'(x))`` (plane sections normal to the deflected axis),
-  evaluated at the dof's own coordinates.
+  evaluated at the dof's own coordinates; the Timoshenko rod's section rotates by its own rotation,
+  ``u_x = -((y - y_k) psi_y(x) + (z - z_k) psi_z(x))`` (plane, no longer normal to the axis).
 * ``line`` (Abaqus *EMBEDDED style): the axis line is a chain of mesh edges; every P2 dof on it
   (vertices and edge midpoints) has ``u_y = w_y(x)``, ``u_z = w_z(x)``, and ``u_x = 0`` (the
   lateral modes are odd in the lateral coordinate, so this only removes the axial rigid motion).
@@ -40,7 +46,8 @@ i.e. u_r = u_theta = 0) / ``fixed``; rod ends ``pinned`` / ``clamped`` on the be
 tied dof lies on a face with a condition, the tie wins.
 
 Partition (dofs at eta = 1): ``f`` free matrix dofs, ``t`` tied dofs, Dirichlet dofs removed:
-``K_ff = A_ff``, ``K_fr = A_ft T``, ``K_rr = T^T A_tt T``; then
+``K_ff = A_ff``, ``K_fr = A_ft T``, ``K_rr = T^T A_tt T`` (only ``T``, so ``K_fr`` and ``K_rr``,
+depend on the rod theory: :meth:`Solid3DDiscretisation.with_rod_theory` keeps ``K_ff``); then
 :class:`fem_rodmatrix.solve.condensation.Condensation` gives ``S_1 = K_rr - K_rf K_ff^{-1} K_fr``,
 which depends neither on eta nor on the rod end conditions: one factorisation serves a sweep and
 both end conditions. The full path (:func:`fem_rodmatrix.solve.condensation.full_system` + SLEPc
@@ -58,6 +65,7 @@ coupling drift, surface convergence) is measured in docs/benchmarks.md, "3D mode
 
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -72,8 +80,10 @@ from ..core.stages import max_time, report_stage
 from ..errors import ParameterError, require_choice
 from ..mesh.groups import Group
 from ..mesh.spec import MeshSpec
+from ..models import ROD_THEORIES
 from ..result import BucklingResult, mode_records
 from ..rod.beam import HermiteBeam, two_planes
+from ..rod.timoshenko import TimoshenkoBeam
 from ..solve.case import AXIAL, LATERAL, BucklingCase, Geometry, SolverSpec, as_geometry, constrained_faces
 from .symmetry3d import SymmetryReduction, TwinCondensation
 
@@ -149,6 +159,10 @@ class Solid3DDiscretisation:
     comm : MPI communicator (default COMM_WORLD); every rank must construct the model.
     mesh_data : MeshData, optional
         An already built mesh of this geometry (skips the mesh stage).
+    rod_theory : {"euler-bernoulli", "timoshenko"}
+        ``timoshenko``: the shear-deformable rod (Cowper kappa of a solid circle, ``G_r`` from
+        ``geometry.rod.poisson``), tied through its section rotation, K_G with the section term;
+        :meth:`with_rod_theory` switches a built model without touching K_ff.
     """
 
     name = MODEL
@@ -158,11 +172,13 @@ class Solid3DDiscretisation:
     section = "full"
 
     def __init__(self, geometry: Geometry, mesh: MeshSpec | None = None, *, formulation: str = "mixed",
-                 degree: int = 2, comm=None, mesh_data=None, use_cache: bool = True):
+                 degree: int = 2, comm=None, mesh_data=None, use_cache: bool = True,
+                 rod_theory: str = "euler-bernoulli"):
         from ..dolfinx_compat import fem3d as fem_compat
         from ..solve.resolution import check_formulation
 
         require_choice("formulation", formulation, FORMULATIONS)
+        self.rod_theory = require_choice("rod_theory", rod_theory, ROD_THEORIES)
         check_formulation(formulation, geometry.matrix.poisson)
         if degree not in (1, 2, 3) or isinstance(degree, bool):
             raise ParameterError("degree", degree, "1, 2 or 3")
@@ -182,18 +198,34 @@ class Solid3DDiscretisation:
         self.timings = {}
         self._mesh_and_assembly(fem_compat, mesh_data, use_cache)
         t0 = time.perf_counter()
-        self.beam = HermiteBeam(beam_nodes(self.mesh_data))
         #: rod centres (y, z) / L; rod k's dofs are [w_y | w_z] at 2 k n_b .. 2 (k + 1) n_b
         self.rod_centres = np.array(geometry.matrix.rod_centres_m) / geometry.rod.length_m
         self.n_rods = len(self.rod_centres)
         self.planes = 2 * self.n_rods  # two lateral planes per rod
-        self.k_rod = sp.block_diag([two_planes(self.beam.stiffness())] * self.n_rods, format="csr")
-        self.k_g = sp.block_diag([two_planes(self.beam.geometric_stiffness())] * self.n_rods, format="csr")
-        self.n_rod_dofs = self.k_rod.shape[0]
+        self._build_rod()
         self._locate(fem_compat)
         self.outer_evaluation, outer_rows = self._outer_lateral_rows()
         self.blocks = self._blocks(outer_rows)
         self.timings["constraints"] = max_time(self.comm, t0)
+
+    def _build_rod(self) -> None:
+        r"""``beam``, ``k_rod``, ``k_g`` of ``rod_theory`` on the axis nodes (:func:`beam_nodes`), block
+        diagonal over the rods' planes ``[rod 0: y | z, rod 1: ...]``. Per plane, Euler--Bernoulli:
+        ``K_rod = int w''^2``, ``K_G = int w'^2``; Timoshenko (dofs ``[w, psi]``, ``phi = E_r I_r /
+        (kappa G_r A L^2)``, Cowper kappa): ``K_rod = int psi'^2 + (1/phi) int (w' - psi)^2``,
+        ``K_G = int w'^2 + (a^2 / 4) int psi'^2`` (Engesser plus the axial stress on the tilting
+        section, docs/rod_theory.md section 1)."""
+        nodes = beam_nodes(self.mesh_data)
+        if self.rod_theory == "euler-bernoulli":
+            self.beam = HermiteBeam(nodes)
+            k_g = self.beam.geometric_stiffness()
+        else:
+            rod = self.geometry.rod
+            self.beam = TimoshenkoBeam.solid_circle(nodes, rod.length_m, rod.radius_m, rod.poisson)
+            k_g = self.beam.geometric_stiffness(section_term=True)
+        self.k_rod = sp.block_diag([two_planes(self.beam.stiffness())] * self.n_rods, format="csr")
+        self.k_g = sp.block_diag([two_planes(k_g)] * self.n_rods, format="csr")
+        self.n_rod_dofs = self.k_rod.shape[0]
 
     def _mesh_and_assembly(self, fem_compat, mesh_data, use_cache: bool) -> None:
         """Mesh (built or given) and the matrix stiffness at unit Young's modulus (PETSc)."""
@@ -241,11 +273,12 @@ class Solid3DDiscretisation:
     def _surface_tie(self, c: int, xyz: np.ndarray) -> sp.csr_matrix:
         """Rows of T for hole dofs of component ``c`` at ``xyz``: each follows the rigid section of
         the rod whose centre (y_k, z_k) is nearest, ``u_y = w_y(x)``, ``u_z = w_z(x)``,
-        ``u_x = -((y - y_k) w_y'(x) + (z - z_k) w_z'(x))`` (plane sections about the rod's own axis)."""
+        ``u_x = -((y - y_k) w_y'(x) + (z - z_k) w_z'(x))`` (plane sections about the rod's own axis),
+        Timoshenko ``u_x = -((y - y_k) psi_y(x) + (z - z_k) psi_z(x))`` (``section_rotation_matrix``)."""
         x = np.clip(xyz[:, 0], 0.0, 1.0)
         rod = np.argmin(np.linalg.norm(xyz[:, None, 1:] - self.rod_centres[None], axis=2), axis=1)
-        if c == X_:
-            p1 = self.beam.interpolation_matrix(x, 1)
+        if c == X_:  # the section rotation: w' (Euler-Bernoulli) or psi (Timoshenko)
+            p1 = self.beam.section_rotation_matrix(x)
             y_rel, z_rel = (xyz[:, 1:] - self.rod_centres[rod]).T
             planes = (-sp.diags(y_rel) @ p1, -sp.diags(z_rel) @ p1)
         else:
@@ -275,15 +308,20 @@ class Solid3DDiscretisation:
                 self.dofs_on[g, c] = fem_compat.component_dofs(self.space, self.mixed, c, fdim, facets)
         return fdim
 
+    def _sorted_tie(self, fem_compat, fdim: int) -> tuple[np.ndarray, sp.csr_matrix, list]:
+        """(this rank's tied dofs, sorted; their rows of T, ``u_tied = T q``; the dofs the coupling
+        fixes): :meth:`_tie_rows` in dof order."""
+        tied, rows, fixed = self._tie_rows(fem_compat, fdim)
+        tied = np.concatenate(tied)
+        t_local = sp.vstack(rows).tocsr() if rows else sp.csr_matrix((0, self.n_rod_dofs))
+        order = np.argsort(tied)
+        return tied[order], t_local[order], fixed
+
     def _locate(self, fem_compat) -> None:
         from mpi4py import MPI
 
         fdim = self._locate_boundary_dofs(fem_compat)
-        tied, rows, fixed = self._tie_rows(fem_compat, fdim)
-        tied = np.concatenate(tied)
-        t_local = sp.vstack(rows).tocsr() if rows else sp.csr_matrix((0, 2 * self.beam.ndofs))
-        order = np.argsort(tied)
-        tied, t_local = tied[order], t_local[order]
+        tied, t_local, fixed = self._sorted_tie(fem_compat, fdim)
         for g, kind in constrained_faces(self.geometry.matrix_ends, self.geometry.outer):
             for c in _COMPONENTS[kind]:
                 fixed.append(self.dofs_on[g, c][0])
@@ -300,8 +338,9 @@ class Solid3DDiscretisation:
         self.n_owned = n_owned
         self.n_all = fem_compat.global_dof_count(self.space)
 
-    def _blocks(self, outer_rows: np.ndarray) -> Blocks:
-        """K_ff (PETSc, distributed like the free dofs), K_fr (PETSc AIJ) and K_rr (dense)."""
+    def _blocks(self, outer_rows: np.ndarray, k_ff=None) -> Blocks:
+        """K_ff = A_ff (PETSc, distributed like the free dofs; a given ``k_ff``, the same partition's,
+        is kept as it is), K_fr = A_ft T (PETSc AIJ) and K_rr = T^T A_tt T (dense)."""
         from petsc4py import PETSc
 
         from ..solve.linalg import petsc_local_csr, rod_layout
@@ -309,7 +348,7 @@ class Solid3DDiscretisation:
         p = self.part
         is_f = PETSc.IS().createGeneral((p.free + self.owned_offset).astype(PETSc.IntType), comm=self.comm)
         is_t = PETSc.IS().createGeneral((p.tied + self.owned_offset).astype(PETSc.IntType), comm=self.comm)
-        k_ff = self.a1.createSubMatrix(is_f, is_f)
+        k_ff = self.a1.createSubMatrix(is_f, is_f) if k_ff is None else k_ff
         a_ft = self.a1.createSubMatrix(is_f, is_t)
         a_tt = self.a1.createSubMatrix(is_t, is_t)
         # T in the global order of the tied IS (concatenation of the ranks' owned tied dofs)
@@ -334,11 +373,36 @@ class Solid3DDiscretisation:
         return int(self.part.n_free_global + self.n_rod_dofs)
 
     def with_rod_theory(self, rod_theory: str) -> "Solid3DDiscretisation":
-        """Only the Euler--Bernoulli rod here (the Timoshenko rod is wired in the harmonic model)."""
-        if rod_theory != "euler-bernoulli":
-            raise ParameterError("rod_theory", rod_theory, "euler-bernoulli for model 3d (the Timoshenko rod is "
-                                 "wired in the harmonic model only)")
-        return self
+        r"""This model with another rod theory (a copy; the same theory: this model). The mesh, the
+        assembly, the dof partition and the K_ff object are shared (a prepared model re-uses its
+        factorisation, :meth:`Solid3DPrepared.with_rod_theory`); only the rod (:meth:`_build_rod`),
+        the tie ``T`` (its ``u_x`` rows ``-(y - y_k) w_y' - (z - z_k) w_z'`` become ``-(y - y_k) psi_y
+        - (z - z_k) psi_z``, its lateral rows the Timoshenko element's ``w``), ``K_fr = A_ft T``,
+        ``K_rr = T^T A_tt T`` and the outer-surface rows are rebuilt (:meth:`_retie`), so
+        ``S(eta) = K_rod + eta S_1`` with the new rod's ``S_1``."""
+        from ..dolfinx_compat import fem3d as fem_compat
+
+        rod_theory = require_choice("rod_theory", rod_theory, ROD_THEORIES)
+        if rod_theory == self.rod_theory:
+            return self
+        other = copy.copy(self)
+        other.rod_theory = rod_theory
+        t0 = time.perf_counter()
+        other._build_rod()
+        other._retie(fem_compat)
+        # mesh and assembly were done by the model it comes from
+        other.timings = {"mesh": 0.0, "assembly": 0.0, "constraints": max_time(self.comm, t0)}
+        return other
+
+    def _retie(self, fem_compat) -> None:
+        """After :meth:`_build_rod` on a copy: T, K_fr, K_rr and the outer-surface rows of the new rod;
+        the tied, free and Dirichlet dofs are the copied model's (checked), so is K_ff (kept)."""
+        tied, t_local, _ = self._sorted_tie(fem_compat, self.mesh_data.mesh.topology.dim - 1)
+        if not np.array_equal(tied, self.part.tied):
+            raise RuntimeError("the tied dofs changed with the rod theory")  # the tie's dofs are the mesh's
+        self.part = replace(self.part, t_local=t_local)
+        self.outer_evaluation, outer_rows = self._outer_lateral_rows()
+        self.blocks = self._blocks(outer_rows, k_ff=self.blocks.k_ff)
 
     @property
     def has_twins(self) -> bool:
@@ -479,7 +543,7 @@ class Solid3DDiscretisation:
         from ..solve.resolution import check_modes
 
         resolution = check_modes(self.beam.nodes, modes, self.geometry, eta, ends, self.formulation,
-                                 rod_theory="euler-bernoulli", model="3d")
+                                 rod_theory=self.rod_theory, model="3d")
         line = (LINE_COUPLING_WARNING,) if self.coupling == "line" else ()
         return tuple(resolution.warnings) + line + self._split_pair_warning(modes), {}
 
@@ -515,7 +579,7 @@ class Solid3DDiscretisation:
         return scene | {
             "variant": self.mesh_spec.variant, "cells": st.num_cells, "cell_type": st.cell_type,
             "axial_elements": self.beam.n_elements, "rod_element_size": float(np.max(np.diff(self.beam.nodes))),
-            "degree": self.degree, "formulation": self.formulation, "basis": basis, "rod_theory": "euler-bernoulli",
+            "degree": self.degree, "formulation": self.formulation, "basis": basis, "rod_theory": self.rod_theory,
             "ranks": self.comm.size, "matrix_dofs_total": self.n_all, "twin_split_max": twin_split,
             **resolution_info, **self.mesh_spec.as_dict()}
 
@@ -575,7 +639,8 @@ def write_rods(path, x_m: np.ndarray, centres_m: np.ndarray, w: np.ndarray, fiel
 
 def prepare_model(case: Geometry | BucklingCase, mesh: MeshSpec | None = None, *, formulation: str = "mixed",
                   degree: int = 2, method: str = "condensed", basis: str = "rod-dofs", ritz_modes: int = 16,
-                  comm=None, mesh_data=None, use_cache: bool = True, symmetry: str = "auto") -> PreparedModel:
+                  comm=None, mesh_data=None, use_cache: bool = True, symmetry: str = "auto",
+                  rod_theory: str = "euler-bernoulli") -> PreparedModel:
     """The 3D model of ``case`` prepared for solves (a BucklingCase also gives the default eta and
     ends; ``basis="ritz"`` condenses on ``ritz_modes`` bare-beam modes per plane of its ends).
 
@@ -583,21 +648,23 @@ def prepare_model(case: Geometry | BucklingCase, mesh: MeshSpec | None = None, *
     quarter or half of its section they make redundant, its symmetry families side by side
     (:mod:`fem_rodmatrix.fem.symmetry3d`, docs/symmetry.md: the full model's spectrum to round-off,
     on the mirror-built mesh); where the scene or mesh does not allow it
-    (:func:`fem_rodmatrix.fem.symmetry.symmetry_plan`) and with ``"off"``: the full model."""
+    (:func:`fem_rodmatrix.fem.symmetry.symmetry_plan`) and with ``"off"``: the full model.
+    ``rod_theory``: ``euler-bernoulli`` or ``timoshenko`` (:class:`Solid3DDiscretisation`; a prepared
+    model switches with :meth:`Solid3DPrepared.with_rod_theory`, keeping its factorisation)."""
     from .symmetry import symmetry_plan
 
     require_choice("solver", method, ("condensed", "full"))
     require_choice("basis", basis, BASES)
+    require_choice("rod_theory", rod_theory, ROD_THEORIES)
     defaults = case if isinstance(case, BucklingCase) else None
     geometry, mesh = as_geometry(case), mesh or MeshSpec()
     plan = symmetry_plan(geometry, mesh, symmetry, mesh_given=mesh_data is not None)
+    common = dict(formulation=formulation, degree=degree, comm=comm, use_cache=use_cache, rod_theory=rod_theory)
     if plan is None:
-        discretisation = Solid3DDiscretisation(geometry, mesh, formulation=formulation, degree=degree,
-                                               comm=comm, mesh_data=mesh_data, use_cache=use_cache)
+        discretisation = Solid3DDiscretisation(geometry, mesh, mesh_data=mesh_data, **common)
     else:
-        discretisation = SymmetricSolid3DDiscretisation(geometry, mesh, plan=plan, formulation=formulation,
-                                                        degree=degree, comm=comm, use_cache=use_cache,
-                                                        twins=method == "condensed")
+        discretisation = SymmetricSolid3DDiscretisation(geometry, mesh, plan=plan, twins=method == "condensed",
+                                                        **common)
     return Solid3DPrepared(discretisation, method, basis=basis, ritz_modes=ritz_modes, defaults=defaults,
                            ritz_ends=defaults.ends if defaults is not None else None)
 
@@ -640,13 +707,18 @@ class Solid3DPrepared(PreparedModel):
         finally:
             self.blocks = condensed_blocks
 
-    def with_rod_theory(self, rod_theory: str) -> PreparedModel:
-        """Euler--Bernoulli only (:meth:`Solid3DDiscretisation.with_rod_theory` refuses the others);
-        a twin-reduced model is itself (the core's copy would drop the twin condensation)."""
-        if getattr(self.discretisation, "twins", False):
-            self.discretisation.with_rod_theory(rod_theory)
+    def with_rod_theory(self, rod_theory: str) -> "Solid3DPrepared":
+        """This model with another rod theory (docs/rod_theory.md section 9): the discretisation's
+        copy (:meth:`Solid3DDiscretisation.with_rod_theory`: same mesh, assembly and K_ff object)
+        prepared as a Solid3DPrepared (the twin condensation, the several-rod labels kept) whose
+        condensation re-uses this model's factorisation of K_ff: only S_1 = K_rr - K_rf K_ff^-1 K_fr
+        of the new tie is solved for. The same theory: this model."""
+        other = self.discretisation.with_rod_theory(rod_theory)
+        if other is self.discretisation:
             return self
-        return super().with_rod_theory(rod_theory)
+        factorisation = self.condensation.ksp if self.condensation is not None else self._factorisation
+        return Solid3DPrepared(other, self.method, basis=self.basis_kind, ritz_modes=self.ritz_modes,
+                               ritz_ends=self.ritz_ends, defaults=self.defaults, factorisation=factorisation)
 
     def _attempt(self, eta, ends, n_pairs, method, threshold) -> Attempt:
         d = self.discretisation
@@ -728,4 +800,5 @@ def prepare(geometry: Geometry, options, defaults: BucklingCase | None = None) -
     require_choice("formulation", options.formulation, FORMULATIONS)
     return prepare_model(defaults if defaults is not None else geometry, mesh_spec(geometry, options),
                          formulation=options.formulation, method=options.method,
-                         symmetry=getattr(options, "symmetry", "auto"))
+                         symmetry=getattr(options, "symmetry", "auto"),
+                         rod_theory=getattr(options, "rod_theory", "euler-bernoulli"))

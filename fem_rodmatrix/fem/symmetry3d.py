@@ -18,11 +18,15 @@ the concentric cylinder and a centred square (``twins``) the second quarter fami
 is the families' fields one after the other (``families x owned dofs``); the outer-surface
 participation weighs each dof by its number of images; VTK files show the whole section (the part
 and its mirror images, each family with its sign).
+
+The rod theory enters only the tie: the Timoshenko rod's section rotation ``psi`` has the parities of
+the slope it replaces (``psi_y`` with ``w_y``), so the families, their plane conditions and K_ff are
+the same for both theories, and ``with_rod_theory`` rebuilds ``T_c``, K_fr and K_rr only.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -58,7 +62,7 @@ class SymmetryReduction:
     built here)."""
 
     def __init__(self, geometry, mesh=None, *, plan: SymmetryPlan, formulation: str = "mixed", degree: int = 2,
-                 comm=None, use_cache: bool = True, twins: bool = True):
+                 comm=None, use_cache: bool = True, twins: bool = True, rod_theory: str = "euler-bernoulli"):
         self.plan = plan
         self.section = plan.section
         #: the y/z twins reduced (concentric cylinder, centred square; ``twins``): the second quarter
@@ -67,7 +71,11 @@ class SymmetryReduction:
         #: only when a field is lifted; the full pencil gets both families' blocks)
         self.twins = bool(twins) and plan.section == "quarter" and geometry.matrix.quarter_turn_symmetric
         self._stacked = None
-        super().__init__(geometry, mesh, formulation=formulation, degree=degree, comm=comm, use_cache=use_cache)
+        #: shared by the copies of :meth:`with_rod_theory` (the rod does not enter a K_ff): the second
+        #: twin family's factorisation, made on the first field lift
+        self._factorisations = {}
+        super().__init__(geometry, mesh, formulation=formulation, degree=degree, comm=comm, use_cache=use_cache,
+                         rod_theory=rod_theory)
 
     def _mesh_and_assembly(self, fem_compat, mesh_data, use_cache: bool) -> None:
         super()._mesh_and_assembly(fem_compat, mesh_data, use_cache)
@@ -101,17 +109,19 @@ class SymmetryReduction:
         keep[family.rod_plane * nb:(family.rod_plane + 1) * nb] = 1.0
         return sp.diags(keep).tocsr()
 
+    def _family_tie(self, t_full: sp.csr_matrix, family) -> sp.csr_matrix:
+        """``T_c = T P_c``: the full model's tie rows keeping the family's rod plane."""
+        t_local = (t_full @ self._plane_columns(family)).tocsr()
+        t_local.eliminate_zeros()
+        return t_local
+
     def _locate(self, fem_compat) -> None:
         from mpi4py import MPI
 
         fdim = self._locate_boundary_dofs(fem_compat)
         self._all_component_dofs = {c: fem_compat.component_dofs(self.space, self.mixed, c) for c in (X_, Y_, Z_)}
         self._pressure_dofs = fem_compat.pressure_dofs(self.space) if self.mixed else None
-        tied, rows, _ = self._tie_rows(fem_compat, fdim)
-        tied = np.concatenate(tied)
-        t_full = sp.vstack(rows).tocsr()
-        order = np.argsort(tied)
-        tied, t_full = tied[order], t_full[order]
+        tied, t_full, _ = self._sorted_tie(fem_compat, fdim)
         scene = [self.dofs_on[g, c][0] for g, kind in constrained_faces(self.geometry.matrix_ends, self.geometry.outer)
                  for c in _COMPONENTS[kind]]
         self.n_owned = fem_compat.owned_dof_count(self.space)
@@ -123,9 +133,7 @@ class SymmetryReduction:
             mask[tied] = False
             mask[dirichlet] = False
             free = np.flatnonzero(mask)
-            t_local = (t_full @ self._plane_columns(family)).tocsr()
-            t_local.eliminate_zeros()
-            self.parts.append(FamilyPartition(free, tied, t_local, dirichlet,
+            self.parts.append(FamilyPartition(free, tied, self._family_tie(t_full, family), dirichlet,
                                               self.comm.allreduce(int(free.size), op=MPI.SUM),
                                               self.comm.allreduce(int(tied.size), op=MPI.SUM)))
         self.owned_offset = fem_compat.owned_global_offset(self.space)
@@ -136,16 +144,30 @@ class SymmetryReduction:
         """Unknowns of the reduced system: every family's free matrix dofs + the rod dofs."""
         return int(sum(p.n_free_global for p in self.parts) + self.n_rod_dofs)
 
+    def _retie(self, fem_compat) -> None:
+        """After :meth:`_build_rod` on a copy (``with_rod_theory``): every family's ``T_c = T P_c`` of
+        the new rod, K_fr, K_rr and the outer-surface rows again; the families' tied, free and
+        Dirichlet dofs are the copied model's (checked), and so is K_ff (kept; the full pencil's
+        stacked blocks of a twin-reduced model are rebuilt on use)."""
+        tied, t_full, _ = self._sorted_tie(fem_compat, self.mesh_data.mesh.topology.dim - 1)
+        if not np.array_equal(tied, self.parts[0].tied):
+            raise RuntimeError("the tied dofs changed with the rod theory")  # the tie's dofs are the mesh's
+        self.parts = [replace(part, t_local=self._family_tie(t_full, family))
+                      for part, family in zip(self.parts, self.plan.families)]
+        self._stacked = None
+        self.outer_evaluation, outer_rows = self._outer_lateral_rows()
+        self.blocks = self._blocks(outer_rows, k_ff=self.blocks.k_ff)
+
     # -- blocks ----------------------------------------------------------------------------------
-    def _family_blocks(self, part: FamilyPartition):
-        """(K_ff^(c) PETSc, this rank's rows of A_ft T_c, T_c^T A_tt T_c of this rank's rows)."""
+    def _family_blocks(self, part: FamilyPartition, with_k_ff: bool = True):
+        """(K_ff^(c) PETSc or None, this rank's rows of A_ft T_c, T_c^T A_tt T_c of this rank's rows)."""
         from petsc4py import PETSc
 
         from ..solve.linalg import petsc_local_csr
 
         is_f = PETSc.IS().createGeneral((part.free + self.owned_offset).astype(PETSc.IntType), comm=self.comm)
         is_t = PETSc.IS().createGeneral((part.tied + self.owned_offset).astype(PETSc.IntType), comm=self.comm)
-        k_ff = self.a1.createSubMatrix(is_f, is_f)
+        k_ff = self.a1.createSubMatrix(is_f, is_f) if with_k_ff else None
         a_ft = self.a1.createSubMatrix(is_f, is_t)
         a_tt = self.a1.createSubMatrix(is_t, is_t)
         t_global = sp.vstack(self.comm.allgather(part.t_local)).tocsr()
@@ -170,30 +192,32 @@ class SymmetryReduction:
         k_fr.assemble()
         return k_fr
 
-    def _blocks(self, outer_rows: np.ndarray) -> Blocks:
+    def _blocks(self, outer_rows: np.ndarray, k_ff=None) -> Blocks:
         """The blocks the condensation factorises: the families' stacked (:meth:`stacked_blocks`), or
-        with ``twins`` the first family's alone."""
+        with ``twins`` the first family's alone; a given ``k_ff`` (the same partition's) is kept."""
         if not self.twins:
-            return self.stacked_blocks(outer_rows)
-        k_ff, kfr, krr = self._family_blocks(self.parts[0])
+            return self.stacked_blocks(outer_rows, k_ff)
+        built, kfr, krr = self._family_blocks(self.parts[0], with_k_ff=k_ff is None)
+        k_ff = built if k_ff is None else k_ff
         krr = self.comm.allreduce(krr)
         return Blocks(k_ff, self._coupling_aij(kfr, k_ff), 0.5 * (krr + krr.T), outer_rows)
 
-    def stacked_blocks(self, outer_rows: np.ndarray | None = None) -> Blocks:
+    def stacked_blocks(self, outer_rows: np.ndarray | None = None, k_ff=None) -> Blocks:
         """Every family's blocks stacked (module docstring): K_ff block-diagonal (MatNest converted to
-        AIJ: this rank's rows are its rows of each family in turn), K_fr's rows likewise. With
-        ``twins`` (the full pencil's blocks) built once, on first use."""
+        AIJ: this rank's rows are its rows of each family in turn; a given ``k_ff`` is kept), K_fr's
+        rows likewise. With ``twins`` (the full pencil's blocks) built once, on first use."""
         from petsc4py import PETSc
 
         if self._stacked is not None:
             return self._stacked
-        blocks = [self._family_blocks(p) for p in self.parts]
+        blocks = [self._family_blocks(p, with_k_ff=k_ff is None) for p in self.parts]
         n = len(blocks)
-        nest = PETSc.Mat().createNest([[blocks[i][0] if i == j else None for j in range(n)] for i in range(n)],
-                                      comm=self.comm)
-        k_ff = nest.convert("aij")  # in place: the nest object is now the AIJ matrix
-        for b in blocks:
-            b[0].destroy()
+        if k_ff is None:
+            nest = PETSc.Mat().createNest([[blocks[i][0] if i == j else None for j in range(n)] for i in range(n)],
+                                          comm=self.comm)
+            k_ff = nest.convert("aij")  # in place: the nest object is now the AIJ matrix
+            for b in blocks:
+                b[0].destroy()
         krr = self.comm.allreduce(sum(b[2] for b in blocks))
         kfr = self._coupling_aij(sp.vstack([b[1] for b in blocks]), k_ff)
         out = Blocks(k_ff, kfr, 0.5 * (krr + krr.T), np.zeros(0, dtype=np.int64) if outer_rows is None else outer_rows)
@@ -202,12 +226,16 @@ class SymmetryReduction:
         return out
 
     def twin_condensation(self, basis):
-        """The second family's own condensation (its factorisation): the lifts of the z plane."""
+        """The second family's own condensation (its factorisation, made on the first call and kept for
+        the copies of ``with_rod_theory``, whose K_ff is the same): the lifts of the z plane."""
         from ..solve.condensation import Condensation
 
         k_ff, kfr, krr = self._family_blocks(self.parts[1])
         krr = self.comm.allreduce(krr)
-        return Condensation(k_ff, self._coupling_aij(kfr, k_ff), 0.5 * (krr + krr.T), basis=basis, factor="cholesky")
+        condensation = Condensation(k_ff, self._coupling_aij(kfr, k_ff), 0.5 * (krr + krr.T), basis=basis,
+                                    factor="cholesky", factorisation=self._factorisations.get("second twin"))
+        self._factorisations["second twin"] = condensation.factorisation
+        return condensation
 
     def twin_fill(self, a: np.ndarray) -> np.ndarray:
         """A rod-dof (or Ritz-basis) matrix of the first family's plane with its z-plane block set to
