@@ -1,0 +1,195 @@
+r"""3D mesh of the solid-rod reference (issue 14): the matrix O-grid of the structured surface mesh
+(:func:`fem_rodmatrix.mesh.geometry.add_surface_structured_model`) with its hole FILLED by the rod,
+meshed as a "butterfly", all extruded along x into hexahedra that share the nodes of the rod's
+surface (rod and matrix bonded: one continuous displacement field).
+
+Section (plane x = 0, lengths / L), about the rod's centre (e, 0):
+
+* matrix: the four O-grid sectors of :func:`fem_rodmatrix.mesh.geometry._section_curves` (the
+  cylinder or the block), ``n_around / 4`` elements along each hole arc, ``n_r`` radial layers in
+  geometric progression of ratio ``(R / a)^(1 / n_r)`` (for the concentric cylinder the layer radii
+  are ``a (R / a)^(j / n_r)``: the nodes of the harmonic solid-rod mesh,
+  :meth:`fem_rodmatrix.fem.axisym_solid.SolidRodMesh.radii`);
+* rod: a square core whose corners lie at ``core_fraction a`` on the O-grid's rays (0, 90, 180,
+  270 degrees for the cylinder: a "diamond"), ``n_around / 4`` elements per side, and four
+  transfinite patches between the core's sides and the hole arcs, ``n_rod`` uniform layers.
+
+Extruded in ``n_x`` uniform layers (0 <= x <= 1). Physical groups: cells :data:`MATRIX_CELLS`
+(= ``Group.MATRIX``) and :data:`ROD_CELLS`; facets ``Group.END_X0`` / ``END_XL`` / ``OUTER`` (the
+matrix's) and :data:`ROD_END_X0` / :data:`ROD_END_XL` (the rod's end faces). ``geometry_order 2``
+puts the edge, face and cell midpoints on the true circles (the rod's area exact to O(h^4)).
+
+The mesh is built in gmsh on one rank and distributed by dolfinx (no cache: a few seconds at the
+sizes the tests use). :func:`build_solid_rod_mesh` is the entry point.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+
+from ..errors import ParameterError, require_integer_at_least
+from .groups import Group
+
+MATRIX_CELLS = int(Group.MATRIX)
+#: cell and facet tags of the rod (beyond :class:`~fem_rodmatrix.mesh.groups.Group`'s)
+ROD_CELLS, ROD_END_X0, ROD_END_XL = 7, 8, 9
+
+
+@dataclass(frozen=True)
+class SolidRod3DMesh:
+    """Counts of the butterfly-in-O-grid mesh (module docstring): ``n_x`` axial layers, ``n_around``
+    elements around the rod (a multiple of 4, >= 8), ``n_rod`` layers from the rod's core to its
+    surface, ``n_r`` radial layers in the matrix, the core's corner radius ``core_fraction`` (of a),
+    ``geometry_order`` 1 or 2."""
+
+    n_x: int = 24
+    n_around: int = 16
+    n_rod: int = 2
+    n_r: int = 8
+    core_fraction: float = 0.5
+    geometry_order: int = 2
+
+    def __post_init__(self):
+        require_integer_at_least("n_x", self.n_x, 2)
+        if require_integer_at_least("n_around", self.n_around, 8) % 4:
+            raise ParameterError("n_around", self.n_around, "a multiple of 4 (>= 8)")
+        require_integer_at_least("n_rod", self.n_rod, 1)
+        require_integer_at_least("n_r", self.n_r, 1)
+        if not 0.2 <= float(self.core_fraction) <= 0.8:
+            raise ParameterError("core_fraction", self.core_fraction, "in [0.2, 0.8]")
+        if self.geometry_order not in (1, 2) or isinstance(self.geometry_order, bool):
+            raise ParameterError("geometry_order", self.geometry_order, "1 or 2")
+
+    def refined(self, k: int) -> "SolidRod3DMesh":
+        """Every count times ``k`` (same core fraction and geometry order)."""
+        return SolidRod3DMesh(k * self.n_x, k * self.n_around, k * self.n_rod, k * self.n_r, self.core_fraction,
+                              self.geometry_order)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class SolidRod3DMeshData:
+    """The distributed mesh and its tags (cells: :data:`ROD_CELLS` / :data:`MATRIX_CELLS`)."""
+
+    mesh: object
+    cell_tags: object
+    facet_tags: object
+    spec: SolidRod3DMesh
+    hole_radius: float  # a / L
+    hole_centre: tuple  # (y, z) / L of the rod's centre
+    num_cells: int
+    build_seconds: float
+
+
+def _section_sizes(rod, matrix):
+    """The :class:`~fem_rodmatrix.mesh.spec.ResolvedSizes` fields that
+    :func:`~fem_rodmatrix.mesh.geometry._section_curves` reads (the rest are unused here)."""
+    from .spec import ResolvedSizes
+
+    length = rod.length_m
+    block = tuple(w / length for w in matrix.half_widths_m) if matrix.shape == "block" else None
+    if matrix.rod_positions_m is not None:
+        raise ParameterError("rod_positions_m", matrix.rod_positions_m, "unset for the solid-rod 3D mesh (one rod)")
+    return ResolvedSizes(rod.radius_m / length, matrix.radius_m / length, 0.0, 1, 0.0, 0.0, 1.0, 0, 0.0,
+                         matrix.rod_offset_m / length, block)
+
+
+def _start_point(line: int) -> int:
+    import gmsh
+
+    return abs(gmsh.model.getBoundary([(1, line)], oriented=True)[0][1])
+
+
+def _butterfly(geo, sizes, spec: SolidRod3DMesh, hole_arcs: list, rays: list) -> list:
+    """The rod's section: the core (first) and four patches (patch k between core side k and hole
+    arc k), transfinite quadrilaterals; returns the five surfaces."""
+    import gmsh
+
+    gmsh.model.geo.synchronize()
+    p_hole = [_start_point(r) for r in rays]
+    yc, a = sizes.hole_centre_y, sizes.hole_radius
+    yz = [gmsh.model.getValue(0, p, [])[1:] for p in p_hole]
+    angles = [math.atan2(z, y - yc) for y, z in yz]
+    c = spec.core_fraction * a
+    p_core = [geo.addPoint(0, yc + c * math.cos(t), c * math.sin(t)) for t in angles]
+    sides = [geo.addLine(p_core[k], p_core[(k + 1) % 4]) for k in range(4)]
+    spokes = [geo.addLine(p_core[k], p_hole[k]) for k in range(4)]  # oriented outwards
+    core = geo.addPlaneSurface([geo.addCurveLoop(sides)])
+    patches = [geo.addPlaneSurface([geo.addCurveLoop([spokes[k], hole_arcs[k], -spokes[(k + 1) % 4], -sides[k]])])
+               for k in range(4)]
+    for side in sides:
+        geo.mesh.setTransfiniteCurve(side, spec.n_around // 4 + 1)
+    for spoke in spokes:
+        geo.mesh.setTransfiniteCurve(spoke, spec.n_rod + 1)
+    for surface in [core] + patches:
+        geo.mesh.setTransfiniteSurface(surface, "Left")
+        geo.mesh.setRecombine(2, surface)
+    return [core] + patches
+
+
+def add_solid_rod_model(rod, matrix, spec: SolidRod3DMesh) -> None:
+    """Build and mesh the model of the module docstring in the current gmsh model."""
+    import gmsh
+
+    from .geometry import _generate, _section_curves
+    from .spec import MeshSpec
+
+    geo = gmsh.model.geo
+    sizes = _section_sizes(rod, matrix)
+    arcs_hole, arcs_out, radials = _section_curves(geo, sizes)
+    sectors = [geo.addPlaneSurface([geo.addCurveLoop([radials[k], arcs_out[k], -radials[(k + 1) % 4], -arcs_hole[k]])])
+               for k in range(4)]
+    for arc in arcs_hole + arcs_out:
+        geo.mesh.setTransfiniteCurve(arc, spec.n_around // 4 + 1)
+    ratio = (sizes.outer_radius / sizes.hole_radius) ** (1.0 / spec.n_r)
+    for line in radials:
+        geo.mesh.setTransfiniteCurve(line, spec.n_r + 1, "Progression", ratio)
+    for sector in sectors:
+        geo.mesh.setTransfiniteSurface(sector, "Left")
+        geo.mesh.setRecombine(2, sector)
+    rod_faces = _butterfly(geo, sizes, spec, arcs_hole, radials)
+    extruded = geo.extrude([(2, s) for s in sectors + rod_faces], 1, 0, 0, numElements=[spec.n_x], recombine=True)
+    geo.synchronize()
+    # per surface: top, volume, then one lateral surface per loop curve (a sector's second: the outer)
+    top = [extruded[6 * k][1] for k in range(9)]
+    vol = [extruded[6 * k + 1][1] for k in range(9)]
+    groups = {(3, MATRIX_CELLS): vol[:4], (3, ROD_CELLS): vol[4:], (2, int(Group.END_X0)): sectors,
+              (2, int(Group.END_XL)): top[:4], (2, int(Group.OUTER)): [extruded[6 * k + 3][1] for k in range(4)],
+              (2, ROD_END_X0): rod_faces, (2, ROD_END_XL): top[4:]}
+    for (dim, tag), entities in groups.items():
+        gmsh.model.addPhysicalGroup(dim, entities, tag)
+    _generate(3, MeshSpec(geometry_order=spec.geometry_order))
+
+
+def build_solid_rod_mesh(rod, matrix, spec: SolidRod3DMesh | None = None, comm=None) -> SolidRod3DMeshData:
+    """The distributed mesh of the solid rod bonded in its matrix (collective; gmsh on rank 0, which
+    initialises and finalises it: do not call while holding a gmsh session)."""
+    import gmsh
+    from mpi4py import MPI
+
+    from ..dolfinx_compat import mesh_io
+    from .geometry import _quiet_options
+
+    comm = MPI.COMM_WORLD if comm is None else comm
+    spec = spec or SolidRod3DMesh()
+    sizes = _section_sizes(rod, matrix)  # refusals before any collective call
+    t0 = time.perf_counter()
+    if comm.rank == 0:
+        gmsh.initialize(readConfigFiles=False)
+    try:
+        if comm.rank == 0:
+            _quiet_options()
+            gmsh.model.add("solid-rod-3d")
+            add_solid_rod_model(rod, matrix, spec)
+        mesh, cell_tags, facet_tags = mesh_io.gmsh_model_to_mesh(comm, 0)
+    finally:
+        if comm.rank == 0:
+            gmsh.finalize()
+    build = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
+    cells = mesh_io.global_entity_count(mesh, 3)
+    return SolidRod3DMeshData(mesh, cell_tags, facet_tags, spec, sizes.hole_radius, (sizes.hole_centre_y, 0.0),
+                              int(cells), build)
