@@ -10,7 +10,7 @@ y_k) psi_y + (z - z_k) psi_z)``; K_G carries the section term. Checks:
 * the mirror-symmetry-reduced model (quarter with y/z twins, half) equals the full one
   (``symmetry="off"``), the full pencil the condensed one, the condensed participation the lifted one;
 * switching theory keeps the K_ff object and its factorisation, and equals a model prepared with
-  that theory (one rod, twin-reduced, half-reduced, several rods).
+  that theory (one rod, twin-reduced, half-reduced, several rods, the line coupling).
 """
 
 from __future__ import annotations
@@ -262,3 +262,16 @@ def test_several_rods_switch():
     assert np.all((0.95 < estimate / measured) & (estimate / measured < 1.15)), (estimate, measured)
     mesh = dict(result.mesh)
     assert mesh["rod_theory"] == "timoshenko" and len(mesh["mode_rod_correlations"][0]) == 2
+
+
+def test_line_coupling_switch():
+    """The line coupling ties w only (u_x = 0 on the axis): the switched model is the fresh one and the
+    shift has the fat rod's size (measured -0.4 .. -3.0 % on the coarse line mesh, 1.9k dofs)."""
+    case = _case()
+    spec = mesh_spec_3d("coarse", "line", MATRIX)
+    eb = prepare_model(case, spec, use_cache=False)
+    switched = eb.with_rod_theory("timoshenko")
+    fresh = prepare_model(case, spec, rod_theory="timoshenko", mesh_data=eb.discretisation.mesh_data)
+    _assert_switched(eb, switched, fresh, ends="pinned")
+    shift = _forces(switched, "pinned") / _forces(eb, "pinned") - 1.0
+    assert np.all((-4e-2 < shift) & (shift < -3e-3)), shift
