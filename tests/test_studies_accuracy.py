@@ -58,7 +58,8 @@ def test_the_worst_point_is_buckles_own_choice(harmonic_run, capsys):
     # the largest eta and clamped ends need the most half-waves per rod element (n_check = n_2 + 2)
     assert at == {"eta": 1e5, "ends": "clamped"} and choice["points_evaluated"] == 4
     worst = next(r for r in rows if r["eta"] == at["eta"] and r["ends"] == at["ends"])
-    cli = _json(capsys, ["buckle", "--accuracy", str(REL), "--eta", "1e5", "--ends", "clamped", "--modes", "4", "--json"])
+    cli = _json(capsys, ["buckle", "--accuracy", str(REL), "--eta", "1e5", "--ends", "clamped", "--modes", "4",
+                         "--json"])
     assert {k: choice[k] for k in cli["mesh"]["accuracy_choice"]} == cli["mesh"]["accuracy_choice"]
     # the same mesh and operators, assembled and solved again: the condensed dense eigensolve repeats
     # (measured: equal to the last bit); 1e-9 is far above round-off (~1e-13 for a reordered
@@ -74,7 +75,8 @@ def test_every_row_is_buckle_on_the_chosen_mesh(harmonic_run, capsys):
     for row in rows:
         if (row["eta"], row["ends"]) == (1e5, "clamped"):
             continue  # the test above
-        cli = _json(capsys, ["buckle", "--eta", f"{row['eta']:g}", "--ends", row["ends"], "--modes", "4", "--json", *mesh])
+        cli = _json(capsys, ["buckle", "--eta", f"{row['eta']:g}", "--ends", row["ends"], "--modes", "4", "--json",
+                             *mesh])
         assert row["mesh"]["n_x"] == cli["mesh"]["n_x"] == choice["n_x"]
         assert _f(row["modes"]) == pytest.approx(_f(cli["modes"]), rel=1e-9)  # as above
 
