@@ -10,13 +10,21 @@ y_k) psi_y + (z - z_k) psi_z)``; K_G carries the section term. Checks:
 * the mirror-symmetry-reduced model (quarter with y/z twins, half) equals the full one
   (``symmetry="off"``), the full pencil the condensed one, the condensed participation the lifted one;
 * switching theory keeps the K_ff object and its factorisation, and equals a model prepared with
-  that theory (one rod, twin-reduced, half-reduced, several rods, the line coupling).
+  that theory (one rod, twin-reduced, half-reduced, several rods, the line coupling);
+* ``mpi``: the switched models on 2 ranks equal the serial ones.
 """
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
+from helpers import mpirun
 
 from fem_rodmatrix.config import MatrixSpec, RodSpec
 from fem_rodmatrix.errors import ParameterError
@@ -275,3 +283,44 @@ def test_line_coupling_switch():
     _assert_switched(eb, switched, fresh, ends="pinned")
     shift = _forces(switched, "pinned") / _forces(eb, "pinned") - 1.0
     assert np.all((-4e-2 < shift) & (shift < -3e-3)), shift
+
+
+# -- MPI ------------------------------------------------------------------------------------------------
+def _mpi_values() -> dict:
+    """Switched Timoshenko models (quarter, half, full; free outer surface): f, participations of the
+    condensed route and of the lifted fields (the distributed tie rows, K_fr and the twin lift)."""
+    out = {}
+    for name, matrix, symmetry in (("quarter", MATRIX, "auto"), ("half", OFFSET, "auto"), ("full", MATRIX, "off")):
+        case = _case(matrix=matrix, outer="free", eta=SMALL_ETA)
+        model = prepare_model(case, _small_spec(matrix), use_cache=False, symmetry=symmetry).with_rod_theory("timoshenko")
+        solution = model.solve_with_vectors(SMALL_ETA, "pinned", 4)
+        q = solution.rod_vectors[:, :2]
+        fields = model.lift_fields(q)
+        out[name] = [m.f for m in solution.result.modes]
+        out[name + "-participation"] = [m.participation for m in solution.result.modes]
+        out[name + "-lifted"] = [model.participation(q[:, j], fields[j]) for j in range(2)]
+    return out
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_mpi_two_ranks_agree_with_serial():
+    """2 ranks against 1: measured f 2.4e-13, participations 1.2e-12, lifted 6e-11; asserted 1e-8
+    (round-off of two factorisation orders, as tests/test_symmetry3d.py)."""
+    cmd = [*mpirun(), sys.executable, str(Path(__file__).resolve())]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=dict(os.environ, OMP_NUM_THREADS="1"),
+                          cwd=Path(__file__).resolve().parent.parent)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    line = [ln for ln in proc.stdout.splitlines() if ln.startswith("MPI-RESULT ")]
+    assert line, proc.stdout[-3000:]
+    parallel, serial = json.loads(line[-1][len("MPI-RESULT "):]), _mpi_values()
+    for key, values in serial.items():
+        np.testing.assert_allclose(parallel[key], values, rtol=F_TOL, atol=1e-12, err_msg=key)
+
+
+if __name__ == "__main__":  # the parallel side of the MPI test
+    from mpi4py import MPI
+
+    values = _mpi_values()
+    if MPI.COMM_WORLD.rank == 0:
+        print("MPI-RESULT " + json.dumps(values), flush=True)
