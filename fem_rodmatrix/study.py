@@ -164,7 +164,7 @@ class CaseSpec:
                                      "mesh and rod theory; the surface coupling only)")
         if self.model == "winkler":
             raise ParameterError("case.accuracy", self.accuracy, "left out for model winkler (an analytic model: "
-                                 "no mesh to pick)")
+                                 "no mesh to pick; for the FE cases alone: --set case.N.accuracy=REL)")
 
     def short_rod_keys(self) -> dict:
         """The short-rod keys this case sets (name -> value)."""
