@@ -185,3 +185,27 @@ def test_a_3d_case_is_buckles_3d_choice(tmp_path, capsys):
     # bit); 1e-8 is above the round-off of a reordered 3D factorisation (~1e-12) and far below what
     # another mesh changes (> 1e-4 at this request)
     assert _f(rows[0]["modes"]) == pytest.approx(_f(cli["modes"]), rel=1e-8)
+
+
+def test_a_worst_point_that_does_not_cover_the_others_gives_their_envelope(monkeypatch):
+    """The rule itself, on made-up choices (the real chooser's meshes grow together with eta): the
+    costliest point (30 x 20, Timoshenko) has fewer rod elements than another's (40 x 10): the case
+    takes 40 x 20 with the Timoshenko rod, and says so."""
+    from fem_rodmatrix.solve import accuracy3d_choice
+    from fem_rodmatrix.solve.accuracy import AccuracyChoice
+
+    made = {1e4: AccuracyChoice(40, 10, "euler-bernoulli", 3, 5, 1e-4, 1e-4, 1e-4, 3),
+            1e5: AccuracyChoice(30, 20, "timoshenko", 5, 7, 2e-4, 1e-4, 1e-5, 5)}
+    monkeypatch.setattr(accuracy3d_choice, "choose_model", lambda geometry, eta, ends, rel, model=None: made[eta])
+    study = study_from_document({**_doc({"accuracy": 1e-3}, ends=("pinned",)), "study": {"name": "envelope",
+                                                                                         "ends": ["pinned"]}}, "acc")
+    monkeypatch.setattr(backends, "_CHOICES", {})
+    case_choice = backends.case_accuracy_choice(study, study.cases[0])
+    c = case_choice.choice
+    assert (c.n_x, c.n_r, c.rod_theory) == (40, 20, "timoshenko")
+    assert case_choice.envelope and case_choice.covers and (case_choice.eta, case_choice.ends) == (1e5, "pinned")
+    assert dict(case_choice.mesh_items())["accuracy_choice"]["envelope"] is True
+    assert "envelope of 2 points" in case_choice.summary()
+    # the options the case is prepared with are the envelope's
+    options = backends.case_options(study.cases[0], c)
+    assert (options.n_x, options.n_r, options.rod_theory) == (40, 20, "timoshenko")
