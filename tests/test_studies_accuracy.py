@@ -209,3 +209,20 @@ def test_a_worst_point_that_does_not_cover_the_others_gives_their_envelope(monke
     # the options the case is prepared with are the envelope's
     options = backends.case_options(study.cases[0], c)
     assert (options.n_x, options.n_r, options.rod_theory) == (40, 20, "timoshenko")
+
+
+def test_the_request_is_delivered_against_the_exact_reference(tmp_path):
+    """Pinned ends, sleeve, sliding matrix ends: the exact-finite foundation (each row's
+    ``exact_sliding_f_cr``) is the harmonic Euler-Bernoulli model's exact answer (docs/theory.md
+    section 2). At 1e-3 the case gets 24 x 14 Euler-Bernoulli for eta 1e4..1e5 (estimate 5.65e-4 at
+    the worst point; measured on f_cr 9.1e-5 and 2.0e-4): every row is within the request and within
+    the case's estimate (a margin of 2.8x on the estimate, 5x on the request)."""
+    lines = []
+    study = study_from_document(_doc({"accuracy": 1e-3}, ends=("pinned",)), "acc")
+    rows = run_sweep(study, tmp_path, log=lines.append, vtk=False)
+    for row in rows:
+        choice = row["mesh"]["accuracy_choice"]
+        assert choice["rod_theory"] == "euler-bernoulli"
+        error = abs(row["f_cr"] / row["exact_sliding_f_cr"] - 1.0)
+        assert error <= 1e-3 and error <= choice["estimate"], (row["eta"], error)
+    assert any("chosen at eta = 100000, pinned ends (the worst of 2 points)" in line for line in lines), lines
