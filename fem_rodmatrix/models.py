@@ -41,7 +41,7 @@ class ModelOptions:
     (element length along the rod, m; overrides the level), ``n_x``/``n_r``/``refine``/``cell``
     (axisym meridian overrides: axial and radial element counts, uniform refinements, cell type),
     ``formulation`` (mixed/displacement), ``method`` (condensed/full), ``foundation`` (winkler),
-    ``rod_theory`` (euler-bernoulli/timoshenko; axisym only, docs/rod_theory.md), ``symmetry``
+    ``rod_theory`` (euler-bernoulli/timoshenko; axisym and 3d, docs/rod_theory.md), ``symmetry``
     (auto/off; 3d only: solve a scene with mirror planes through the rod axis on a quarter or half of
     its section, docs/symmetry.md), ``mesh_spec`` (3d only: a whole MeshSpec instead of the level and
     its overrides, as ``--accuracy`` picks it)."""
@@ -141,8 +141,7 @@ _FOREIGN_OPTIONS = {
                "symmetry": "auto for model axisym (the harmonic model is already one Fourier harmonic)",
                "mesh_spec": "None for model axisym (a 3D MeshSpec)"},
     "3d": {name: "unset for model 3d (a meridian-mesh option of the harmonic model)"
-           for name in ("n_x", "n_r", "refine", "cell")}
-    | {"rod_theory": "euler-bernoulli for model 3d (the Timoshenko rod is wired in the harmonic model only)"},
+           for name in ("n_x", "n_r", "refine", "cell")},
 }
 
 

@@ -88,12 +88,10 @@ def test_bad_values_are_one_line_parameter_errors():
     assert RodSpec(poisson=0.5).poisson == 0.5
     with pytest.raises(ParameterError, match="rod_theory"):
         prepare_model(Geometry(), MeridianMeshSpec(level="coarse"), rod_theory="reissner")
-    with pytest.raises(ParameterError, match="rod_theory"):
-        check_options("3d", ModelOptions(rod_theory="timoshenko"))
+    check_options("3d", ModelOptions(rod_theory="timoshenko"))  # the 3D model has it too (docs/rod_theory.md 9)
 
 
-@pytest.mark.parametrize("argv", [["--rod-theory", "reissner"], ["--rod-poisson", "0.7"],
-                                  ["--model", "3d", "--rod-theory", "timoshenko"]])
+@pytest.mark.parametrize("argv", [["--rod-theory", "reissner"], ["--rod-poisson", "0.7"]])
 def test_cli_refuses(argv, capsys):
     assert main(["buckle", "--eta", "1e5", "--level", "coarse", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -39,13 +39,3 @@ def test_unknown_rod_theory_refused():
     with pytest.raises(ParameterError) as err:
         eb.with_rod_theory("shear")
     assert err.value.parameter == "rod_theory"
-
-
-def test_the_3d_model_has_only_the_euler_bernoulli_rod():
-    from fem_rodmatrix.fem.solid3d import Solid3DDiscretisation
-
-    with pytest.raises(ParameterError) as err:
-        Solid3DDiscretisation.with_rod_theory(object(), "timoshenko")
-    assert err.value.parameter == "rod_theory"
-    marker = object()
-    assert Solid3DDiscretisation.with_rod_theory(marker, "euler-bernoulli") is marker

@@ -109,7 +109,7 @@ def test_warning_threshold_is_one_permille():
     for factor, warns in [(0.95, False), (1.05, True)]:
         a_l = a_edge * factor
         rod = RodSpec(59e9, a_l * 0.097, 0.097, 0.3)
-        assert bool(resolution.rod_theory_warnings(modes, rod, "pinned", "axisym")) is warns
+        assert bool(resolution.rod_theory_warnings(modes, rod, "pinned")) is warns
 
 
 def test_thick_rod_warns_in_the_cli_and_json(capsys):
@@ -141,14 +141,12 @@ def test_paper_wire_does_not_warn(capsys, eta, ends):
     assert 1e-4 < estimate_for_result(result).f_cr < 6e-4
 
 
-def test_the_line_names_where_the_timoshenko_rod_is():
-    """Winkler has --rod-theory (the analytic Timoshenko references): its line says so; the 3D model has
-    none: its line names the harmonic and analytic models."""
+def test_the_line_names_the_timoshenko_rod():
+    """Every model has --rod-theory timoshenko (winkler: the analytic references; axisym and 3d: the
+    FE rod, docs/rod_theory.md 5 and 9): the line ends by naming it."""
     winkler = prepare("winkler", THICK).solve(1e5, "pinned", 4)
     (line,) = resolution.result_rod_theory_warnings(winkler)
     assert line.endswith("use --rod-theory timoshenko")
-    (line_3d,) = resolution.rod_theory_warnings(winkler.modes, THICK.rod, "pinned", "3d")
-    assert "--model axisym --rod-theory timoshenko" in line_3d and "winkler --rod-theory timoshenko" in line_3d
 
 
 def test_check_modes_adds_it_only_when_told_the_rod_theory():

@@ -77,7 +77,7 @@ def register(subparsers) -> None:
     add_scene_options(p)
     add_linear_solver_options(p)
     add_short_rod_options(p)
-    choice_option(p, "--rod-theory", models.ROD_THEORIES, "rod theory (axisym only): euler-bernoulli, or "
+    choice_option(p, "--rod-theory", models.ROD_THEORIES, "rod theory: euler-bernoulli, or "
                   "timoshenko (shear-deformable, Cowper shear factor of a solid circle kappa = 6 (1 + nu_r) / "
                   "(7 + 6 nu_r), 0.886 at nu_r = 0.3; tied to the matrix through the section rotation; with the "
                   "geometric stiffness of the tilting section; see docs/rod_theory.md)", default="euler-bernoulli")
@@ -207,9 +207,6 @@ def run(args) -> int:
         check_short_rod_args(args)
         return _run_short_rod(args, case, solver)
     extra_warnings, extra_mesh = apply_accuracy(args, case)
-    if args.model != "axisym" and args.rod_theory != "euler-bernoulli":
-        raise ParameterError("rod_theory", args.rod_theory, "euler-bernoulli for --model 3d (the Timoshenko rod "
-                             "is wired in the harmonic model only)")
     if args.vtk:  # refuse before the solve, and without creating anything
         from ..errors import require_writable_directory
 

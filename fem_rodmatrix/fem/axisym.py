@@ -333,8 +333,7 @@ class AxisymDiscretisation:
         from ..solve.resolution import check_modes, check_radial_resolution
 
         g = self.geometry
-        res = check_modes(self.beam.nodes, modes, g, eta, ends, self.formulation, rod_theory=self.rod_theory,
-                          model="axisym")
+        res = check_modes(self.beam.nodes, modes, g, eta, ends, self.formulation, rod_theory=self.rod_theory)
         radial_error, radial_warnings = check_radial_resolution(
             self.mesh_info["n_r"], g.r_over_l / g.a_over_l, half_wave_count=res.half_wave_count,
             a_over_l=g.a_over_l)

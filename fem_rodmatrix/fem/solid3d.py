@@ -543,7 +543,7 @@ class Solid3DDiscretisation:
         from ..solve.resolution import check_modes
 
         resolution = check_modes(self.beam.nodes, modes, self.geometry, eta, ends, self.formulation,
-                                 rod_theory=self.rod_theory, model="3d")
+                                 rod_theory=self.rod_theory)
         line = (LINE_COUPLING_WARNING,) if self.coupling == "line" else ()
         return tuple(resolution.warnings) + line + self._split_pair_warning(modes), {}
 

@@ -403,7 +403,7 @@ def check_radial_resolution(n_r: int, r_over_a: float, *, half_wave_count: int =
 
 
 def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str = "mixed",
-                rod_theory: str | None = None, model: str = "axisym") -> Resolution:
+                rod_theory: str | None = None) -> Resolution:
     """The check every FE model makes after its eigensolve (one call, shared by the models).
 
     Strict (refusal above :data:`REFUSE_ERROR`) for the two lowest local modes (f_cr, Delta f/f_cr),
@@ -426,8 +426,8 @@ def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str 
     case : BucklingCase
     eta, ends, formulation
         As solved.
-    rod_theory, model : str, optional
-        The rod theory solved with and the model name (registry), for :func:`rod_theory_warnings`.
+    rod_theory : str, optional
+        The rod theory solved with, for :func:`rod_theory_warnings`.
     """
     from dataclasses import replace
 
@@ -459,7 +459,7 @@ def check_modes(rod_nodes, modes, case, eta: float, ends: str, formulation: str 
     thick = slenderness_warnings(case.rod) + tuple(f"{note}: the resolution estimates above are multiplied by "
                                                    f"{OUTSIDE_FIT_FACTOR:g}" for note in outside)
     if rod_theory is not None:
-        thick += rod_theory_warnings(modes, case.rod, ends, model, rod_theory)
+        thick += rod_theory_warnings(modes, case.rod, ends, rod_theory)
     return replace(res, warnings=res.warnings + thick) if thick else res
 
 
@@ -480,15 +480,7 @@ def outside_fitted_range(case, eta: float) -> tuple:
     return tuple(out)
 
 
-def _rod_theory_fix(model: str) -> str:
-    """Where the Timoshenko rod is: an option of the harmonic and the analytic (winkler) models."""
-    if model in ("axisym", "winkler"):
-        return "use --rod-theory timoshenko"
-    return ("the Timoshenko rod exists in the harmonic and analytic models (buckle --model axisym "
-            "--rod-theory timoshenko, or winkler --rod-theory timoshenko)")
-
-
-def rod_theory_warnings(modes, rod, ends: str, model: str, rod_theory: str = "euler-bernoulli",
+def rod_theory_warnings(modes, rod, ends: str, rod_theory: str = "euler-bernoulli",
                         warn: float = WARN_ERROR) -> tuple:
     """One warning when the Euler--Bernoulli rod's estimated f_cr error exceeds ``warn``.
 
@@ -496,8 +488,8 @@ def rod_theory_warnings(modes, rod, ends: str, model: str, rod_theory: str = "eu
     none is local; ``m = n`` pinned, ``n + 1`` clamped;
     :func:`fem_rodmatrix.analytic.rod_theory_error.estimate_from_modes`, which also gives the change
     of Delta f/f_cr quoted). Empty for ``rod_theory`` other than euler-bernoulli, for modes without a
-    half-wave label and below ``warn``. ``modes``: ModeRecords; ``rod``: RodSpec; ``model``: registry
-    name (only ``axisym`` offers ``--rod-theory``)."""
+    half-wave label and below ``warn``. ``modes``: ModeRecords; ``rod``: RodSpec (every model offers
+    ``--rod-theory timoshenko``)."""
     from ..analytic.rod_theory_error import estimate_from_modes
 
     if rod_theory != "euler-bernoulli":
@@ -517,11 +509,11 @@ def rod_theory_warnings(modes, rod, ends: str, model: str, rod_theory: str = "eu
                  else f"; Delta f/f_cr = {d_eb:.3g} off by {est.delta_f_over_f_cr:+.1e}")
     return (f"Euler-Bernoulli rod: f_cr estimated {_percent(est.f_cr)} too high (rod shear and section tilt at "
             f"L/a = {rod.length_m / rod.radius_m:.3g}: pi^2 m^2 (a/L)^2 terms of the critical n = {est.n} mode, "
-            f"m = {est.m}{delta}); {_rod_theory_fix(model)}",)
+            f"m = {est.m}{delta}); use --rod-theory timoshenko",)
 
 
 def result_rod_theory_warnings(result, warn: float = WARN_ERROR) -> tuple:
     """:func:`rod_theory_warnings` of a BucklingResult (its model, ends, rod and modes; the rod theory
     from its mesh description, Euler--Bernoulli where it names none)."""
     theory = dict(result.mesh).get("rod_theory", "euler-bernoulli")
-    return rod_theory_warnings(result.modes, result.rod, result.ends, result.model, theory, warn)
+    return rod_theory_warnings(result.modes, result.rod, result.ends, theory, warn)
