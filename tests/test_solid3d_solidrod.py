@@ -44,14 +44,14 @@ def _harmonic_reference(geometry: Geometry, eta: float, n_x: int) -> np.ndarray:
 
 def test_concentric_3d_solid_rod_is_the_harmonic_one_to_its_section_error():
     """Scene A, eta = 1e3, pinned: f_1 (n = 2, antisymmetric) and f_2 (n = 3, symmetric) of the 3D
-    solid-rod model (16 axial layers, 12 around, 2 rod and 6 matrix layers: 42,867 dofs) against the
+    solid-rod model in the harmonic model's displacement form (16 axial layers, 12 around, 2 rod and 6 matrix layers: 42,867 dofs) against the
     harmonic solid-rod model on the same axial layers: measured +1.19e-3 / +3.7e-4 (the section error
     above: it falls to +2.2e-4 / +0.97e-4 at 24 around); asserted above the harmonic value and within
     2.5e-3, twice the larger. The y/z twins of the concentric scene are degenerate to < 1e-6 and
     merged; the labels are the harmonic model's."""
     geometry, eta = fat_geometry(), 1e3
-    model = SolidRod3D(geometry, SolidRod3DMesh(n_x=16, n_around=12, n_rod=2, n_r=6))
-    result = model.result(eta, "pinned", 2)
+    mesh = SolidRod3DMesh(n_x=16, n_around=12, n_rod=2, n_r=6)
+    result = SolidRod3D(geometry, mesh, formulation="displacement").result(eta, "pinned", 2)
     reference = _harmonic_reference(geometry, eta, 16)
     error = result.f[:2] / reference - 1.0
     assert np.all(error > 0) and np.all(error < 2.5e-3)
@@ -62,7 +62,8 @@ def test_concentric_3d_solid_rod_is_the_harmonic_one_to_its_section_error():
 
 def test_bare_solid_rod_is_timoshenko_up_to_3d_terms():
     """The bare pinned rod (L/a = 20; eta = 1e-6 in a sleeve of R = 2a holds nothing: its Winkler
-    share is ~1e-7 of f) on 20 axial layers, 12 around, 2 rod and 2 matrix layers (29,643 dofs):
+    share is ~1e-7 of f) on 20 axial layers, 12 around, 2 rod and 2 matrix layers (the default mixed
+    form, 30,987 dofs; the displacement form gives the same f to 1e-11):
     against the harmonic solid rod on the same axial layers measured -9.9e-5 / -9.0e-5 (n = 1, 2;
     the section's geometry: the mesh's I_r is 3.1e-4 and its area 1.6e-4 low at 12 around), asserted
     3e-4; against the Timoshenko rod with the tilting-section term (P_E / (1 + P_E / (kappa G A)),
@@ -94,14 +95,31 @@ def test_refusals():
 
 @pytest.mark.slow
 def test_section_mesh_convergence():
-    """Scene A, the section refined twice (8 around, 1 rod and 3 matrix layers -> 16, 2, 6; 15,147 ->
+    """Scene A in the displacement form, the section refined twice (8 around, 1 rod and 3 matrix layers -> 16, 2, 6; 15,147 ->
     58,707 dofs) on 16 axial layers, errors against the harmonic reference on the same layers:
     f_1 +5.35e-3 -> +5.0e-4, observed order 3.4 (asserted > 1.5), from above; the finer within 1e-3."""
     geometry, eta = fat_geometry(), 1e3
     reference = _harmonic_reference(geometry, eta, 16)[0]
     coarse = SolidRod3DMesh(n_x=16, n_around=8, n_rod=1, n_r=3)
     fine = SolidRod3DMesh(n_x=16, n_around=16, n_rod=2, n_r=6)
-    errors = [SolidRod3D(geometry, m).solve(eta, "pinned", 1)[0] / reference - 1.0 for m in (coarse, fine)]
+    errors = [SolidRod3D(geometry, m, formulation="displacement").solve(eta, "pinned", 1)[0] / reference - 1.0
+              for m in (coarse, fine)]
     assert errors[0] > errors[1] > 0
     assert np.log2(errors[0] / errors[1]) > 1.5
     assert errors[1] < 1e-3
+
+
+@pytest.mark.slow
+def test_mixed_form_does_not_lock_where_the_displacement_form_does():
+    """Scene A with nu_m = 0.49 on 32 axial layers, 12 around, 2 rod and 6 matrix layers (88,131 /
+    84,435 dofs) against the harmonic solid rod converged (64 x 16 x 48: within 4e-6 of 128 axial
+    layers): the mixed form measured +1.5e-4 / +3.5e-4 (f_1 / f_2), asserted 7e-4 (twice the larger);
+    the displacement form +1.1e-3 / +3.4e-3 (locking: its section error at nu_m = 0.45 is
+    +1.2e-3 / +3.7e-4), asserted more than 3x the mixed form's on f_1 and f_2 together."""
+    geometry, eta = fat_geometry(matrix_poisson=0.49), 1e3
+    reference = SolidRodHarmonic(geometry, SolidRodMesh(n_x=64, n_rod=16, n_r=48)).solve(eta, "pinned", 2)
+    mesh = SolidRod3DMesh(n_x=32, n_around=12, n_rod=2, n_r=6)
+    mixed, displacement = (SolidRod3D(geometry, mesh, formulation=form).solve(eta, "pinned", 2) / reference - 1.0
+                           for form in ("mixed", "displacement"))
+    assert np.all(np.abs(mixed) < 7e-4)
+    assert np.sum(np.abs(displacement)) > 3.0 * np.sum(np.abs(mixed))

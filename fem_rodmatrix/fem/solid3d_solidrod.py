@@ -23,7 +23,14 @@ not glued, outer surface not fixed) the rigid axial translation is a null vector
 one u_x dof on a rod end face is held, which picks a representative of every mode without changing
 any eigenvalue (the held dof's subspace is a complement of the translation).
 
-Formulation: displacement (Q2) only. Locking at nu_m -> 1/2 is measured in docs/solid_rod3d.md.
+Formulation: ``mixed`` (the default, as the 3D model's): Taylor--Hood Q2/Q1 in the matrix, ``int 2 mu eps:eps + p div v + q div u -
+p q / lam`` (eliminating p = lam div u gives the displacement form back), free of volumetric
+locking as nu_m -> 1/2; the rod stays displacement-only and the pressure dofs strictly inside it
+are held (the rod's form has none); or ``displacement``: Q2 in both materials (the harmonic
+solid-rod model's choice, where 48 radial layers hide its locking). On the section meshes this
+model can afford the displacement form locks at nu_m = 0.49: on 12 elements around, f_1 / f_2 are
+1.1e-3 / 3.4e-3 too stiff, the mixed form 1.5e-4 / 3.5e-4 (docs/solid_rod3d.md; at nu_m = 0.45
+the displacement form's section error is still 4x the mixed one's).
 
 Entry points: :class:`SolidRod3D` (``solve(eta, ends)``: f of the distinct modes; ``result``: a
 :class:`~fem_rodmatrix.result.BucklingResult`) and :func:`solve_solid_rod_3d`.
@@ -60,25 +67,34 @@ def require_solid_eta(eta) -> float:
     return x
 
 
-def _elastic_density(u, v, nu: float):
-    """``2 mu eps(u):eps(v) + lam div u div v`` at unit Young's modulus."""
+FORMULATIONS = ("displacement", "mixed")
+
+
+def _elastic_density(u, v, nu: float, pressures=None):
+    """``2 mu eps(u):eps(v) + lam div u div v`` at unit Young's modulus; with ``pressures = (p, q)``
+    the mixed form ``2 mu eps(u):eps(v) + p div v + q div u - p q / lam``."""
     import ufl
 
     mu, lam = 1.0 / (2.0 * (1.0 + nu)), nu / ((1.0 + nu) * (1.0 - 2.0 * nu))
-    eps_u, eps_v = ufl.sym(ufl.grad(u)), ufl.sym(ufl.grad(v))
-    return 2.0 * mu * ufl.inner(eps_u, eps_v) + lam * ufl.div(u) * ufl.div(v)
+    shear = 2.0 * mu * ufl.inner(ufl.sym(ufl.grad(u)), ufl.sym(ufl.grad(v)))
+    if pressures is None:
+        return shear + lam * ufl.div(u) * ufl.div(v)
+    p, q = pressures
+    return shear + p * ufl.div(v) + q * ufl.div(u) - p * q / lam
 
 
 class SolidRod3D:
     """The assembled solid-rod problem of one geometry (module docstring)."""
 
-    def __init__(self, geometry: Geometry, mesh: SolidRod3DMesh | None = None, *, comm=None, mesh_data=None):
+    def __init__(self, geometry: Geometry, mesh: SolidRod3DMesh | None = None, *, formulation: str = "mixed",
+                 comm=None, mesh_data=None):
         from mpi4py import MPI
 
         from ..mesh.solid_rod3d import build_solid_rod_mesh
 
         t0 = time.perf_counter()
-        self.geometry = geometry
+        require_choice("formulation", formulation, FORMULATIONS)
+        self.geometry, self.formulation, self.mixed = geometry, formulation, formulation == "mixed"
         self.comm = MPI.COMM_WORLD if comm is None else comm
         if geometry.matrix.rod_positions_m is not None:
             raise ParameterError("rod_positions_m", geometry.matrix.rod_positions_m,
@@ -102,12 +118,13 @@ class SolidRod3D:
         from ..dolfinx_compat import fem3d
 
         mesh = self.mesh_data.mesh
-        self.space = fem3d.solid_space(mesh, 2, False)
+        self.space = fem3d.solid_space(mesh, 2, self.mixed)
         dx = fem_compat.measure_dx_tagged(mesh, 4, self.mesh_data.cell_tags)
-        u, v = fem_compat.trial_test(self.space)
+        (u, p), (v, q) = (fem_compat.split_mixed(w, self.mixed) for w in fem_compat.trial_test(self.space))
         g = self.geometry
         self.a_rod = fem3d.assemble_petsc(_elastic_density(u, v, g.rod.poisson) * dx(ROD_CELLS))
-        self.a_matrix = fem3d.assemble_petsc(_elastic_density(u, v, g.matrix.poisson) * dx(MATRIX_CELLS))
+        pressures = (p, q) if self.mixed else None
+        self.a_matrix = fem3d.assemble_petsc(_elastic_density(u, v, g.matrix.poisson, pressures) * dx(MATRIX_CELLS))
         area = np.pi * self.a ** 2
         self.k_g = fem3d.assemble_petsc((1.0 / area) * ufl.inner(u.dx(0), v.dx(0)) * dx(ROD_CELLS))
 
@@ -122,11 +139,18 @@ class SolidRod3D:
         for group in (int(Group.END_X0), int(Group.END_XL), int(Group.OUTER), ROD_END_X0, ROD_END_XL):
             facets = np.asarray(tags.find(group), dtype=np.int32)
             for c in (X_, Y_, Z_):
-                self.dofs_on[group, c] = fem3d.component_dofs(self.space, False, c, fdim, facets)
-        self.all_dofs = {c: fem3d.component_dofs(self.space, False, c) for c in (X_, Y_, Z_)}
+                self.dofs_on[group, c] = fem3d.component_dofs(self.space, self.mixed, c, fdim, facets)
+        self.all_dofs = {c: fem3d.component_dofs(self.space, self.mixed, c) for c in (X_, Y_, Z_)}
+        self.rod_pressure_dofs = self._rod_pressure_dofs(fem3d) if self.mixed else np.zeros(0, dtype=np.int64)
         self.n_owned = fem3d.owned_dof_count(self.space)
         self.offset = fem3d.owned_global_offset(self.space)
         self.n_all = fem3d.global_dof_count(self.space)
+
+    def _rod_pressure_dofs(self, fem3d) -> np.ndarray:
+        """Owned pressure dofs strictly inside the rod (the rod's form has no pressure)."""
+        dofs, xyz = fem3d.pressure_dofs(self.space)
+        yc, zc = self.mesh_data.hole_centre
+        return dofs[np.hypot(xyz[:, 1] - yc, xyz[:, 2] - zc) < self.a * (1 - 1e-6)]
 
     def held(self, ends: str) -> np.ndarray:
         """Owned dofs held at zero by the rod ends, the matrix ends and the outer surface, and one u_x
@@ -138,6 +162,7 @@ class SolidRod3D:
         faces = [(ROD_END_X0, rod), (ROD_END_XL, rod), (int(Group.END_X0), matrix_ends),
                  (int(Group.END_XL), matrix_ends), (int(Group.OUTER), OUTER_CONSTRAINTS[g.outer])]
         held = [self.dofs_on[face, c][0] for face, kinds in faces for k in kinds for c in _COMPONENTS[k]]
+        held.append(self.rod_pressure_dofs)
         if not any(AXIAL in kinds for _, kinds in faces):
             held.append(self._one_axial_dof())
         return np.unique(np.concatenate(held)).astype(np.int64)
@@ -173,7 +198,7 @@ class SolidRod3D:
 
         n_pairs = require_integer_at_least("modes", n_pairs, 1)
         k_ff, g_ff, free = self.operators(eta, ends)
-        pairs = cholesky_buckling_modes(k_ff, g_ff, n_pairs)
+        pairs = cholesky_buckling_modes(k_ff, g_ff, n_pairs, definite=not self.mixed)
         check_residuals(pairs.residuals)
         fields = np.zeros((self.n_owned, len(pairs.vectors)))
         for j, vec in enumerate(pairs.vectors):
@@ -217,7 +242,7 @@ class SolidRod3D:
         wall = time.perf_counter() - t0
         g, m = self.geometry, self.mesh_spec
         mesh = tuple(sorted({**m.as_dict(), "rod_theory": "solid", "cells": self.mesh_data.num_cells,
-                             "cell_type": "hexahedron", "degree": 2, "formulation": "displacement",
+                             "cell_type": "hexahedron", "degree": 2, "formulation": self.formulation,
                              "rod_offset_m": g.matrix.rod_offset_m, "matrix_shape": g.matrix.shape}.items()))
         return BucklingResult(model=MODEL, coupling=COUPLING, eta=float(eta), ends=ends, outer=g.outer,
                               matrix_ends=g.matrix_ends, modes=modes, dofs=int(self.n_all), wall_time_s=wall,
@@ -225,17 +250,18 @@ class SolidRod3D:
                               mesh=mesh, timings_s=(("eigen", wall),), prepare_time_s=self.prepare_time_s)
 
 
-def cholesky_buckling_modes(k, kg, n_modes: int, tol: float = 1e-12):
+def cholesky_buckling_modes(k, kg, n_modes: int, tol: float = 1e-12, definite: bool = True):
     """:func:`fem_rodmatrix.solve.eigen.slepc_buckling_modes` with a MUMPS Cholesky factorisation of
     the SPD K instead of LU (measured on 54k dofs: factorisation 5.6 s against 9.0 s, half the
-    factor's memory); the same EPS, checks and backward errors."""
+    factor's memory); ``definite=False`` (the mixed form's indefinite K): MUMPS LDL^T. The same
+    EPS, checks and backward errors."""
     from petsc4py import PETSc
 
     from ..solve import eigen
     from ..solve.factorize import check_mumps
 
     k.setOption(PETSc.Mat.Option.SYMMETRIC, True)
-    k.setOption(PETSc.Mat.Option.SPD, True)
+    k.setOption(PETSc.Mat.Option.SPD, bool(definite))
     eps, pc = eigen._shift_invert_eps(k, kg, n_modes, tol, 500, True)
     pc.setType(PETSc.PC.Type.CHOLESKY)
     pc.setFactorSolverType("mumps")
@@ -249,10 +275,11 @@ def cholesky_buckling_modes(k, kg, n_modes: int, tol: float = 1e-12):
 
 
 def solve_solid_rod_3d(geometry: Geometry, eta: float, ends: str = "pinned", mesh: SolidRod3DMesh | None = None,
-                       n_modes: int = 4, comm=None):
+                       n_modes: int = 4, formulation: str = "mixed", comm=None):
     """One solve of the solid-rod 3D model (module docstring): a BucklingResult whose modes are the
     lowest ``n_modes`` distinct ones (a concentric scene's degenerate pair once)."""
     require_solid_eta(eta)
     require_choice("ends", ends, ("pinned", "clamped"))
     require_integer_at_least("modes", n_modes, 1)
-    return SolidRod3D(geometry, mesh, comm=comm).result(eta, ends, n_modes)
+    require_choice("formulation", formulation, FORMULATIONS)
+    return SolidRod3D(geometry, mesh, formulation=formulation, comm=comm).result(eta, ends, n_modes)
