@@ -103,13 +103,13 @@ def shares(model, q: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 def family(model, solution, n_modes: int):
-    """The lowest ``n_modes`` eigenpairs grouped into degenerate clusters: a list of (f, columns, n),
-    without the last cluster (a pair may be cut there by the mode count)."""
+    """The lowest ``n_modes`` eigenpairs grouped into degenerate clusters by their values alone: a list
+    of (f, columns, n), without the last cluster (a pair may be cut there by the mode count); n is the
+    reported mode's of equal f (a merged pair is one reported mode)."""
     f = np.asarray(solution.f)[:n_modes]
     q = np.asarray(solution.rod_vectors)[:, :n_modes]
-    modes = solution.result.modes[:n_modes]
-    np.testing.assert_allclose([m.f for m in modes], f, rtol=1e-12)  # the vectors are the reported modes'
-    labels = [m.n for m in modes]
+    reported = solution.result.modes
+    labels = [min(reported, key=lambda m: abs(m.f - x)).n for x in f]
     return [(f[c], q[:, c], labels[c[0]]) for c in clusters(f)[:-1]], labels
 
 
@@ -200,20 +200,25 @@ def test_ring_of_four_modes_come_as_its_symmetry_demands():
         np.testing.assert_allclose(per_rod, 1 / 4, atol=SYM_TOL, err_msg=f"f = {f}, n = {n}")
 
 
-def test_ring_warns_that_its_lowest_pair_is_one_degenerate_pair(ring3):
-    """Several rods' degenerate pairs are not merged, so the reported Delta f/f_cr of the ring is its
-    lowest pair's split (round-off on the turned mesh, below SPLIT_PAIR_GAP = 2e-3): the result says
-    it is a pair of the ring's 3-fold symmetry and names the gap to the next distinct mode (measured
-    0.239: the pair at n = 2 above the bundle's pair at n = 3)."""
-    from fem_rodmatrix.fem.solid3d import SPLIT_PAIR_GAP
-
-    _, solution = ring3
+def test_ring_reports_each_pair_once_and_its_gap(ring3):
+    """The ring's C_N pairs are merged (fem_rodmatrix.post.ring_modes): each cluster of two eigenpairs
+    above is one reported mode (plane "yz"), each singlet one mode, in the same order, so Delta f/f_cr
+    is the gap from the bundle's pair to the next distinct mode (measured 0.239: the pair at n = 2),
+    not the pair's split, and the split-pair warning is gone. A pair's rod amplitudes come from its
+    span: 1 for every rod (1e-5)."""
+    model, solution = ring3
+    groups, _ = family(model, solution, N_MODES[3])
     result = solution.result
-    assert result.delta_f_over_f_cr < SPLIT_PAIR_GAP
-    f = sorted(m.f for m in result.modes if m.kind == "local")
-    gap = next(x for x in f if x / f[0] - 1 >= SPLIT_PAIR_GAP) / f[0] - 1
-    warning = [w for w in result.warnings if "degenerate pair" in w]
-    assert warning and "3-fold symmetry" in warning[0] and f"{gap:.3g} above" in warning[0], result.warnings
+    reported = result.modes[:len(groups)]
+    np.testing.assert_allclose([m.f for m in reported], [g[0][0] for g in groups], rtol=1e-12)
+    assert all(m.plane == "yz" for m, g in zip(reported, groups) if len(g[0]) == 2)
+    assert result.delta_f_over_f_cr == pytest.approx(groups[1][0][0] / groups[0][0][0] - 1, rel=1e-12)
+    assert result.delta_f_over_f_cr > 0.2
+    assert not any("degenerate pair" in w for w in result.warnings), result.warnings
+    amplitudes = dict(result.mesh)["mode_rod_amplitudes"]
+    for g, a in zip(groups, amplitudes):
+        if len(g[0]) == 2:
+            np.testing.assert_allclose(a, 1.0, atol=SYM_TOL)
 
 
 @pytest.mark.parametrize("count", [3, 5])

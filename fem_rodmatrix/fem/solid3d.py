@@ -79,8 +79,9 @@ from ..core.prepared import BASES, Solution, ritz_basis  # noqa: F401  (ritz_bas
 from ..core.stages import max_time, report_stage
 from ..errors import ParameterError, require_choice
 from ..mesh.groups import Group
-from ..mesh.spec import MeshSpec
+from ..mesh.spec import MeshSpec, ring_order
 from ..models import ROD_THEORIES
+from ..post.ring_modes import merge_pair_records, span_rod_amplitudes
 from ..result import BucklingResult, mode_records
 from ..rod.beam import HermiteBeam, two_planes
 from ..rod.timoshenko import TimoshenkoBeam
@@ -548,26 +549,38 @@ class Solid3DDiscretisation:
         return tuple(resolution.warnings) + line + self._split_pair_warning(modes), {}
 
     def _split_pair_warning(self, modes) -> tuple:
-        """Several rods: nothing is merged as a degenerate pair, so when the two lowest local modes lie
-        closer than :data:`SPLIT_PAIR_GAP` their Delta f/f_cr is likely a symmetric arrangement's pair:
-        degenerate to round-off for a ring meshed by turns (:func:`fem_rodmatrix.mesh.spec.ring_order`),
-        else split by the section mesh's asymmetry; the warning names the gap to the next distinct mode."""
-        from ..mesh.spec import ring_order
-
-        if len(self.geometry.matrix.rod_centres_m) < 2:
+        """Several rods not in a ring meshed by turns (whose pairs are merged: :meth:`ring_groups`):
+        nothing is merged as a degenerate pair, so when the two lowest local modes lie closer than
+        :data:`SPLIT_PAIR_GAP` their Delta f/f_cr is likely a symmetric arrangement's pair split by the
+        section mesh's asymmetry; the warning names the gap to the next distinct mode."""
+        if self.n_rods < 2 or self.ring:
             return ()
         f = sorted(m.f for m in modes if m.kind == "local")
         if len(f) < 2 or (f[1] - f[0]) / f[0] >= SPLIT_PAIR_GAP:
             return ()
-        ring = ring_order(self.mesh_data.sizes, self.mesh_spec)
-        why = (f"one degenerate pair of the ring's {ring}-fold symmetry (its mesh has that symmetry)" if ring
-               else "one degenerate pair of a symmetric arrangement split by the mesh")
         distinct = [x for x in f if (x - f[0]) / f[0] >= SPLIT_PAIR_GAP]
         after = (f"; the next distinct mode is {(distinct[0] - f[0]) / f[0]:.3g} above" if distinct
                  else "; no distinct mode among those solved")
         return (f"Delta f/f_cr = {(f[1] - f[0]) / f[0]:.2g} between the two lowest modes of several rods: below "
-                f"{SPLIT_PAIR_GAP:g} this is likely {why} (several rods' pairs are not merged){after} "
-                "(docs/scenes.md)",)
+                f"{SPLIT_PAIR_GAP:g} this is likely one degenerate pair of a symmetric arrangement split by the mesh "
+                f"(only a ring's pairs are merged){after} (docs/scenes.md)",)
+
+    @property
+    def ring(self) -> int:
+        """N for a ring of rods meshed by turns (:func:`fem_rodmatrix.mesh.spec.ring_order`), else 0."""
+        return ring_order(self.mesh_data.sizes, self.mesh_spec) if self.n_rods > 1 else 0
+
+    def ring_groups(self, values, q: np.ndarray) -> list[tuple]:
+        """The eigenpairs (``values`` ascending, rod vectors ``q``) grouped into distinct modes: a ring's
+        C_N pairs merged (:func:`fem_rodmatrix.post.ring_modes.ring_pair_groups`), otherwise one
+        eigenpair each."""
+        from ..post.ring_modes import ring_pair_groups, ring_permutation, turn_rod_vectors
+
+        if not self.ring:
+            return [(j,) for j in range(len(values))]
+        perm, nb = ring_permutation(self.rod_centres, self.ring), self.beam.ndofs
+        gram = np.kron(np.eye(self.n_rods), self._rod_gram())
+        return ring_pair_groups(values, q, gram, lambda v: turn_rod_vectors(v, nb, perm, self.ring))
 
     def mesh_description(self, resolution_info: dict, twin_split: float, basis: str = "rod-dofs") -> dict:
         """Mesh variant and sizes, cells, rod elements, degree, formulation, basis, ranks, dofs."""
@@ -733,7 +746,8 @@ class Solid3DPrepared(PreparedModel):
             part = np.array([self.participation(q[:, j], fields[j]) for j in range(q.shape[1])])
         modes = mode_records(self.beam, ends, values / np.pi**2, d.dominant_blocks(q), part, residuals, planes=2,
                              threshold=threshold, twin_tol=NO_TWINS[0], span_tol=NO_TWINS[1])
-        return Attempt(values, q, residuals, fields, modes, 0.0, n_pairs)
+        modes, split = merge_pair_records(modes, d.ring_groups(values, q))
+        return Attempt(values, q, residuals, fields, modes, split, n_pairs)
 
     def solve_with_vectors(self, *args, **kwargs) -> Solution:
         solution = super().solve_with_vectors(*args, **kwargs)
@@ -741,12 +755,17 @@ class Solid3DPrepared(PreparedModel):
         if d.has_twins:
             return solution
         result = solution.result
-        # no twins are merged in such a scene: the k-th distinct mode is the k-th eigenpair
-        q = solution.rod_vectors[:, :len(result.modes)]
+        # no y/z twins are merged in such a scene: the k-th distinct mode is the k-th group of eigenpairs
+        # (one each, or a ring's pair: its first vector, and the pair's rod amplitudes from its span)
+        groups = d.ring_groups(solution.f, solution.rod_vectors)[:len(result.modes)]
+        q = solution.rod_vectors[:, [g[0] for g in groups]]
         info = {"mode_plane_angles_deg": d.mode_plane_angles_deg(d.dominant_blocks(q))}
         if d.n_rods > 1:
-            amplitudes = d.rod_amplitudes(q)
-            info["mode_rod_amplitudes"] = (amplitudes / np.max(amplitudes, axis=0)).T.round(6).tolist()
+            amplitudes = (d.rod_amplitudes(q) / np.max(d.rod_amplitudes(q), axis=0)).T
+            for k, g in enumerate(groups):
+                if len(g) == 2:
+                    amplitudes[k] = span_rod_amplitudes(solution.rod_vectors[:, list(g)], d._rod_gram(), d.n_rods)
+            info["mode_rod_amplitudes"] = amplitudes.round(6).tolist()
             info["mode_rod_correlations"] = d.rod_correlations(q).T.round(6).tolist()
         mesh = dict(result.mesh) | info
         return replace(solution, result=replace(result, mesh=tuple(sorted(mesh.items()))))
