@@ -44,7 +44,8 @@ def _harmonic_reference(geometry: Geometry, eta: float, n_x: int) -> np.ndarray:
 
 def test_concentric_3d_solid_rod_is_the_harmonic_one_to_its_section_error():
     """Scene A, eta = 1e3, pinned: f_1 (n = 2, antisymmetric) and f_2 (n = 3, symmetric) of the 3D
-    solid-rod model in the harmonic model's displacement form (16 axial layers, 12 around, 2 rod and 6 matrix layers: 42,867 dofs) against the
+    solid-rod model in the harmonic model's displacement form (16 axial layers, 12 around, 2 rod
+    and 6 matrix layers: 42,867 dofs) against the
     harmonic solid-rod model on the same axial layers: measured +1.19e-3 / +3.7e-4 (the section error
     above: it falls to +2.2e-4 / +0.97e-4 at 24 around); asserted above the harmonic value and within
     2.5e-3, twice the larger. The y/z twins of the concentric scene are degenerate to < 1e-6 and
@@ -81,6 +82,27 @@ def test_bare_solid_rod_is_timoshenko_up_to_3d_terms():
         assert 0.15 * scale < d < 0.5 * scale
 
 
+def test_offset_rod_modes_come_singly_and_stiffer_towards_the_wall():
+    """Scene A with the rod's centre at e = 2a (its surface 2a from the sleeve): no quarter-turn
+    symmetry, so every eigenpair is its own mode, in the plane y (towards the wall) or z (along it).
+    On 12 around (the 3D beam model in brackets, an Euler-Bernoulli rod: 5-16 % above at this L/a = 20)
+    measured n = 3: f_z 11.236, f_y 11.493 (13.006, 13.267); n = 2: f_z 11.638, f_y 12.701 (12.187,
+    13.294); concentric n = 2, 3: 10.914, 11.031. Asserted on a coarse mesh (8 around, 1 rod and 3
+    matrix layers: its section error ~5e-3 against gaps of 2-9 %): each n's z mode below its y mode
+    and both above the concentric rod's, as the beam model orders them."""
+    geometry = fat_geometry()
+    offset = Geometry(outer="sleeve", matrix_ends="sliding", rod=geometry.rod,
+                      matrix=MatrixSpec(radius_m=geometry.matrix.radius_m, poisson=0.45,
+                                        rod_offset_m=2 * geometry.rod.radius_m))
+    mesh = SolidRod3DMesh(n_x=16, n_around=8, n_rod=1, n_r=3)
+    modes = SolidRod3D(offset, mesh).result(1e3, "pinned", 4).modes
+    concentric = SolidRod3D(geometry, mesh).solve(1e3, "pinned", 2)  # n = 2, 3
+    f = {(m.n, m.plane): m.f for m in modes}
+    assert sorted(f) == [(2, "y"), (2, "z"), (3, "y"), (3, "z")]
+    for n, f_concentric in zip((2, 3), concentric):
+        assert f_concentric < f[n, "z"] < f[n, "y"]
+
+
 def test_refusals():
     """One-line ParameterErrors naming the parameter: eta <= 0, a count not a multiple of 4, several rods."""
     with pytest.raises(ParameterError, match="eta"):
@@ -95,7 +117,8 @@ def test_refusals():
 
 @pytest.mark.slow
 def test_section_mesh_convergence():
-    """Scene A in the displacement form, the section refined twice (8 around, 1 rod and 3 matrix layers -> 16, 2, 6; 15,147 ->
+    """Scene A in the displacement form, the section refined twice (8 around, 1 rod and 3 matrix
+    layers -> 16, 2, 6; 15,147 ->
     58,707 dofs) on 16 axial layers, errors against the harmonic reference on the same layers:
     f_1 +5.35e-3 -> +5.0e-4, observed order 3.4 (asserted > 1.5), from above; the finer within 1e-3."""
     geometry, eta = fat_geometry(), 1e3
