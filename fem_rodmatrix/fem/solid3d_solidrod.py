@@ -26,8 +26,9 @@ any eigenvalue (the held dof's subspace is a complement of the translation).
 Formulation: ``mixed`` (the default, as the 3D model's): Taylor--Hood Q2/Q1 in the matrix,
 ``int 2 mu eps:eps + p div v + q div u - p q / lam`` (eliminating p = lam div u gives the
 displacement form back), free of volumetric locking as nu_m -> 1/2; the rod stays
-displacement-only and the pressure dofs strictly inside it are held (the rod's form has none); or ``displacement``: Q2 in both materials (the harmonic
-solid-rod model's choice, where 48 radial layers hide its locking). On the section meshes this
+displacement-only and the pressure dofs strictly inside it are held (the rod's form has none);
+or ``displacement``: Q2 in both materials (the harmonic solid-rod model's choice, where 48
+radial layers hide its locking). On the section meshes this
 model can afford the displacement form locks at nu_m = 0.49: on 12 elements around, f_1 / f_2 are
 1.1e-3 / 3.4e-3 too stiff, the mixed form 1.5e-4 / 3.5e-4 (docs/solid_rod3d.md; at nu_m = 0.45
 the displacement form's section error is still 4x the mixed one's).
