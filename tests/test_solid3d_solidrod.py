@@ -52,7 +52,9 @@ def test_concentric_3d_solid_rod_is_the_harmonic_one_to_its_section_error():
     merged; the labels are the harmonic model's."""
     geometry, eta = fat_geometry(), 1e3
     mesh = SolidRod3DMesh(n_x=16, n_around=12, n_rod=2, n_r=6)
-    result = SolidRod3D(geometry, mesh, formulation="displacement").result(eta, "pinned", 2)
+    model = SolidRod3D(geometry, mesh, formulation="displacement")
+    assert model.n_all == mesh.estimated_dofs(mixed=False) == 42867
+    result = model.result(eta, "pinned", 2)
     reference = _harmonic_reference(geometry, eta, 16)
     error = result.f[:2] / reference - 1.0
     assert np.all(error > 0) and np.all(error < 2.5e-3)
@@ -72,7 +74,10 @@ def test_bare_solid_rod_is_timoshenko_up_to_3d_terms():
     i.e. 0.30 (n a / L)^2 and 0.28 (n a / L)^2, asserted in the same band 0.15-0.5 (n a / L)^2 (the
     axial mesh error of 20 layers, 5e-5 / 2.1e-4, is inside it)."""
     geometry, eta = fat_geometry(ratio=2.0, matrix_poisson=0.3), 1e-6
-    f = SolidRod3D(geometry, SolidRod3DMesh(n_x=20, n_around=12, n_rod=2, n_r=2)).solve(eta, "pinned", 2)
+    mesh = SolidRod3DMesh(n_x=20, n_around=12, n_rod=2, n_r=2)
+    model = SolidRod3D(geometry, mesh)
+    assert model.n_all == mesh.estimated_dofs(mixed=True) == 30987
+    f = model.solve(eta, "pinned", 2)
     harmonic = SolidRodHarmonic(geometry, SolidRodMesh(n_x=20, n_rod=16, n_r=8)).solve(eta, "pinned", 2)
     np.testing.assert_allclose(f, harmonic, rtol=3e-4)
     a = LENGTH_M / SLENDERNESS

@@ -70,6 +70,27 @@ class SolidRod3DMesh:
     def as_dict(self) -> dict:
         return asdict(self)
 
+    def section_counts(self) -> tuple[int, int, int]:
+        """(vertices, edges, cells) of the section's quadrilateral mesh: cells ``n_around (n_r +
+        n_rod) + (n_around / 4)^2``; a disc, so ``V - E + F = 1`` and ``4 F = 2 E - n_around``."""
+        cells = self.n_around * (self.n_r + self.n_rod) + (self.n_around // 4) ** 2
+        edges = (4 * cells + self.n_around) // 2
+        return 1 + edges - cells, edges, cells
+
+    def estimated_dofs(self, mixed: bool = True) -> int:
+        """The FE space's size: 3 x (the section's Q2 nodes) x (2 n_x + 1) node planes, plus (mixed)
+        one Q1 pressure per vertex of every one of the n_x + 1 vertex planes (exact for this mesh:
+        42,867 / 44,771 dofs at 16 x 12 x 2 x 6)."""
+        v, e, f = self.section_counts()
+        return 3 * (v + e + f) * (2 * self.n_x + 1) + (v * (self.n_x + 1) if mixed else 0)
+
+    def estimated_memory_gb(self, mixed: bool = True) -> float:
+        """Peak memory of one serial solve, ``0.4 GB + 2.4 GB (dofs / 1e5)^1.7`` (the process's
+        baseline plus MUMPS's factor): fitted to the runs of docs/solid_rod3d.md (0.53 GB at 15k
+        dofs, 0.97 at 43k, 1.46 at 59k, 2.07 at 84k, 2.87 at 102k, all within 0.13 GB; 0.38 GB above
+        the mixed form's 1.96 GB at 88k)."""
+        return 0.4 + 2.4 * (self.estimated_dofs(mixed) / 1e5) ** 1.7
+
 
 @dataclass(frozen=True)
 class SolidRod3DMeshData:
