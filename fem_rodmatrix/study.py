@@ -61,7 +61,7 @@ class CaseSpec:
     modes: int = 6
     eta_values: tuple | None = None  # this case's own eta list (else the study grid)
     label: str = ""
-    rod_theory: str = "euler-bernoulli"  # axisym and winkler (as buckle/winkler --rod-theory; docs/rod_theory.md)
+    rod_theory: str = "euler-bernoulli"  # every model (as buckle/winkler --rod-theory; docs/rod_theory.md)
     #: this case's scene (docs/scenes.md): MatrixSpec scene fields (SCENE_KEYS) overriding the study's
     #: [matrix], e.g. ``scene = { rod_offset_m = 0.0025 }``, so a 3D scene and its concentric
     #: reference (a harmonic case) share one study, sweep and report
@@ -86,9 +86,6 @@ class CaseSpec:
         require_choice("case.mesh", self.mesh, MESH_LEVELS)
         require_choice("case.foundation", self.foundation, WINKLER_FOUNDATIONS)
         require_choice("case.rod_theory", self.rod_theory, ROD_THEORIES)
-        if self.model == "3d" and self.rod_theory != "euler-bernoulli":
-            raise ParameterError("case.rod_theory", self.rod_theory, "euler-bernoulli for model 3d (the Timoshenko "
-                                 "rod is wired in the harmonic and Winkler models)")
         modes = require_integer_at_least("case.modes", self.modes, 2)
         if modes > MODES_MAX:
             raise ParameterError("case.modes", self.modes, f"an integer in 2..{MODES_MAX}")

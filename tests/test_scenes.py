@@ -139,14 +139,14 @@ def test_case_rod_theory_is_validated_like_the_cli():
     assert CaseSpec(model="axisym", rod_theory="timoshenko").label.endswith("-timoshenko")
     with pytest.raises(ParameterError, match="case.rod_theory.*euler-bernoulli, timoshenko"):
         CaseSpec(rod_theory="kirchhoff")
-    # as buckle --rod-theory: the Timoshenko rod is not wired in the 3D model
-    with pytest.raises(ParameterError, match="case.rod_theory.*euler-bernoulli for model 3d"):
-        CaseSpec(model="3d", rod_theory="timoshenko")
+    # as buckle --rod-theory: the 3D model has the Timoshenko rod too (docs/rod_theory.md section 9)
+    assert CaseSpec(model="3d", rod_theory="timoshenko").label.endswith("-timoshenko")
 
 
 def test_case_rod_theory_in_a_study_file_names_the_case():
+    assert load_study("coupling", ["case.0.rod_theory=timoshenko"]).cases[0].rod_theory == "timoshenko"  # 3d
     with pytest.raises(ParameterError, match=r"case\.0\.rod_theory"):
-        load_study("coupling", ["case.0.rod_theory=timoshenko"])  # case 0 of coupling is 3d
+        load_study("coupling", ["case.0.rod_theory=kirchhoff"])
 
 
 def test_point_ids_of_earlier_studies_are_unchanged_by_the_new_field():
@@ -159,9 +159,11 @@ def test_point_ids_of_earlier_studies_are_unchanged_by_the_new_field():
     study = load_study("template")
     case = study.cases[0]
     from fem_rodmatrix.later_fields import LATER_FIELDS
+    from fem_rodmatrix.study import CASE_LATER_FIELDS
 
-    # the case's fields before the later ones (rod_theory, the scene table, ...) existed
-    old = {k: v for k, v in asdict(case).items() if k not in LATER_FIELDS} | {"eta_values": None}
+    # the case's fields before the later ones (rod_theory, the scene table, accuracy, ...) existed
+    later = set(LATER_FIELDS) | set(CASE_LATER_FIELDS)
+    old = {k: v for k, v in asdict(case).items() if k not in later} | {"eta_values": None}
     key = {"rod": asdict(study.rod), "matrix": {"radius_m": study.matrix.radius_m, "poisson": study.matrix.poisson},
            "case": old, "ends": "pinned", "eta": 1e5}
     expected = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]

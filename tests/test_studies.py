@@ -20,6 +20,7 @@ SHRINK = {
     "matrix_radius": ["eta.points=2", "case.mesh=coarse"],
     "paper_shift": ["eta.points=1", "case.mesh=coarse", "case.3.matrix_radius_m=0.0099"],
     "template": ["eta.points=2"],
+    "short_rod": ["eta.points=1", "case.mesh=coarse"],
 }
 # The scene studies (docs/scenes.md) at eta = 1e4 (critical n = 3) on the coarse level with rod elements
 # of 8 mm (its far-field size, ~L/12): 13 axial layers instead of 25, a few seconds a 3D preparation.
@@ -53,7 +54,8 @@ def test_study_runs_shrunk(name, tmp_path):
     expected = sum(len(study.eta_values(c)) for c in study.cases) * len(study.ends)
     assert len(rows) == expected
     for r in rows:
-        assert r["residual_max"] < 1e-8
+        # the solid-rod eigensolves stop at a backward error of ~1e-6 (tests/test_studies_short_rod.py)
+        assert r["residual_max"] < (1e-4 if r["coupling"] == "solid" else 1e-8)
         if r["delta_f_over_f_cr"] is None:  # e.g. every mode found is a column mode (thin, free matrix)
             assert any("Delta f/f_cr undefined" in w for w in r["warnings"])
         else:
@@ -111,13 +113,14 @@ def test_case_scene_refusals_name_the_case(scene, model, message):
 
 def test_point_ids_without_case_scenes_are_those_of_before_the_field():
     """A study whose cases set no scene keeps its point ids (the earlier key's recipe, without the
-    later fields rod_theory and scene)."""
+    later fields: rod_theory, scene, accuracy, the short rod's placement)."""
     import hashlib
     from dataclasses import asdict
 
     study = load_study("paper_fe")
     for case in study.cases:
-        old = {k: v for k, v in asdict(case).items() if k not in ("rod_theory", "scene")} | {"eta_values": None}
+        later = ("rod_theory", "scene", "accuracy", "matrix_length_m", "rod_start_m", "rod_end_size_over_a")
+        old = {k: v for k, v in asdict(case).items() if k not in later} | {"eta_values": None}
         key = {"rod": asdict(study.rod), "matrix": {"radius_m": study.matrix.radius_m,
                                                     "poisson": study.matrix.poisson},
                "case": old, "ends": "pinned", "eta": 1e5}

@@ -14,11 +14,11 @@ import json
 import pytest
 
 from fem_rodmatrix import backends
-from fem_rodmatrix.cli import main
 from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.solve.accuracy3d_choice import choose_model
 from fem_rodmatrix.study import apply_overrides, load_study, point_id, study_from_document
 from fem_rodmatrix.sweep import run_sweep
+from helpers import cli_json
 
 ETAS = [1e4, 1e5]
 #: the request of the harmonic case: at 3e-4 the chooser's meshes differ between the points (buckle
@@ -30,11 +30,6 @@ REL = 3e-4
 def _doc(case: dict, ends=("pinned", "clamped"), etas=ETAS, matrix=None) -> dict:
     return {"study": {"name": "acc", "ends": list(ends)}, "eta": {"start": 1e4, "stop": 1e4, "points": 1},
             "matrix": matrix or {}, "case": [{"eta_values": list(etas), "modes": 4, **case}]}
-
-
-def _json(capsys, argv) -> dict:
-    assert main(argv) == 0
-    return json.loads(capsys.readouterr().out)
 
 
 def _f(modes) -> list:
@@ -58,7 +53,7 @@ def test_the_worst_point_is_buckles_own_choice(harmonic_run, capsys):
     # the largest eta and clamped ends need the most half-waves per rod element (n_check = n_2 + 2)
     assert at == {"eta": 1e5, "ends": "clamped"} and choice["points_evaluated"] == 4
     worst = next(r for r in rows if r["eta"] == at["eta"] and r["ends"] == at["ends"])
-    cli = _json(capsys, ["buckle", "--accuracy", str(REL), "--eta", "1e5", "--ends", "clamped", "--modes", "4",
+    cli = cli_json(capsys, ["buckle", "--accuracy", str(REL), "--eta", "1e5", "--ends", "clamped", "--modes", "4",
                          "--json"])
     assert {k: choice[k] for k in cli["mesh"]["accuracy_choice"]} == cli["mesh"]["accuracy_choice"]
     # the same mesh and operators, assembled and solved again: the condensed dense eigensolve repeats
@@ -75,7 +70,7 @@ def test_every_row_is_buckle_on_the_chosen_mesh(harmonic_run, capsys):
     for row in rows:
         if (row["eta"], row["ends"]) == (1e5, "clamped"):
             continue  # the test above
-        cli = _json(capsys, ["buckle", "--eta", f"{row['eta']:g}", "--ends", row["ends"], "--modes", "4", "--json",
+        cli = cli_json(capsys, ["buckle", "--eta", f"{row['eta']:g}", "--ends", row["ends"], "--modes", "4", "--json",
                              *mesh])
         assert row["mesh"]["n_x"] == cli["mesh"]["n_x"] == choice["n_x"]
         assert _f(row["modes"]) == pytest.approx(_f(cli["modes"]), rel=1e-9)  # as above
@@ -176,7 +171,7 @@ def test_a_3d_case_is_buckles_3d_choice(tmp_path, capsys):
     study = study_from_document(_doc({"accuracy": 1e-2, "model": "3d", "modes": 2}, ends=("pinned",), etas=[1e4]),
                                 "acc")
     rows = run_sweep(study, tmp_path, log=lambda *_: None, vtk=False)
-    cli = _json(capsys, ["buckle", "--model", "3d", "--accuracy", "1e-2", "--eta", "1e4", "--modes", "2", "--json"])
+    cli = cli_json(capsys, ["buckle", "--model", "3d", "--accuracy", "1e-2", "--eta", "1e4", "--modes", "2", "--json"])
     choice = rows[0]["mesh"]["accuracy_choice"]
     assert rows[0]["model"] == cli["model"] == choice["model"] == "3d"
     assert {k: choice[k] for k in cli["mesh"]["accuracy_choice"]} == cli["mesh"]["accuracy_choice"]
@@ -226,3 +221,15 @@ def test_the_request_is_delivered_against_the_exact_reference(tmp_path):
         error = abs(row["f_cr"] / row["exact_sliding_f_cr"] - 1.0)
         assert error <= 1e-3 and error <= choice["estimate"], (row["eta"], error)
     assert any("chosen at eta = 100000, pinned ends (the worst of 2 points)" in line for line in lines), lines
+
+
+def test_the_preflight_checks_the_chosen_mesh_not_the_level():
+    """At eta = 1e9 the default level cannot resolve the modes (the sweep's preflight refuses
+    case.0.mesh, as buckle refuses its level), while accuracy = 1e-3 picks a mesh that does (buckle
+    --accuracy 1e-3 --eta 1e9 runs on 677 x 16): the preflight passes that case."""
+    from fem_rodmatrix.commands.sweep import preflight
+
+    preflight(study_from_document(_doc({"model": "axisym", "accuracy": 1e-3}, etas=[1e9]), "acc"))
+    with pytest.raises(ParameterError) as err:
+        preflight(study_from_document(_doc({"model": "axisym"}, etas=[1e9]), "acc"))
+    assert err.value.parameter == "case.0.mesh"

@@ -34,8 +34,9 @@ def preflight(study) -> None:
     per FE case the mesh sizes are validated (meridian caps, 3D mesh budget) and
     :func:`~fem_rodmatrix.commands.common.precheck_resolution` (the check ``buckle`` makes before
     meshing) runs for each rod end at the case's largest eta, so a sweep is not stopped half-way by a
-    point its mesh cannot resolve."""
-    from ..backends import case_geometry, case_options
+    point its mesh cannot resolve. An ``accuracy`` case is checked on the mesh its choice picked
+    (:func:`fem_rodmatrix.backends.case_accuracy_choice`), not on its level's."""
+    from ..backends import case_accuracy_choice, case_geometry, case_options
     from .common import mesh_counts, precheck_resolution
 
     for index, case in enumerate(study.cases):
@@ -43,13 +44,16 @@ def preflight(study) -> None:
         if case.model == "winkler" or eta <= 0:
             continue
         matrix = study.matrix_for(case)
-        n_axial, n_radial = mesh_counts(case.model, case_geometry(study, case), case_options(case),
+        choice = case_accuracy_choice(study, case) if case.accuracy is not None else None
+        n_axial, n_radial = mesh_counts(case.model, case_geometry(study, case),
+                                        case_options(case, choice.choice if choice else None),
                                         parameter=f"case.{index}.rod_element_size_m")
+        key, value = ("accuracy", case.accuracy) if choice else ("mesh", case.mesh)
         for ends in study.ends:
             try:
                 precheck_resolution(study.rod, matrix, eta, ends, case.matrix_ends, n_axial, n_radial)
             except ParameterError as exc:
-                raise ParameterError(f"case.{index}.mesh", case.mesh,
+                raise ParameterError(f"case.{index}.{key}", value,
                                      f"a mesh that resolves eta = {eta:.4g} ({case.label}, {ends} rod): {exc.allowed}"
                                      ) from None
 
