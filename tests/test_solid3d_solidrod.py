@@ -108,6 +108,42 @@ def test_offset_rod_modes_come_singly_and_stiffer_towards_the_wall():
         assert f_concentric < f[n, "z"] < f[n, "y"]
 
 
+def test_quarter_section_is_the_full_one_to_its_mesh_error():
+    """The concentric scene's y-plane family on the quadrant y, z >= 0 (u_x = u_z = 0 on y = 0, u_z = 0
+    on z = 0; 16 around, 2 rod and 6 matrix layers: 16,731 dofs against 58,707 for the full section):
+    scene A, displacement form, f_1 / f_2 measured 10.916390 / 11.032936 against the full section's
+    10.916406 / 11.032983 (a different core: axis-aligned against a diamond), 1.5e-6 / 4.3e-6 apart,
+    against the section errors of 5.0e-4 / 1.8e-4 both share (the harmonic reference on the same
+    axial layers): asserted within 2.5e-3 of it (the full section's bound at 12 around), above it,
+    and the pair once, labelled as the harmonic model."""
+    geometry, eta = fat_geometry(), 1e3
+    mesh = SolidRod3DMesh(n_x=16, n_around=16, n_rod=2, n_r=6, section="quarter")
+    model = SolidRod3D(geometry, mesh, formulation="displacement")
+    assert model.n_all == mesh.estimated_dofs(mixed=False) == 16731
+    result = model.result(eta, "pinned", 2)
+    error = result.f / _harmonic_reference(geometry, eta, 16) - 1.0
+    assert np.all(error > 0) and np.all(error < 2.5e-3)
+    assert [(m.n, m.symmetry, m.plane) for m in result.modes] == [(2, "antisymmetric", "yz"), (3, "symmetric", "yz")]
+
+
+@pytest.mark.slow
+def test_issue_case_against_the_independent_solid_peer():
+    """Issue 14's clamped fat rod (L/a = 100, R = 10a, eta = 12732, nu_m = 0.45, sleeve, sliding) on the
+    quarter section, 100 axial layers, 16 around, 2 rod and 12 matrix layers (mixed, 175,010 dofs,
+    23 s, 2.4 GB at load 1.9): f_1..f_4 against the peer's solid-rod values (tests/test_axisym_solid.py,
+    20-node hexahedra in another FE code, converged to 2e-5): measured +2.4e-4, +1.6e-4, +2.6e-4,
+    +3.2e-4 (8 around, 1 rod layer: +1.4e-3 ... +0.9e-3; the harmonic solid model on 100 x 4 x 24:
+    +1.7e-4 ... +2.9e-4); asserted 1e-3, 3x the largest. Labels n = 4, 5, 3, 6 as the harmonic
+    model's where clear (tests/test_axisym_solid.py)."""
+    from test_axisym_solid import ISSUE_PEER, issue_geometry
+
+    geometry, eta = issue_geometry()
+    mesh = SolidRod3DMesh(n_x=100, n_around=16, n_rod=2, n_r=12, section="quarter")
+    result = SolidRod3D(geometry, mesh).result(eta, "clamped", 4)
+    np.testing.assert_allclose(result.f[:4], ISSUE_PEER, rtol=1e-3)
+    assert [m.n for m in result.modes][:4] == [4, 5, 3, 6]
+
+
 def test_refusals():
     """One-line ParameterErrors naming the parameter: eta <= 0, a count not a multiple of 4, several rods."""
     with pytest.raises(ParameterError, match="eta"):
@@ -118,6 +154,11 @@ def test_refusals():
     several = Geometry(rod=rod, matrix=MatrixSpec(radius_m=0.05, rod_positions_m=((0.0, 0.01), (0.0, -0.01))))
     with pytest.raises(ParameterError, match="rod_positions_m"):
         SolidRod3D(several)
+    with pytest.raises(ParameterError, match="n_around"):
+        SolidRod3DMesh(n_around=12, section="quarter")
+    offset = Geometry(rod=rod, matrix=MatrixSpec(radius_m=0.05, rod_offset_m=0.01))
+    with pytest.raises(ParameterError, match="section"):
+        SolidRod3D(offset, SolidRod3DMesh(section="quarter"))
 
 
 @pytest.mark.slow

@@ -45,12 +45,16 @@ import numpy as np
 
 from ..errors import ParameterError, require_choice, require_integer_at_least
 from ..mesh.groups import Group
-from ..mesh.solid_rod3d import MATRIX_CELLS, ROD_CELLS, ROD_END_X0, ROD_END_XL, SolidRod3DMesh
+from ..mesh.solid_rod3d import (MATRIX_CELLS, MIRROR_Y0, MIRROR_Z0, ROD_CELLS, ROD_END_X0, ROD_END_XL,
+                                 SolidRod3DMesh)
 from ..solve.case import AXIAL, LATERAL, MATRIX_END_CONSTRAINTS, OUTER_CONSTRAINTS, Geometry
 
 MODEL, COUPLING = "3d", "solid"
 X_, Y_, Z_ = 0, 1, 2
 _COMPONENTS = {LATERAL: (Y_, Z_), AXIAL: (X_,)}
+#: the quarter section's mirror conditions: the y-plane family of the concentric scene (u_y even in
+#: y and z; u_x, u_z odd in y; u_z odd in z)
+_MIRRORS = ((MIRROR_Y0, (X_, Z_)), (MIRROR_Z0, (Z_,)))
 #: relative eigenvalue gap below which two eigenpairs of a quarter-turn symmetric scene are one
 #: degenerate (y/z) pair: the butterfly O-grid's 90-degree symmetry splits pairs by < 1e-8 (measured)
 TWIN_GAP = 1e-6
@@ -102,6 +106,9 @@ class SolidRod3D:
                                  "unset for coupling solid in model 3d (one rod: the rod's own solid mesh)")
         self.mesh_data = mesh_data or build_solid_rod_mesh(geometry.rod, geometry.matrix, mesh, self.comm)
         self.mesh_spec = self.mesh_data.spec
+        self.quarter = self.mesh_spec.section == "quarter"
+        #: whether the eigenpairs come as degenerate y/z pairs (the full concentric section)
+        self.twins = geometry.matrix.quarter_turn_symmetric and not self.quarter
         self.a = self.mesh_data.hole_radius
         self.rod_modulus = 4.0 / (np.pi * self.a ** 4)
         self.timings = {"mesh": self.mesh_data.build_seconds}
@@ -137,7 +144,8 @@ class SolidRod3D:
         mesh, tags = self.mesh_data.mesh, self.mesh_data.facet_tags
         fdim = mesh.topology.dim - 1
         self.dofs_on = {}
-        for group in (int(Group.END_X0), int(Group.END_XL), int(Group.OUTER), ROD_END_X0, ROD_END_XL):
+        for group in (int(Group.END_X0), int(Group.END_XL), int(Group.OUTER), ROD_END_X0, ROD_END_XL, MIRROR_Y0,
+                      MIRROR_Z0):
             facets = np.asarray(tags.find(group), dtype=np.int32)
             for c in (X_, Y_, Z_):
                 self.dofs_on[group, c] = fem3d.component_dofs(self.space, self.mixed, c, fdim, facets)
@@ -155,7 +163,9 @@ class SolidRod3D:
 
     def held(self, ends: str) -> np.ndarray:
         """Owned dofs held at zero by the rod ends, the matrix ends and the outer surface, and one u_x
-        dof of a rod end face where nothing else holds the axial translation (module docstring)."""
+        dof of a rod end face where nothing else holds the axial translation (module docstring); on the
+        quarter section the mirror conditions of :data:`_MIRRORS` (u_x = u_z = 0 on y = 0 holds the
+        translation)."""
         require_choice("ends", ends, ("pinned", "clamped"))
         g = self.geometry
         rod = (LATERAL, AXIAL) if ends == "clamped" else (LATERAL,)
@@ -164,7 +174,9 @@ class SolidRod3D:
                  (int(Group.END_XL), matrix_ends), (int(Group.OUTER), OUTER_CONSTRAINTS[g.outer])]
         held = [self.dofs_on[face, c][0] for face, kinds in faces for k in kinds for c in _COMPONENTS[k]]
         held.append(self.rod_pressure_dofs)
-        if not any(AXIAL in kinds for _, kinds in faces):
+        if self.quarter:
+            held += [self.dofs_on[face, c][0] for face, components in _MIRRORS for c in components]
+        elif not any(AXIAL in kinds for _, kinds in faces):
             held.append(self._one_axial_dof())
         return np.unique(np.concatenate(held)).astype(np.int64)
 
@@ -211,7 +223,7 @@ class SolidRod3D:
     def distinct_groups(self, values: np.ndarray) -> list[list[int]]:
         """Indices of the eigenpairs grouped into distinct modes: in a quarter-turn symmetric scene
         neighbours within :data:`TWIN_GAP` are one degenerate pair, elsewhere each pair is its own."""
-        twins = self.geometry.matrix.quarter_turn_symmetric
+        twins = self.twins
         groups = []
         for j, v in enumerate(values):
             if twins and groups and len(groups[-1]) == 1 and (v - values[groups[-1][0]]) < TWIN_GAP * v:
@@ -223,8 +235,7 @@ class SolidRod3D:
     def solve(self, eta: float, ends: str, n_modes: int = 4) -> np.ndarray:
         """The lowest ``n_modes`` distinct critical forces f = lambda / pi^2 (a degenerate pair once)."""
         n_modes = require_integer_at_least("modes", n_modes, 1)
-        twins = self.geometry.matrix.quarter_turn_symmetric
-        values, _, _ = self.eigenpairs(eta, ends, 2 * n_modes + 1 if twins else n_modes)
+        values, _, _ = self.eigenpairs(eta, ends, 2 * n_modes + 1 if self.twins else n_modes)
         f = np.array([values[g[0]] for g in self.distinct_groups(values)]) / np.pi ** 2
         return f[:n_modes]
 
@@ -236,8 +247,7 @@ class SolidRod3D:
 
         t0 = time.perf_counter()
         n_modes = require_integer_at_least("modes", n_modes, 1)
-        twins = self.geometry.matrix.quarter_turn_symmetric
-        values, fields, residuals = self.eigenpairs(eta, ends, 2 * n_modes + 1 if twins else n_modes)
+        values, fields, residuals = self.eigenpairs(eta, ends, 2 * n_modes + 1 if self.twins else n_modes)
         groups = self.distinct_groups(values)[:n_modes]
         modes = mode_records(self, values, fields, residuals, groups, ends, TWIN_GAP)
         wall = time.perf_counter() - t0

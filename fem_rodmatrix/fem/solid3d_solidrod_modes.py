@@ -7,7 +7,8 @@ its centre, so a rigid section's mean is its centre's motion), fitted by least s
 Hermite rod of the n_x axial layers; :func:`fem_rodmatrix.result.mode_records` then labels n,
 symmetry and purity and merges the y/z twins of a quarter-turn symmetric scene. Participation (the
 global/local criterion): ``|sum u_lat . w| / sum |w|^2`` over the outer surface's nodes, as the
-other models.
+other models. On the quarter section (the y-plane family) the modes are labelled from w_y alone,
+as the harmonic model's, in the plane ``yz`` of a degenerate pair.
 """
 
 from __future__ import annotations
@@ -72,6 +73,8 @@ def mode_records(model, values: np.ndarray, fields: np.ndarray, residuals: np.nd
     used = sorted(i for g in groups for i in g)
     beam, q = rod_dofs(model, fields[:, used])
     part = participation(model, beam, q, fields[:, used])
-    twins = model.geometry.matrix.quarter_turn_symmetric
+    if model.quarter:  # one member of every y/z pair, in the y plane: labelled as the harmonic model's
+        return label(beam, ends, values[used] / np.pi ** 2, q[:beam.ndofs], part, residuals[used])
+    twins = model.twins
     return label(beam, ends, values[used] / np.pi ** 2, q, part, residuals[used], planes=2,
                  twin_tol=twin_gap if twins else 0.0, span_tol=1e-2 if twins else 0.0)

@@ -14,6 +14,12 @@ Section (plane x = 0, lengths / L), about the rod's centre (e, 0):
   270 degrees for the cylinder: a "diamond"), ``n_around / 4`` elements per side, and four
   transfinite patches between the core's sides and the hole arcs, ``n_rod`` uniform layers.
 
+``section = "quarter"`` (the concentric cylinder only): the quadrant y >= 0, z >= 0, each 45
+degrees of it a sector of ``n_around / 8`` elements (rays at 0, 45, 90 degrees), the rod's core an
+axis-aligned square of half-width ``core_fraction a`` (its quarter) and two patches; the faces on
+the mirror planes y = 0 and z = 0 are tagged :data:`MIRROR_Y0` and :data:`MIRROR_Z0`
+(:func:`add_solid_rod_quarter_model`).
+
 Extruded in ``n_x`` uniform layers (0 <= x <= 1). Physical groups: cells :data:`MATRIX_CELLS`
 (= ``Group.MATRIX``) and :data:`ROD_CELLS`; facets ``Group.END_X0`` / ``END_XL`` / ``OUTER`` (the
 matrix's) and :data:`ROD_END_X0` / :data:`ROD_END_XL` (the rod's end faces). ``geometry_order 2``
@@ -35,14 +41,19 @@ from .groups import Group
 MATRIX_CELLS = int(Group.MATRIX)
 #: cell and facet tags of the rod (beyond :class:`~fem_rodmatrix.mesh.groups.Group`'s)
 ROD_CELLS, ROD_END_X0, ROD_END_XL = 7, 8, 9
+#: facet tags of the quarter section's mirror planes y = 0 and z = 0
+MIRROR_Y0, MIRROR_Z0 = 10, 11
+SECTIONS = ("full", "quarter")
+_FLAT_TOL = 1e-7
 
 
 @dataclass(frozen=True)
 class SolidRod3DMesh:
     """Counts of the butterfly-in-O-grid mesh (module docstring): ``n_x`` axial layers, ``n_around``
-    elements around the rod (a multiple of 4, >= 8), ``n_rod`` layers from the rod's core to its
-    surface, ``n_r`` radial layers in the matrix, the core's corner radius ``core_fraction`` (of a),
-    ``geometry_order`` 1 or 2."""
+    elements around the rod (a multiple of 4, >= 8; of 8 for the quarter), ``n_rod`` layers from
+    the rod's core to its surface, ``n_r`` radial layers in the matrix, the core's corner radius
+    (full) or half-width (quarter) ``core_fraction`` (of a), ``geometry_order`` 1 or 2, the
+    ``section`` meshed (``full`` or ``quarter``)."""
 
     n_x: int = 24
     n_around: int = 16
@@ -50,8 +61,14 @@ class SolidRod3DMesh:
     n_r: int = 8
     core_fraction: float = 0.5
     geometry_order: int = 2
+    section: str = "full"
 
     def __post_init__(self):
+        from ..errors import require_choice
+
+        require_choice("section", self.section, SECTIONS)
+        if self.section == "quarter" and self.n_around % 8:
+            raise ParameterError("n_around", self.n_around, "a multiple of 8 for section quarter")
         require_integer_at_least("n_x", self.n_x, 2)
         if require_integer_at_least("n_around", self.n_around, 8) % 4:
             raise ParameterError("n_around", self.n_around, "a multiple of 4 (>= 8)")
@@ -65,16 +82,22 @@ class SolidRod3DMesh:
     def refined(self, k: int) -> "SolidRod3DMesh":
         """Every count times ``k`` (same core fraction and geometry order)."""
         return SolidRod3DMesh(k * self.n_x, k * self.n_around, k * self.n_rod, k * self.n_r, self.core_fraction,
-                              self.geometry_order)
+                              self.geometry_order, self.section)
 
     def as_dict(self) -> dict:
         return asdict(self)
 
     def section_counts(self) -> tuple[int, int, int]:
-        """(vertices, edges, cells) of the section's quadrilateral mesh: cells ``n_around (n_r +
-        n_rod) + (n_around / 4)^2``; a disc, so ``V - E + F = 1`` and ``4 F = 2 E - n_around``."""
-        cells = self.n_around * (self.n_r + self.n_rod) + (self.n_around // 4) ** 2
-        edges = (4 * cells + self.n_around) // 2
+        """(vertices, edges, cells) of the section's quadrilateral mesh: full, cells ``n_around (n_r +
+        n_rod) + (n_around / 4)^2`` and ``n_around`` boundary edges; quarter, a quarter of the cells
+        and ``n_around / 4 + 2 (n_around / 8 + n_rod + n_r)`` boundary edges; a disc either way, so
+        ``V - E + F = 1`` and ``4 F = 2 E - (boundary edges)``."""
+        n, m = self.n_around, self.n_around // 8
+        if self.section == "quarter":
+            cells, boundary = 2 * m * (self.n_r + self.n_rod) + m * m, 2 * m + 2 * (m + self.n_rod + self.n_r)
+        else:
+            cells, boundary = n * (self.n_r + self.n_rod) + (n // 4) ** 2, n
+        edges = (4 * cells + boundary) // 2
         return 1 + edges - cells, edges, cells
 
     def estimated_dofs(self, mixed: bool = True) -> int:
@@ -186,6 +209,68 @@ def add_solid_rod_model(rod, matrix, spec: SolidRod3DMesh) -> None:
     _generate(3, MeshSpec(geometry_order=spec.geometry_order))
 
 
+def _quarter_section(geo, a: float, r_out: float, spec: SolidRod3DMesh) -> tuple[list, list]:
+    """(matrix sectors, rod surfaces) of the quadrant y, z >= 0 in the plane x = 0 (module docstring),
+    transfinite quadrilaterals; every 45-degree piece has ``n_around / 8`` elements."""
+    m, c = spec.n_around // 8, spec.core_fraction * a
+    point = lambda y, z: geo.addPoint(0, y, z)  # noqa: E731
+    s2 = math.sqrt(0.5)
+    o, core = point(0.0, 0.0), [point(c, 0.0), point(c, c), point(0.0, c)]
+    hole = [point(a, 0.0), point(a * s2, a * s2), point(0.0, a)]
+    outer = [point(r_out, 0.0), point(r_out * s2, r_out * s2), point(0.0, r_out)]
+    sides = [geo.addLine(o, core[0]), geo.addLine(core[0], core[1]), geo.addLine(core[1], core[2]),
+             geo.addLine(core[2], o)]
+    spokes = [geo.addLine(p, q) for p, q in zip(core, hole)]
+    rays = [geo.addLine(p, q) for p, q in zip(hole, outer)]
+    arcs_hole = [geo.addCircleArc(hole[k], o, hole[k + 1]) for k in range(2)]
+    arcs_out = [geo.addCircleArc(outer[k], o, outer[k + 1]) for k in range(2)]
+    loop = lambda curves: geo.addPlaneSurface([geo.addCurveLoop(curves)])  # noqa: E731
+    sectors = [loop([rays[k], arcs_out[k], -rays[k + 1], -arcs_hole[k]]) for k in range(2)]
+    rod = [loop(sides)] + [loop([spokes[k], arcs_hole[k], -spokes[k + 1], -sides[k + 1]]) for k in range(2)]
+    for curve in sides + arcs_hole + arcs_out:
+        geo.mesh.setTransfiniteCurve(curve, m + 1)
+    for spoke in spokes:
+        geo.mesh.setTransfiniteCurve(spoke, spec.n_rod + 1)
+    for ray in rays:
+        geo.mesh.setTransfiniteCurve(ray, spec.n_r + 1, "Progression", (r_out / a) ** (1.0 / spec.n_r))
+    for surface in sectors + rod:
+        geo.mesh.setTransfiniteSurface(surface, "Left")
+        geo.mesh.setRecombine(2, surface)
+    return sectors, rod
+
+
+def add_solid_rod_quarter_model(rod, matrix, spec: SolidRod3DMesh) -> None:
+    """The quadrant y, z >= 0 of the concentric scene (:func:`_quarter_section`) extruded along x;
+    the mirror faces and the outer surface found by their bounding boxes."""
+    import gmsh
+
+    from .geometry import _generate
+    from .spec import MeshSpec
+
+    geo = gmsh.model.geo
+    a, r_out = rod.radius_m / rod.length_m, matrix.radius_m / rod.length_m
+    sectors, rod_faces = _quarter_section(geo, a, r_out, spec)
+    extruded = geo.extrude([(2, s) for s in sectors + rod_faces], 1, 0, 0, numElements=[spec.n_x], recombine=True)
+    geo.synchronize()
+    top = [extruded[6 * k][1] for k in range(5)]
+    vol = [extruded[6 * k + 1][1] for k in range(5)]
+    lateral = {MIRROR_Y0: [], MIRROR_Z0: [], int(Group.OUTER): []}
+    for dim, tag in gmsh.model.getEntities(2):
+        x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(dim, tag)
+        if x1 - x0 < 1 - _FLAT_TOL:
+            continue  # an end face
+        if max(abs(y0), abs(y1)) < _FLAT_TOL or max(abs(z0), abs(z1)) < _FLAT_TOL:  # on y = 0 or on z = 0
+            lateral[MIRROR_Y0 if max(abs(y0), abs(y1)) < _FLAT_TOL else MIRROR_Z0].append(tag)
+        elif max(y1, z1) > r_out * (1 - 1e-6):  # the other lateral faces end at r = a or R / sqrt 2
+            lateral[int(Group.OUTER)].append(tag)
+    groups = {(3, MATRIX_CELLS): vol[:2], (3, ROD_CELLS): vol[2:], (2, int(Group.END_X0)): sectors,
+              (2, int(Group.END_XL)): top[:2], (2, ROD_END_X0): rod_faces, (2, ROD_END_XL): top[2:]}
+    groups |= {(2, tag): faces for tag, faces in lateral.items()}
+    for (dim, tag), entities in groups.items():
+        gmsh.model.addPhysicalGroup(dim, entities, tag)
+    _generate(3, MeshSpec(geometry_order=spec.geometry_order))
+
+
 def build_solid_rod_mesh(rod, matrix, spec: SolidRod3DMesh | None = None, comm=None) -> SolidRod3DMeshData:
     """The distributed mesh of the solid rod bonded in its matrix (collective; gmsh on rank 0, which
     initialises and finalises it: do not call while holding a gmsh session)."""
@@ -198,6 +283,9 @@ def build_solid_rod_mesh(rod, matrix, spec: SolidRod3DMesh | None = None, comm=N
     comm = MPI.COMM_WORLD if comm is None else comm
     spec = spec or SolidRod3DMesh()
     sizes = _section_sizes(rod, matrix)  # refusals before any collective call
+    if spec.section == "quarter" and not matrix.axisymmetric:
+        raise ParameterError("section", spec.section, "full for an offset rod or a block (the quarter needs the "
+                             "concentric cylinder's mirror planes)")
     t0 = time.perf_counter()
     if comm.rank == 0:
         gmsh.initialize(readConfigFiles=False)
@@ -205,7 +293,7 @@ def build_solid_rod_mesh(rod, matrix, spec: SolidRod3DMesh | None = None, comm=N
         if comm.rank == 0:
             _quiet_options()
             gmsh.model.add("solid-rod-3d")
-            add_solid_rod_model(rod, matrix, spec)
+            (add_solid_rod_quarter_model if spec.section == "quarter" else add_solid_rod_model)(rod, matrix, spec)
         mesh, cell_tags, facet_tags = mesh_io.gmsh_model_to_mesh(comm, 0)
     finally:
         if comm.rank == 0:
