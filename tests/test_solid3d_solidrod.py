@@ -20,7 +20,7 @@ from fem_rodmatrix.analytic.timoshenko import pinned_force
 from fem_rodmatrix.config import MatrixSpec, RodSpec
 from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.fem.axisym_solid import SolidRodHarmonic, SolidRodMesh
-from fem_rodmatrix.fem.solid3d_solidrod import SolidRod3D, require_solid_eta
+from fem_rodmatrix.fem.solid3d_solidrod import SolidRod3D, require_solid_eta, solid_rod_mesh
 from fem_rodmatrix.mesh.solid_rod3d import SolidRod3DMesh
 from fem_rodmatrix.rod.timoshenko import phi_total_solid_circle
 from fem_rodmatrix.solve.case import Geometry
@@ -159,6 +159,17 @@ def test_refusals():
     offset = Geometry(rod=rod, matrix=MatrixSpec(radius_m=0.05, rod_offset_m=0.01))
     with pytest.raises(ParameterError, match="section"):
         SolidRod3D(offset, SolidRod3DMesh(section="quarter"))
+    with pytest.raises(ParameterError, match="symmetry"):
+        solid_rod_mesh(offset, symmetry="on")
+
+
+def test_the_section_follows_the_scene_and_symmetry():
+    """``solid_rod_mesh``: the quarter for the concentric cylinder (symmetry auto), else the full section."""
+    rod = fat_geometry().rod
+    offset = Geometry(rod=rod, matrix=MatrixSpec(radius_m=0.05, rod_offset_m=0.01))
+    assert solid_rod_mesh(fat_geometry(), n_x=30).section == "quarter"
+    assert solid_rod_mesh(fat_geometry(), "off").section == "full"
+    assert solid_rod_mesh(offset).section == "full"
 
 
 @pytest.mark.slow

@@ -285,12 +285,24 @@ def cholesky_buckling_modes(k, kg, n_modes: int, tol: float = 1e-12, definite: b
     return eigen.EigenPairs(values, vectors, eigen._backward_errors(k, kg, values, vectors))
 
 
+def solid_rod_mesh(geometry: Geometry, symmetry: str = "auto", **counts) -> SolidRod3DMesh:
+    """The mesh of ``counts`` (:class:`~fem_rodmatrix.mesh.solid_rod3d.SolidRod3DMesh` fields) with
+    its section: ``symmetry="auto"`` meshes the concentric cylinder's quarter (the y-plane family:
+    every lateral pair once, ~3.5x fewer dofs and ~10x faster, docs/solid_rod3d.md), every other
+    scene and ``"off"`` the full section."""
+    require_choice("symmetry", symmetry, ("auto", "off"))
+    quarter = symmetry == "auto" and geometry.matrix.axisymmetric
+    return SolidRod3DMesh(**counts, section="quarter" if quarter else "full")
+
+
 def solve_solid_rod_3d(geometry: Geometry, eta: float, ends: str = "pinned", mesh: SolidRod3DMesh | None = None,
                        n_modes: int = 4, formulation: str = "mixed", comm=None):
     """One solve of the solid-rod 3D model (module docstring): a BucklingResult whose modes are the
-    lowest ``n_modes`` distinct ones (a concentric scene's degenerate pair once)."""
+    lowest ``n_modes`` distinct ones (a concentric scene's degenerate pair once); ``mesh`` default:
+    :func:`solid_rod_mesh` of the geometry with the default counts."""
     require_solid_eta(eta)
     require_choice("ends", ends, ("pinned", "clamped"))
     require_integer_at_least("modes", n_modes, 1)
     require_choice("formulation", formulation, FORMULATIONS)
+    mesh = mesh or solid_rod_mesh(geometry)
     return SolidRod3D(geometry, mesh, formulation=formulation, comm=comm).result(eta, ends, n_modes)
