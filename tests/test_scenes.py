@@ -395,16 +395,24 @@ def test_rods_far_apart_recover_the_single_rod():
 def test_square_array_modes_come_in_degenerate_pairs():
     """Four rods at the corners (+-5 a, +-5 a) of a square: a quarter turn maps the scene onto
     itself, so its lateral modes pair up (the vector representation of the square's symmetry group).
-    The square array is a ring of 4, meshed by turns (C_4-symmetric): measured splits 6.2e-15, 0,
-    4.7e-15 for the n = 3, 2, 4 pairs, against 17 % between pairs; 5e-4 allowed (the bound the
-    whole-section mesh needed, splits up to 4.6e-5: it also holds for arrangements meshed that way)."""
+    The square array is a ring of 4, meshed by turns (C_4-symmetric): the lowest six eigenpairs are
+    three pairs (n = 3, 2, 4; measured splits 6.2e-15, 0, 4.7e-15 against 17 % between pairs; 5e-4
+    allowed, the bound the earlier whole-section mesh needed), and each pair is reported as one mode
+    (plane "yz"), so Delta f/f_cr is the 17 % gap, not a split."""
+    from fem_rodmatrix.fem.solid3d import Solid3DModel
+
     s = 5 * ROD.radius_m
-    result = rods_result([[s, s], [-s, s], [-s, -s], [s, -s]], RADIUS_M, n_modes=6)
-    f = [m.f for m in result.modes]
-    assert [m.n for m in result.modes[0::2]] == [m.n for m in result.modes[1::2]]
+    matrix = MatrixSpec(radius_m=RADIUS_M, rod_positions_m=[[s, s], [-s, s], [-s, -s], [s, -s]])
+    solution = Solid3DModel(BucklingCase(eta=ETA, matrix=matrix), small_spec(matrix)).solve_with_vectors(
+        ETA, "pinned", n_modes=4)
+    f = np.asarray(solution.f)[:6]
     for lower, upper in zip(f[0::2], f[1::2]):
         assert upper / lower - 1.0 < 5e-4, f
     assert f[2] / f[1] - 1.0 > 0.1, f  # distinct pairs stay apart
+    modes = solution.result.modes[:3]
+    assert [m.n for m in modes] == [3, 2, 4] and all(m.plane == "yz" for m in modes), modes
+    np.testing.assert_allclose([m.f for m in modes], f[0::2], rtol=1e-12)
+    assert solution.result.delta_f_over_f_cr > 0.1
 
 # -- scenes in studies --------------------------------------------------------------------------------
 def scene_document(matrix: dict) -> dict:
@@ -465,3 +473,32 @@ def test_pair_under_two_ranks_equals_serial():
     np.testing.assert_allclose([m["f"] for m in out[1]["modes"]], [m["f"] for m in out[0]["modes"]], rtol=1e-8)
     np.testing.assert_allclose(out[1]["mesh"]["mode_rod_correlations"], out[0]["mesh"]["mode_rod_correlations"],
                                atol=1e-5)  # stored to 6 digits
+
+
+def test_several_rod_section_mesh_is_reproducible():
+    """Two builds of one several-rod section (fresh gmsh sessions) give the same mesh to the bit: the
+    section is triangulated by Delaunay or Frontal-Delaunay (geometry.SECTION_ALGORITHMS), not BAMG,
+    whose meshes differed at every build (1590-1640 cells for this pair before), and an arrangement
+    that needs the retry (three rods at no symmetry: Delaunay leaves triangles) is reproducible too."""
+    import gmsh
+
+    from fem_rodmatrix.mesh import geometry
+    from fem_rodmatrix.mesh.spec import resolve_sizes
+
+    a = ROD.radius_m
+    for positions in ([[-5 * a, 2 * a], [5 * a, 2 * a]], [[-6 * a, 0.0], [5 * a, 3 * a], [2 * a, -7 * a]]):
+        matrix = MatrixSpec(radius_m=RADIUS_M, rod_positions_m=positions)
+        spec = small_spec(matrix)
+        sizes = resolve_sizes(ROD, matrix, spec, warn=False)
+        builds = []
+        for _ in range(2):
+            gmsh.initialize()
+            try:
+                geometry._quiet_options()
+                gmsh.model.add("section")
+                geometry.add_model(sizes, spec)
+                _, conn, points = geometry.volume_cells()
+                builds.append((conn, points[np.unique(conn)]))
+            finally:
+                gmsh.finalize()
+        assert np.array_equal(builds[0][0], builds[1][0]) and np.array_equal(builds[0][1], builds[1][1])

@@ -109,7 +109,8 @@ def cache_parameters(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, sizes: Re
                      section: str = "full") -> dict:
     """Everything the mesh depends on (dimensionless: a mesh for a scaled geometry is the same); the
     ``section`` only when it is not the full mesh (the keys of the full meshes stay as they were), the
-    ring's order when it is meshed by turns (:func:`.spec.ring_order`)."""
+    ring's order when it is meshed by turns (:func:`.spec.ring_order`), and for other several-rod
+    hexahedral sections that they are meshed by :data:`.geometry.SECTION_ALGORITHMS`."""
     import gmsh
 
     params = {"variant": spec.variant, "sizes": sizes.cache_fields(), "geometry_order": spec.geometry_order,
@@ -120,6 +121,8 @@ def cache_parameters(rod: RodSpec, matrix: MatrixSpec, spec: MeshSpec, sizes: Re
         params["section"] = section
     if section == "full" and ring_order(sizes, spec):
         params["ring"] = ring_order(sizes, spec)  # turned copies of one sector (not the older whole section)
+    elif sizes.rod_centres and spec.structured_cell == "hexahedron":
+        params["section_algorithms"] = "reproducible-first"  # not the older BAMG-only section (geometry.py)
     return params
 
 

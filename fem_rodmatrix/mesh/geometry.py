@@ -21,7 +21,7 @@ surface, structured
     block's sectors end on its four sides (:func:`_section_curves`).
 surface, several rods (``rod_centres``)
     The same O-grid annulus a <= r <= r_0 around every rod; the rest of the section triangulated
-    (BAMG) with graded size and recombined into quadrilaterals (or left as triangles for
+    (:data:`SECTION_ALGORITHMS`) with graded size and recombined into quadrilaterals (or triangles for
     ``structured_cell = "tetrahedron"``), all extruded in ``axial_layers`` uniform layers
     (:func:`add_surface_section_model`). A ring of three or more rods about the cylinder's axis
     (:func:`.spec.ring_order`) is instead meshed on the sector about one rod in transfinite patches
@@ -46,10 +46,14 @@ from .groups import Group
 from .spec import MeshSpec, ResolvedSizes, mirror_sector_elements, ring_order, structured_radial_layers
 
 _BBOX_TOL = 1e-6  # gmsh/OCC bounding boxes are padded by ~1e-7
-#: gmsh's 2D algorithm for the section of several rods with hexahedra: BAMG, whose triangles the
-#: Blossom recombination turned into quadrilaterals only in all 13 arrangements tried (Frontal-Delaunay,
-#: Delaunay, MeshAdapt left 2-16 triangles in 3-4 of them)
-_QUAD_FRIENDLY = 7
+#: (gmsh 2D algorithm, size factor) for the section of several rods with hexahedra, tried in turn until
+#: the Blossom recombination leaves quadrilaterals only: Delaunay (5) and Frontal-Delaunay (6) at the
+#: graded size and at 0.92 and 0.85 of it (the triangulated region only: the O-grids and the outer
+#: loop are transfinite), then BAMG (7). gmsh 4.8's BAMG recombined all 13 arrangements tried but gives
+#: a different mesh at every build, even in a fresh process (1590-1640 hexahedra for one two-rod spec),
+#: so results moved by ~1e-3 between builds and machines; Delaunay and Frontal-Delaunay are
+#: reproducible (3 builds equal to the bit)
+SECTION_ALGORITHMS = tuple((a, s) for s in (1.0, 0.92, 0.85) for a in (5, 6)) + ((7, 1.0),)
 
 
 def _quiet_options() -> None:
@@ -464,8 +468,6 @@ def add_surface_section_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     extruded = geo.extrude([(2, s) for s in sectors + [region]], 1, 0, 0, numElements=[sizes.axial_layers],
                            recombine=hexes)
     geo.synchronize()
-    if hexes:
-        gmsh.model.mesh.setAlgorithm(2, region, _QUAD_FRIENDLY)
     n = len(sectors)
     tops = [extruded[6 * k][1] for k in range(n)] + [extruded[6 * n][1]]
     volumes = [extruded[6 * k + 1][1] for k in range(n)] + [extruded[6 * n + 1][1]]
@@ -480,10 +482,27 @@ def add_surface_section_model(sizes: ResolvedSizes, spec: MeshSpec) -> None:
     for y, z in sizes.rod_centres[1:]:  # MathEval's Min takes two arguments
         nearest = f"Min({nearest}, {_distance_expression(y, z)})"
     _set_background_size(f"Min({sizes.size_at_rod!r} + {g!r} * Max({nearest} - {r0!r}, 0), {sizes.far_size!r})")
-    _generate(3, spec)
-    if len(gmsh.model.mesh.getElementTypes(3)) != 1:
-        raise RuntimeError("the section's recombination left triangles (prisms among the hexahedra, which dolfinx "
-                           "cannot read): use structured_cell tetrahedron for this arrangement of rods")
+    _generate_section(region, spec)
+
+
+def _generate_section(region: int, spec: MeshSpec) -> None:
+    """Mesh the model whose section ``region`` is triangulated: for hexahedra with the first of
+    :data:`SECTION_ALGORITHMS` whose recombination leaves no triangle (prisms, which dolfinx cannot
+    read among hexahedra), else refuse; split prisms with gmsh's default (Frontal-Delaunay)."""
+    hexes = spec.structured_cell == "hexahedron"
+    try:
+        for algorithm, size_factor in SECTION_ALGORITHMS if hexes else ((None, 1.0),):
+            if algorithm is not None:
+                gmsh.model.mesh.setAlgorithm(2, region, algorithm)
+            gmsh.option.setNumber("Mesh.MeshSizeFactor", size_factor)
+            _generate(3, spec)
+            if len(gmsh.model.mesh.getElementTypes(3)) == 1:
+                return
+            gmsh.model.mesh.clear()
+    finally:
+        gmsh.option.setNumber("Mesh.MeshSizeFactor", 1.0)
+    raise RuntimeError("the section's recombination left triangles (prisms among the hexahedra, which dolfinx "
+                       "cannot read): use structured_cell tetrahedron for this arrangement of rods")
 
 
 def add_surface_ring_model(sizes: ResolvedSizes, spec: MeshSpec, count: int) -> None:
