@@ -1,5 +1,5 @@
-"""Cost of the Timoshenko rod in the harmonic model (issue 14: a sweep point at most 1.5x the
-Euler--Bernoulli one; switching rod theory re-uses the matrix factorisation).
+"""Cost of the Timoshenko rod in the harmonic or the 3D model (``--model``; issue 14: a sweep point at
+most 1.5x the Euler--Bernoulli one; switching rod theory re-uses the matrix factorisation).
 
 For each geometry (issue 14's fat rod, L/a = 100, and the paper's wire, L/a = 956; sleeve, sliding
 matrix ends) and mesh level, in one process and interleaved (EB, T, EB, T, ... ``--repeats`` times,
@@ -12,15 +12,18 @@ medians; this machine is shared, ``machine()`` records its load):
   single solve (preparation + the first point). Wall and CPU seconds (``time.process_time``, all
   threads of the process), as medians and minima over all samples: on a loaded machine the minimum
   is the least-disturbed sample, and busy-waiting BLAS threads inflate CPU times at random;
-* **switch with a re-used factorisation**: the Timoshenko discretisation built anew, its
+* **switch with a re-used factorisation**: harmonic, the Timoshenko discretisation built anew, its
   condensation handed the Euler--Bernoulli model's factorisation of K_ff
   (``Condensation(..., factorisation=)``, reached through ``PreparedModel.condense``, which re-uses
-  the factorisation of the condensation it replaces). Checked: the two K_ff are identical (same
-  sparsity and values) and the forces equal the freshly prepared Timoshenko model's.
+  the factorisation of the condensation it replaces); 3D, ``Solid3DPrepared.with_rod_theory`` (the
+  same K_ff object and factorisation, the tie rebuilt). Checked: the two K_ff are identical (same
+  sparsity and values, or the same object) and the forces equal the freshly prepared Timoshenko
+  model's.
 
 Usage::
 
     .venv/bin/python benchmarks/bench_rod_theory_cost.py --json benchmarks/results/rod_theory_cost.json
+    .venv/bin/python benchmarks/bench_rod_theory_cost.py --model 3d --json benchmarks/results/rod_theory_cost_3d.json
 """
 
 from __future__ import annotations
@@ -60,11 +63,11 @@ def _since(t0) -> dict:
     return {"wall": wall - t0[0], "cpu": cpu - t0[1]}
 
 
-def _prepare(geometry, level, theory):
+def _prepare(geometry, level, theory, model_name="axisym"):
     from fem_rodmatrix import models
 
     t0 = _clock()
-    model = models.prepare("axisym", geometry, models.ModelOptions(level=level, rod_theory=theory))
+    model = models.prepare(model_name, geometry, models.ModelOptions(level=level, rod_theory=theory))
     return model, _since(t0)
 
 
@@ -82,8 +85,14 @@ def _points(model, etas) -> tuple[dict, dict, np.ndarray]:
     return times[0], times[1:], np.array(forces)
 
 
-def _switch(eb_model, geometry, level):
-    """The Timoshenko model built with the EB model's factorisation of K_ff; (model, stage times)."""
+def _switch(eb_model, geometry, level, model_name="axisym"):
+    """The Timoshenko model built with the EB model's factorisation of K_ff; (model, stage times,
+    whether K_ff is the same)."""
+    if model_name == "3d":
+        t0 = _clock()
+        model = eb_model.with_rod_theory("timoshenko")
+        same = model.discretisation.blocks.k_ff is eb_model.discretisation.blocks.k_ff
+        return model, {"total": _since(t0)}, bool(same)
     from fem_rodmatrix.core.prepared import PreparedModel
     from fem_rodmatrix.fem.axisym import AxisymDiscretisation, mesh_spec
     from fem_rodmatrix.models import ModelOptions
@@ -107,7 +116,7 @@ def _same_matrix(a, b) -> bool:
         bool(np.array_equal(a.data, b.data))
 
 
-def run_case(name, spec, level, repeats, n_points) -> dict:
+def run_case(name, spec, level, repeats, n_points, model_name="axisym") -> dict:
     """Interleaved EB / Timoshenko preparations and sweep points, then the switch (module docstring)."""
     geometry, eta = _geometry(spec), spec[-1]
     etas = list(np.geomspace(0.5 * eta, 2 * eta, n_points))
@@ -115,15 +124,15 @@ def run_case(name, spec, level, repeats, n_points) -> dict:
     models, forces = {}, {}
     for _ in range(repeats):
         for theory in THEORIES:
-            model, wall_cpu = _prepare(geometry, level, theory)
+            model, wall_cpu = _prepare(geometry, level, theory, model_name)
             first, point, forces[theory] = _points(model, etas)
             for key, value in (("prepare", [wall_cpu]), ("stages", [model.timings]), ("first", [first]),
                                ("point", point)):
                 samples[theory][key].extend(value)
             models[theory] = model
-    switched, switch_times, same_kff = _switch(models["euler-bernoulli"], geometry, level)
+    switched, switch_times, same_kff = _switch(models["euler-bernoulli"], geometry, level, model_name)
     switched_forces = _points(switched, etas)[2]
-    out = {"geometry": name, "level": level, "eta": eta, "etas": etas, "repeats": repeats,
+    out = {"model": model_name, "geometry": name, "level": level, "eta": eta, "etas": etas, "repeats": repeats,
            "dofs": {t: int(models[t].dofs) for t in THEORIES},
            "rod_dofs": {t: int(models[t].n_rod_dofs) for t in THEORIES}}
     for theory in THEORIES:
@@ -149,11 +158,11 @@ def min_dict(samples: list[dict]) -> dict:
     return {k: float(min(s[k] for s in samples)) for k in samples[0]}
 
 
-def _warm_up() -> None:
+def _warm_up(model_name: str) -> None:
     """One untimed coarse preparation and solve per theory (imports, JIT-compiled forms, caches)."""
     geometry = _geometry(next(iter(GEOMETRIES.values())))
     for theory in THEORIES:
-        _points(_prepare(geometry, "coarse", theory)[0], [1e4])
+        _points(_prepare(geometry, "coarse", theory, model_name)[0], [1e4])
 
 
 def main(argv=None) -> int:
@@ -161,13 +170,14 @@ def main(argv=None) -> int:
     p.add_argument("--levels", nargs="+", default=["coarse", "default"])
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--points", type=int, default=3, help="etas per end condition for the per-point time")
+    p.add_argument("--model", choices=("axisym", "3d"), default="axisym")
     p.add_argument("--json", help="write the results here")
     args = p.parse_args(argv)
     rows = []
-    _warm_up()
+    _warm_up(args.model)
     for name, spec in GEOMETRIES.items():
         for level in args.levels:
-            row = run_case(name, spec, level, args.repeats, args.points)
+            row = run_case(name, spec, level, args.repeats, args.points, args.model)
             rows.append(row)
             r = row["ratio_min_cpu"]
             print(f"{name:30s} {level:8s} T/EB (min CPU): point {r['point']:.2f}  prepare {r['prepare']:.2f}  "
