@@ -121,3 +121,22 @@ def test_case_scenes_are_named_in_labels_and_settings():
     assert short[labels[1]].endswith("rod offset 2.5 mm")
     assert full[labels[2]].endswith("2 rods at (y, z) = (-0.5, 0); (0.5, 0) mm")
     assert full[labels[3]].endswith("block 30 x 30 mm")
+
+
+def test_accuracy_rod_theory_and_short_rod_cases_are_named():
+    """The newer case settings are spelled out: a mesh chosen for an accuracy, the Timoshenko rod, the
+    solid rod of a matrix longer than the rod (the report's legends; they all were "default mesh")."""
+    study = {"cases": [
+        {"model": "axisym", "coupling": "surface", "outer": "sleeve", "matrix_ends": "sliding", "mesh": "default",
+         "accuracy": 1e-3, "label": "axisym-sleeve-sliding-default-acc0.001"},
+        {"model": "3d", "coupling": "surface", "outer": "sleeve", "matrix_ends": "sliding", "mesh": "coarse",
+         "rod_theory": "timoshenko", "label": "3d-surface-sleeve-sliding-coarse-timoshenko"},
+        {"model": "axisym", "coupling": "solid", "outer": "sleeve", "matrix_ends": "sliding", "mesh": "default",
+         "matrix_length_m": 0.15, "rod_start_m": 0.02, "label": "axisym-solid-sleeve-sliding-default-Lm0.15-x00.02"},
+    ]}
+    labels = [c["label"] for c in study["cases"]]
+    _, full, _ = describe_cases(study, labels)
+    assert full[labels[0]] == "harmonic FE, outer sleeve, sliding matrix ends, mesh for accuracy 0.001", full
+    assert full[labels[1]].endswith("coarse mesh, Timoshenko rod"), full
+    assert full[labels[2]] == ("harmonic FE, solid rod, outer sleeve, sliding matrix ends, default mesh, matrix 150 mm "
+                               "long, rod from x = 20 mm"), full

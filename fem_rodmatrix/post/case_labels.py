@@ -33,7 +33,15 @@ def _parts(case: dict) -> list[str]:
     parts = [MODELS.get(case.get("model"), str(case.get("model")))]
     if case.get("model") == "3d":
         parts.append(f"{case.get('coupling')} coupling")
-    parts += [f"outer {case.get('outer')}", f"{case.get('matrix_ends')} matrix ends", f"{case.get('mesh')} mesh"]
+    elif case.get("coupling") == "solid":
+        parts.append("solid rod")
+    mesh = f"mesh for accuracy {case['accuracy']:g}" if case.get("accuracy") else f"{case.get('mesh')} mesh"
+    parts += [f"outer {case.get('outer')}", f"{case.get('matrix_ends')} matrix ends", mesh]
+    if case.get("rod_theory") == "timoshenko":
+        parts.append("Timoshenko rod")
+    if case.get("matrix_length_m"):
+        parts.append(f"matrix {case['matrix_length_m'] * 1e3:g} mm long, rod from x = "
+                     f"{(case.get('rod_start_m') or 0.0) * 1e3:g} mm")
     if case.get("rod_element_size_m"):
         parts.append(f"rod elements {case['rod_element_size_m'] * 1e3:g} mm")
     if case.get("matrix_radius_m"):
