@@ -32,6 +32,8 @@ ROW_DOC = {
     "coupling, mesh_level, outer, matrix_ends": "null where the model has no such setting (winkler: no "
                                                 "coupling or mesh; outer and matrix_ends only for the "
                                                 "exact-finite foundation)",
+    "accuracy": "the case's requested relative error (null without); the choice in mesh.accuracy_choice",
+    "short_rod_*": "a rod shorter than the matrix: critical applied strain, peak force, ... (docs/short_rods.md)",
 }
 #: leading columns of modes.csv; ``mode_index`` counts the point's modes from 1 by ascending f,
 #: ``kind`` says local or global
