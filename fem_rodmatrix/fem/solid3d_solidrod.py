@@ -162,7 +162,8 @@ class SolidRod3D:
         return dofs[np.hypot(xyz[:, 1] - yc, xyz[:, 2] - zc) < self.a * (1 - 1e-6)]
 
     def held(self, ends: str) -> np.ndarray:
-        """Owned dofs held at zero by the rod ends, the matrix ends and the outer surface, and one u_x
+        """Owned dofs held at zero by the rod ends, the matrix ends, the outer surface, the pressure dofs
+        inside the rod (mixed), and one u_x
         dof of a rod end face where nothing else holds the axial translation (module docstring); on the
         quarter section the mirror conditions of :data:`_MIRRORS` (u_x = u_z = 0 on y = 0 holds the
         translation)."""
