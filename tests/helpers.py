@@ -28,3 +28,22 @@ def cli_json(capsys, argv) -> dict:
 
     assert main(argv) == 0
     return json.loads(capsys.readouterr().out)
+
+
+MPI_RESULT = "MPI-RESULT "  # the line a test file's __main__ prints on rank 0: this prefix, then JSON
+
+
+def run_under_mpi(script, ranks: int = 2, timeout_s: float = 600) -> dict:
+    """Run the test file ``script`` under :func:`mpirun` (one BLAS thread per rank, cwd the repository);
+    its ``__main__`` prints :data:`MPI_RESULT` + JSON on rank 0: that JSON, parsed. Fails the test
+    with the run's stderr (or stdout) tail when it exits non-zero or prints no result."""
+    import sys
+    from pathlib import Path
+
+    script = Path(script).resolve()
+    proc = subprocess.run([*mpirun(ranks), sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=timeout_s, env=dict(os.environ, OMP_NUM_THREADS="1"), cwd=script.parents[1])
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith(MPI_RESULT)]
+    assert lines, proc.stdout[-3000:]
+    return json.loads(lines[-1][len(MPI_RESULT):])

@@ -13,10 +13,6 @@ MPI agreement case as JSON on rank 0; :func:`test_mpi_two_ranks_agree_with_seria
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,12 +23,11 @@ from fem_rodmatrix.config import MatrixSpec, RodSpec
 from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.fem.solid3d import Solid3DModel, mesh_spec_3d
 from fem_rodmatrix.solve.case import BucklingCase
-from helpers import mpirun
+from helpers import MPI_RESULT, run_under_mpi
 
 ETA = 1e5
 SLEEVE = MatrixSpec(radius_m=0.01)
 UNBOUNDED = MatrixSpec(radius_m=0.097)  # R = L, outer free: the unbounded study
-REPO = Path(__file__).resolve().parent.parent
 
 
 def _case(matrix=SLEEVE, outer="sleeve", **kw):
@@ -264,13 +259,7 @@ def _mpi_case_f():
 
 @pytest.mark.mpi
 def test_mpi_two_ranks_agree_with_serial(line_model):
-    cmd = [*mpirun(), sys.executable, str(Path(__file__).resolve())]
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env, cwd=REPO)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    line = [ln for ln in proc.stdout.splitlines() if ln.startswith("MPI-RESULT ")]
-    assert line, proc.stdout[-3000:]
-    parallel = json.loads(line[-1][len("MPI-RESULT "):])
+    parallel = run_under_mpi(__file__)
     serial = {}
     for ends in ("pinned", "clamped"):
         vals, _, _, _ = line_model.eigenpairs(ETA, ends, 10, "condensed")
@@ -288,4 +277,4 @@ if __name__ == "__main__":  # the parallel side of the MPI test
 
     result = _mpi_case_f()
     if MPI.COMM_WORLD.rank == 0:
-        print("MPI-RESULT " + json.dumps(result), flush=True)
+        print(MPI_RESULT + json.dumps(result), flush=True)

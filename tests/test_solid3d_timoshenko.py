@@ -17,14 +17,10 @@ y_k) psi_y + (z - z_k) psi_z)``; K_G carries the section term. Checks:
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import mpirun
+from helpers import MPI_RESULT, run_under_mpi
 
 from fem_rodmatrix.config import MatrixSpec, RodSpec
 from fem_rodmatrix.errors import ParameterError
@@ -307,13 +303,7 @@ def _mpi_values() -> dict:
 def test_mpi_two_ranks_agree_with_serial():
     """2 ranks against 1: measured f 2.4e-13, participations 1.2e-12, lifted 6e-11; asserted 1e-8
     (round-off of two factorisation orders, as tests/test_symmetry3d.py)."""
-    cmd = [*mpirun(), sys.executable, str(Path(__file__).resolve())]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=dict(os.environ, OMP_NUM_THREADS="1"),
-                          cwd=Path(__file__).resolve().parent.parent)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    line = [ln for ln in proc.stdout.splitlines() if ln.startswith("MPI-RESULT ")]
-    assert line, proc.stdout[-3000:]
-    parallel, serial = json.loads(line[-1][len("MPI-RESULT "):]), _mpi_values()
+    parallel, serial = run_under_mpi(__file__), _mpi_values()
     for key, values in serial.items():
         np.testing.assert_allclose(parallel[key], values, rtol=F_TOL, atol=1e-12, err_msg=key)
 
@@ -323,4 +313,4 @@ if __name__ == "__main__":  # the parallel side of the MPI test
 
     values = _mpi_values()
     if MPI.COMM_WORLD.rank == 0:
-        print("MPI-RESULT " + json.dumps(values), flush=True)
+        print(MPI_RESULT + json.dumps(values), flush=True)

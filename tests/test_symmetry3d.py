@@ -16,11 +16,7 @@ quadrant; ``symmetry="off"`` and the scenes the reduction does not apply to give
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -31,9 +27,8 @@ from fem_rodmatrix.fem.solid3d import (Solid3DDiscretisation, SymmetricSolid3DDi
                                        prepare_model)
 from fem_rodmatrix.fem.symmetry import HALF, QUARTER, symmetry_plan
 from fem_rodmatrix.solve.case import BucklingCase, Geometry
-from helpers import mpirun
+from helpers import MPI_RESULT, run_under_mpi
 
-REPO = Path(__file__).resolve().parent.parent
 ETA = 1e3  # critical n = 2-3 on 10 rod elements: inside the resolution check's limits
 CONCENTRIC = MatrixSpec(radius_m=0.01)
 OFFSET = MatrixSpec(radius_m=0.01, rod_offset_m=0.0025)
@@ -283,13 +278,7 @@ def _mpi_f() -> dict:
 def test_mpi_two_ranks_agree_with_serial():
     """2 ranks (distributed mesh, the families' blocks stacked per rank) against 1: f_n and
     participations to 1e-8 (round-off of two factorisation orders)."""
-    cmd = [*mpirun(), sys.executable, str(Path(__file__).resolve())]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=dict(os.environ, OMP_NUM_THREADS="1"),
-                          cwd=REPO)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    line = [ln for ln in proc.stdout.splitlines() if ln.startswith("MPI-RESULT ")]
-    assert line, proc.stdout[-3000:]
-    parallel, serial = json.loads(line[-1][len("MPI-RESULT "):]), _mpi_f()
+    parallel, serial = run_under_mpi(__file__), _mpi_f()
     for key, values in serial.items():
         np.testing.assert_allclose(parallel[key], values, rtol=F_TOL, atol=1e-12, err_msg=key)
 
@@ -299,4 +288,4 @@ if __name__ == "__main__":  # the parallel side of the MPI test
 
     result = _mpi_f()
     if MPI.COMM_WORLD.rank == 0:
-        print("MPI-RESULT " + json.dumps(result), flush=True)
+        print(MPI_RESULT + json.dumps(result), flush=True)
