@@ -47,3 +47,21 @@ def run_under_mpi(script, ranks: int = 2, timeout_s: float = 600) -> dict:
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith(MPI_RESULT)]
     assert lines, proc.stdout[-3000:]
     return json.loads(lines[-1][len(MPI_RESULT):])
+
+
+def gmsh_cells(sizes, spec) -> tuple:
+    """(corner connectivity, node coordinates / L) of the mesh ``fem_rodmatrix.mesh.geometry.add_model``
+    builds for ``sizes``, ``spec`` in a fresh gmsh session (no cache, no file)."""
+    import gmsh
+
+    from fem_rodmatrix.mesh import geometry
+
+    gmsh.initialize()
+    try:
+        geometry._quiet_options()
+        gmsh.model.add("test")
+        geometry.add_model(sizes, spec)
+        _, conn, points = geometry.volume_cells()
+    finally:
+        gmsh.finalize()
+    return conn, points

@@ -480,25 +480,13 @@ def test_several_rod_section_mesh_is_reproducible():
     section is triangulated by Delaunay or Frontal-Delaunay (geometry.SECTION_ALGORITHMS), not BAMG,
     whose meshes differed at every build (1590-1640 cells for this pair before), and an arrangement
     that needs the retry (three rods at no symmetry: Delaunay leaves triangles) is reproducible too."""
-    import gmsh
-
-    from fem_rodmatrix.mesh import geometry
     from fem_rodmatrix.mesh.spec import resolve_sizes
+    from helpers import gmsh_cells
 
     a = ROD.radius_m
     for positions in ([[-5 * a, 2 * a], [5 * a, 2 * a]], [[-6 * a, 0.0], [5 * a, 3 * a], [2 * a, -7 * a]]):
         matrix = MatrixSpec(radius_m=RADIUS_M, rod_positions_m=positions)
         spec = small_spec(matrix)
         sizes = resolve_sizes(ROD, matrix, spec, warn=False)
-        builds = []
-        for _ in range(2):
-            gmsh.initialize()
-            try:
-                geometry._quiet_options()
-                gmsh.model.add("section")
-                geometry.add_model(sizes, spec)
-                _, conn, points = geometry.volume_cells()
-                builds.append((conn, points[np.unique(conn)]))
-            finally:
-                gmsh.finalize()
+        builds = [gmsh_cells(sizes, spec) for _ in range(2)]
         assert np.array_equal(builds[0][0], builds[1][0]) and np.array_equal(builds[0][1], builds[1][1])

@@ -226,25 +226,18 @@ def test_ring_mesh_is_turned_onto_itself(count):
     """The ring's mesh (add_surface_ring_model) maps onto itself under the turn by 2 pi / N: every
     node's turned image is a node to 1e-12 L (round-off of the turn: ~1e-14 measured), every cell
     positively oriented (scaled Jacobian > 0.2; 0.37 measured for N = 5), N sectors of equal cells."""
-    import gmsh
     from scipy.spatial import cKDTree
 
     from fem_rodmatrix.mesh import geometry
     from fem_rodmatrix.mesh.quality import hex_scaled_jacobian
     from fem_rodmatrix.mesh.spec import resolve_sizes, ring_order
+    from helpers import gmsh_cells
 
     matrix = MatrixSpec(radius_m=RADIUS_M, rod_positions_m=ring_positions(count))
     spec = small_spec(matrix)
     sizes = resolve_sizes(ROD, matrix, spec, warn=False)
     assert ring_order(sizes, spec) == count
-    gmsh.initialize()
-    try:
-        geometry._quiet_options()
-        gmsh.model.add("ring")
-        geometry.add_model(sizes, spec)
-        _, conn, points = geometry.volume_cells()
-    finally:
-        gmsh.finalize()
+    conn, points = gmsh_cells(sizes, spec)
     used = points[np.unique(conn)]
     turned = used @ geometry._turn_matrix(2 * math.pi / count).T
     assert cKDTree(used).query(turned)[0].max() < 1e-12
