@@ -268,18 +268,12 @@ def _solid_rod_model(geometry: Geometry, n_x: int, n_rod: int, n_r: int):
 
 def _short_rod_model(geometry: Geometry, case: CaseSpec, n_x: int, n_rod: int, n_r: int):
     """The short-rod scene of the case's placement, meshed as ``buckle`` meshes it
-    (commands/short_rod.solve_short_rod_from_args: rod end elements ``rod_end_size_over_a`` a, default
-    DEFAULT_END_SIZE_OVER_A; a rod spanning the matrix gets uniform rod elements)."""
-    from .commands.short_rod import DEFAULT_END_SIZE_OVER_A
+    (:meth:`fem_rodmatrix.fem.axisym_short.ShortRodMesh.for_placement`)."""
     from .config import RodPlacement
     from .fem.axisym_short import ShortRodHarmonic, ShortRodMesh
 
     placement = RodPlacement(matrix_length_m=case.matrix_length_m, rod_start_m=case.rod_start_m)
-    end_size = DEFAULT_END_SIZE_OVER_A if case.rod_end_size_over_a is None else case.rod_end_size_over_a
-    length_m, start_m = placement.resolve(geometry.rod)
-    if start_m == 0.0 and abs(start_m + geometry.rod.length_m - length_m) <= 1e-12 * length_m:
-        end_size = 0.0
-    mesh = ShortRodMesh.graded(geometry.a_over_l, n_x=n_x, n_rod=n_rod, n_r=n_r, end_size_over_a=end_size)
+    mesh = ShortRodMesh.for_placement(geometry, placement, n_x, n_rod, n_r, case.rod_end_size_over_a)
     return ShortRodHarmonic(geometry, placement, mesh)
 
 

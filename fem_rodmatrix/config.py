@@ -227,6 +227,11 @@ class MatrixSpec:
                                          f"distance > 2 a = {2 * a:g} m; rods {j} and {k} touch or overlap)")
 
 
+#: a short rod's end elements over the rod radius unless told (``--rod-end-size-over-a``; 0 =
+#: uniform rod elements): they resolve the shear-lag zone and the end faces' stress concentration
+DEFAULT_END_SIZE_OVER_A = 0.5
+
+
 @dataclass(frozen=True)
 class RodPlacement:
     """Where the rod lies along a matrix cylinder that may be longer than it (issue 16's short rod,

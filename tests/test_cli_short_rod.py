@@ -32,7 +32,7 @@ def test_a_spanning_rod_is_the_solid_rod_reference(capsys):
 
 
 def test_an_embedded_rod_is_the_apis_result(capsys):
-    from fem_rodmatrix.commands.short_rod import DEFAULT_END_SIZE_OVER_A
+    from fem_rodmatrix.config import DEFAULT_END_SIZE_OVER_A
     from fem_rodmatrix.fem.axisym_short import ShortRodMesh, solve_short_rod
     from fem_rodmatrix.mesh.meridian import MeridianMeshSpec
 

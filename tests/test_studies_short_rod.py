@@ -67,7 +67,7 @@ def test_rows_of_every_point_and_no_fields_written(solid_run):
 
 
 def test_an_embedded_rod_is_buckle_and_the_api(solid_run, capsys):
-    from fem_rodmatrix.commands.short_rod import DEFAULT_END_SIZE_OVER_A
+    from fem_rodmatrix.config import DEFAULT_END_SIZE_OVER_A
     from fem_rodmatrix.config import RodPlacement
     from fem_rodmatrix.fem.axisym_short import ShortRodMesh, solve_short_rod
     from fem_rodmatrix.mesh.meridian import MeridianMeshSpec

@@ -8,10 +8,8 @@ strain). Checked here before any mesh is built; the output is the ShortRodResult
 
 from __future__ import annotations
 
-from ..errors import ParameterError, require_nonnegative
-
-#: rod end elements over the rod radius (ShortRodMesh.graded's default; 0 = uniform rod elements)
-DEFAULT_END_SIZE_OVER_A = 0.5
+from ..config import DEFAULT_END_SIZE_OVER_A
+from ..errors import ParameterError
 
 
 def add_short_rod_options(parser) -> None:
@@ -61,13 +59,8 @@ def solve_short_rod_from_args(args, case, solver):
     from ..fem.axisym_short import ShortRodMesh, solve_short_rod
 
     placement = RodPlacement(matrix_length_m=args.matrix_length_m, rod_start_m=args.rod_start_m)
-    end_size = DEFAULT_END_SIZE_OVER_A if args.rod_end_size_over_a is None else args.rod_end_size_over_a
-    require_nonnegative("rod_end_size_over_a", end_size)
-    length_m, start_m = placement.resolve(case.rod)  # refuse a rod that does not fit before meshing
-    if start_m == 0.0 and abs(start_m + case.rod.length_m - length_m) <= 1e-12 * length_m:
-        end_size = 0.0  # a spanning rod: the solid-rod model's uniform mesh
     n_x, n_rod, n_r = solid_rod_counts(args, case.rod)
-    mesh = ShortRodMesh.graded(case.geometry.a_over_l, n_x=n_x, n_rod=n_rod, n_r=n_r, end_size_over_a=end_size)
+    mesh = ShortRodMesh.for_placement(case.geometry, placement, n_x, n_rod, n_r, args.rod_end_size_over_a)
     return solve_short_rod(case.geometry, placement, case.eta, case.ends, mesh, solver.n_modes)
 
 

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ..config import RodPlacement
+from ..config import DEFAULT_END_SIZE_OVER_A, RodPlacement
 from ..errors import ParameterError, require_integer_at_least
 from ..solve.case import Geometry
 from .axisym_solid import _AXIS, _OUTER, ROD_CELLS, V_, W_, SolidRodHarmonic, SolidRodMesh, backward_error
@@ -90,6 +90,22 @@ class ShortRodMesh(SolidRodMesh):
         size = require_nonnegative("end_size_over_a", end_size_over_a) * a_over_l
         grading = rod_end_grading(n_x, size) if size > 0 else (0, 0)
         return cls(n_x=n_x, n_rod=n_rod, n_r=n_r, degree=degree, rod_end_grading=grading, **kw)
+
+    @classmethod
+    def for_placement(cls, geometry, placement, n_x: int, n_rod: int, n_r: int,
+                      end_size_over_a: float | None = None) -> "ShortRodMesh":
+        """The mesh ``buckle --coupling solid --matrix-length-m`` and a short-rod study case use:
+        :meth:`graded` with rod end elements ``end_size_over_a`` a (None: :data:`DEFAULT_END_SIZE_OVER_A`),
+        uniform rod elements for a rod spanning the matrix (the solid-rod model's mesh). Refuses a
+        placement that does not fit the rod (``placement.resolve``) before meshing."""
+        from ..errors import require_nonnegative
+
+        end_size = DEFAULT_END_SIZE_OVER_A if end_size_over_a is None else end_size_over_a
+        require_nonnegative("rod_end_size_over_a", end_size)
+        length_m, start_m = placement.resolve(geometry.rod)
+        if start_m == 0.0 and abs(start_m + geometry.rod.length_m - length_m) <= 1e-12 * length_m:
+            end_size = 0.0
+        return cls.graded(geometry.a_over_l, n_x=n_x, n_rod=n_rod, n_r=n_r, end_size_over_a=end_size)
 
     def rod_end_element(self) -> float:
         """The size of the rod's end elements (lengths / L)."""
