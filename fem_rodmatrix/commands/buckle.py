@@ -60,7 +60,7 @@ def register(subparsers) -> None:
     choice_option(p, "--matrix-ends", MATRIX_ENDS, "matrix end faces: sliding (lateral held, axially free; "
                   "the exact-reference case), glued or free", default="sliding")
     choice_option(p, "--coupling", BUCKLE_COUPLINGS, "rod-matrix coupling: surface (resolved rod radius), line "
-                  "(3d only; Abaqus *EMBEDDED style, drifts with the mesh) or solid (axisym only: the rod meshed "
+                  "(3d only; Abaqus *EMBEDDED style, drifts with the mesh) or solid (the rod meshed "
                   "as an elastic solid, no beam theory, the reference of docs/rod_theory.md; slower)", default="surface")
     p.add_argument("--accuracy", type=float, metavar="REL", help="pick the model (harmonic for the concentric "
                    "cylinder, 3d otherwise) and the mesh (and harmonic rod theory) whose a-priori error estimate on "
@@ -164,22 +164,11 @@ def apply_accuracy(args, case: BucklingCase) -> tuple[tuple, tuple]:
     return choice_warnings(choice, rel), (("accuracy", rel), ("accuracy_choice", choice.as_dict()))
 
 
-def solve_solid_rod(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult:
-    """``--coupling solid``: the harmonic solid-rod reference (fem.axisym_solid) on the level's axial
-    count (or --n-x / --n-r), with radial layers in the rod ~ a quarter of the axial element size."""
-    from ..fem.axisym_solid import SolidRodHarmonic, SolidRodMesh
-    from .short_rod import solid_rod_counts
-
-    if args.vtk:
-        raise ParameterError("vtk", args.vtk, "not with --coupling solid (the solid-rod reference writes no fields)")
-    n_x, n_rod, n_r = solid_rod_counts(args, case.rod)
-    model = SolidRodHarmonic(case.geometry, SolidRodMesh(n_x=n_x, n_rod=n_rod, n_r=n_r))
-    return model.result(case.eta, case.ends, solver.n_modes)
-
-
 def solve_from_args(args, case: BucklingCase, solver: SolverSpec) -> BucklingResult:
     """Prepare the ``--model`` for the case's geometry, solve at its eta and ends, write ``--vtk``."""
     if args.coupling == "solid":
+        from .solid_rod import solve_solid_rod
+
         return solve_solid_rod(args, case, solver)
     options = model_options_from_args(args, solver)  # each model checks its formulations
     prepared = models.prepare(args.model, case.geometry, options, defaults=case)
@@ -200,9 +189,6 @@ def run(args) -> int:
     if args.model == "axisym" and args.coupling == "line":
         raise ParameterError("coupling", args.coupling, "surface or solid for --model axisym (the harmonic model "
                              "resolves the rod radius)")
-    if args.model != "axisym" and args.coupling == "solid":
-        raise ParameterError("coupling", args.coupling, "surface or line for --model 3d (the solid-rod reference "
-                             "is built in the harmonic model only: --model axisym --coupling solid)")
     if wants_short_rod(args):
         check_short_rod_args(args)
         return _run_short_rod(args, case, solver)
@@ -254,9 +240,16 @@ def _run_short_rod(args, case: BucklingCase, solver: SolverSpec) -> int:
 
 def _axial_and_radial_counts(args, case) -> tuple[int, int | None]:
     """Rod elements and (axisym) radial layers of the mesh the options select, before any mesh is
-    built (:func:`~fem_rodmatrix.commands.common.mesh_counts`)."""
+    built (:func:`~fem_rodmatrix.commands.common.mesh_counts`; the solid rod's:
+    :func:`~fem_rodmatrix.commands.short_rod.solid_rod_counts`)."""
     from .common import mesh_counts
 
+    if args.coupling == "solid":
+        from .short_rod import solid_rod_counts
+
+        require_choice("level", args.level, LEVELS)
+        n_x, _, n_r = solid_rod_counts(args, case.rod)
+        return n_x, (n_r if args.model == "axisym" else None)
     options = models.ModelOptions(level=args.level, coupling=args.coupling, rod_element_size_m=args.rod_element_size_m,
                                   n_x=args.n_x, n_r=args.n_r, refine=args.refine, cell=args.cell,
                                   mesh_spec=getattr(args, "accuracy_mesh_spec", None))
