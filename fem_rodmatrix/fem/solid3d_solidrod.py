@@ -167,12 +167,7 @@ class SolidRod3D:
         dof of a rod end face where nothing else holds the axial translation (module docstring); on the
         quarter section the mirror conditions of :data:`_MIRRORS` (u_x = u_z = 0 on y = 0 holds the
         translation)."""
-        require_choice("ends", ends, ("pinned", "clamped"))
-        g = self.geometry
-        rod = (LATERAL, AXIAL) if ends == "clamped" else (LATERAL,)
-        matrix_ends = MATRIX_END_CONSTRAINTS[g.matrix_ends]
-        faces = [(ROD_END_X0, rod), (ROD_END_XL, rod), (int(Group.END_X0), matrix_ends),
-                 (int(Group.END_XL), matrix_ends), (int(Group.OUTER), OUTER_CONSTRAINTS[g.outer])]
+        faces = self.constrained_faces(ends)
         held = [self.dofs_on[face, c][0] for face, kinds in faces for k in kinds for c in _COMPONENTS[k]]
         held.append(self.rod_pressure_dofs)
         if self.quarter:
@@ -181,6 +176,23 @@ class SolidRod3D:
             held.append(self._one_axial_dof())
         return np.unique(np.concatenate(held)).astype(np.int64)
 
+    def constrained_faces(self, ends: str) -> list[tuple[int, tuple]]:
+        """(facet tag, component kinds held) of the buckling problem: the rod's end faces by ``ends``,
+        the matrix's end faces by ``matrix_ends``, the outer surface by ``outer``."""
+        require_choice("ends", ends, ("pinned", "clamped"))
+        g = self.geometry
+        rod = (LATERAL, AXIAL) if ends == "clamped" else (LATERAL,)
+        matrix_ends = MATRIX_END_CONSTRAINTS[g.matrix_ends]
+        return [(ROD_END_X0, rod), (ROD_END_XL, rod), (int(Group.END_X0), matrix_ends),
+                (int(Group.END_XL), matrix_ends), (int(Group.OUTER), OUTER_CONSTRAINTS[g.outer])]
+
+    #: the rod's span along x (lengths / L): the whole matrix here, a part of it for a short rod
+    rod_span = (0.0, 1.0)
+
+    def node_planes(self) -> np.ndarray:
+        """x of the Q2 node planes (all ranks): 2 n_x + 1 uniform ones on [0, 1]."""
+        return np.linspace(0.0, 1.0, 2 * self.mesh_spec.n_x + 1)
+
     def _one_axial_dof(self) -> np.ndarray:
         """The first u_x dof of the rod's x = 0 face on the lowest rank that owns one (collective)."""
         dofs = self.dofs_on[ROD_END_X0, X_][0]
@@ -188,19 +200,28 @@ class SolidRod3D:
         first = owners.index(1)
         return dofs[:1] if self.comm.rank == first else dofs[:0]
 
-    def operators(self, eta: float, ends: str):
-        """``(K_ff, K_G,ff, free)``: the pencil on the free dofs (PETSc) and their owned local indices."""
+    def stiffness(self, eta: float):
+        """``K = E_r A_rod + eta A_matrix`` (a new PETSc matrix)."""
+        from petsc4py import PETSc
+
+        k = self.a_rod.copy()
+        k.scale(self.rod_modulus)
+        k.axpy(require_solid_eta(eta), self.a_matrix, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+        return k
+
+    def operators(self, eta: float, ends: str, k_g=None):
+        """``(K_ff, K_G,ff, free)``: the pencil on the free dofs (PETSc) and their owned local indices;
+        ``k_g`` (default: the uniform pre-stress's) the geometric stiffness."""
         from petsc4py import PETSc
 
         eta = require_solid_eta(eta)
         mask = np.ones(self.n_owned, dtype=bool)
         mask[self.held(ends)] = False
         free = np.flatnonzero(mask)
-        k = self.a_rod.copy()
-        k.scale(self.rod_modulus)
-        k.axpy(eta, self.a_matrix, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+        k = self.stiffness(eta)
         index = PETSc.IS().createGeneral((free + self.offset).astype(PETSc.IntType), comm=self.comm)
-        k_ff, g_ff = k.createSubMatrix(index, index), self.k_g.createSubMatrix(index, index)
+        k_ff = k.createSubMatrix(index, index)
+        g_ff = (self.k_g if k_g is None else k_g).createSubMatrix(index, index)
         k.destroy()
         index.destroy()
         return k_ff, g_ff, free

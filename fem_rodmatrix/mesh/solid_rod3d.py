@@ -20,9 +20,13 @@ axis-aligned square of half-width ``core_fraction a`` (its quarter) and two patc
 the mirror planes y = 0 and z = 0 are tagged :data:`MIRROR_Y0` and :data:`MIRROR_Z0`
 (:func:`add_solid_rod_quarter_model`).
 
-Extruded in ``n_x`` uniform layers (0 <= x <= 1). Physical groups: cells :data:`MATRIX_CELLS`
-(= ``Group.MATRIX``) and :data:`ROD_CELLS`; facets ``Group.END_X0`` / ``END_XL`` / ``OUTER`` (the
-matrix's) and :data:`ROD_END_X0` / :data:`ROD_END_XL` (the rod's end faces). ``geometry_order 2``
+Extruded in ``n_x`` uniform layers (0 <= x <= 1), or along the layers of an :class:`AxialLayout`
+(a matrix longer than the rod: the butterfly is rod only on the rod's span, matrix beyond it; the
+section is extruded segment by segment, so the rod's ends are cell faces). Physical groups: cells
+:data:`MATRIX_CELLS` (= ``Group.MATRIX``) and :data:`ROD_CELLS`; facets ``Group.END_X0`` /
+``END_XL`` / ``OUTER`` (the matrix's) and :data:`ROD_END_X0` / :data:`ROD_END_XL` (the butterfly's
+faces on the end planes x = 0 and x = x_max: the rod's end faces when it spans the matrix, matrix
+beyond a short rod). ``geometry_order 2``
 puts the edge, face and cell midpoints on the true circles (the rod's area exact to O(h^4)).
 
 The mesh is built in gmsh on one rank and distributed by dolfinx (no cache: a few seconds at the
@@ -129,6 +133,69 @@ class SolidRod3DMeshData:
     build_seconds: float
 
 
+@dataclass(frozen=True)
+class AxialLayout:
+    """The mesh along x (lengths / L): the layer boundaries ``nodes`` (0 = nodes[0] < ... <
+    nodes[-1], the matrix length) and the rod's span ``rod_span = (x0, x1)`` (both nodes): the
+    butterfly holds rod cells for x0 <= x <= x1 only, matrix cells beyond (the short rod of issue 16,
+    :mod:`fem_rodmatrix.fem.solid3d_short`). Default of every solid-rod mesh: ``n_x`` uniform layers
+    on [0, 1], the rod spanning the matrix."""
+
+    nodes: tuple
+    rod_span: tuple
+
+    def __post_init__(self):
+        x, (x0, x1) = self.nodes, self.rod_span
+        if len(x) < 2 or x[0] != 0.0 or any(b <= a for a, b in zip(x, x[1:])):
+            raise ParameterError("axial_nodes", x, "increasing from 0 (at least one layer)")
+        if x0 not in x or x1 not in x or not x1 > x0:
+            raise ParameterError("rod_span", self.rod_span, "two of the axial nodes, x0 < x1")
+
+    @classmethod
+    def uniform(cls, n_x: int) -> "AxialLayout":
+        return cls(tuple(i / n_x for i in range(n_x)) + (1.0,), (0.0, 1.0))
+
+    @property
+    def length(self) -> float:
+        return float(self.nodes[-1])
+
+    def segments(self) -> list[tuple[tuple, bool]]:
+        """(the nodes of each non-empty segment [0, x0], [x0, x1], [x1, length], whether it is the
+        rod's)."""
+        x, (x0, x1) = self.nodes, self.rod_span
+        parts = [(tuple(v for v in x if v <= x0), False), (tuple(v for v in x if x0 <= v <= x1), True),
+                 (tuple(v for v in x if v >= x1), False)]
+        return [(nodes, rod) for nodes, rod in parts if len(nodes) > 1]
+
+
+def _extrude_segments(geo, surfaces: list, axial: AxialLayout) -> list[tuple[bool, list]]:
+    """Extrude the section ``surfaces`` (plane x = 0) along x segment by segment of ``axial`` (one
+    hexahedron layer per axial element, each segment from the previous one's top surfaces: shared
+    nodes); returns (is the rod's segment, gmsh's extrude output) per segment."""
+    out, bottom = [], [(2, s) for s in surfaces]
+    for nodes, rod in axial.segments():
+        height = nodes[-1] - nodes[0]
+        heights = [(v - nodes[0]) / height for v in nodes[1:]]
+        heights[-1] = 1.0
+        extruded = geo.extrude(bottom, height, 0, 0, numElements=[1] * len(heights), heights=heights,
+                               recombine=True)
+        out.append((rod, extruded))
+        bottom = [extruded[6 * k] for k in range(len(surfaces))]
+    return out
+
+
+def _volume_groups(segments: list, n_matrix: int, n_all: int) -> dict:
+    """Cell groups: the first ``n_matrix`` surfaces' volumes (the matrix's sectors) everywhere and the
+    rest (the butterfly) outside the rod's segment are :data:`MATRIX_CELLS`, the butterfly in it
+    :data:`ROD_CELLS`."""
+    matrix, rod = [], []
+    for is_rod, extruded in segments:
+        vol = [extruded[6 * k + 1][1] for k in range(n_all)]
+        matrix += vol[:n_matrix]
+        (rod if is_rod else matrix).extend(vol[n_matrix:])
+    return {(3, MATRIX_CELLS): matrix, (3, ROD_CELLS): rod}
+
+
 def _section_sizes(rod, matrix):
     """The :class:`~fem_rodmatrix.mesh.spec.ResolvedSizes` fields that
     :func:`~fem_rodmatrix.mesh.geometry._section_curves` reads (the rest are unused here)."""
@@ -175,8 +242,9 @@ def _butterfly(geo, sizes, spec: SolidRod3DMesh, hole_arcs: list, rays: list) ->
     return [core] + patches
 
 
-def add_solid_rod_model(rod, matrix, spec: SolidRod3DMesh) -> None:
-    """Build and mesh the model of the module docstring in the current gmsh model."""
+def add_solid_rod_model(rod, matrix, spec: SolidRod3DMesh, axial: "AxialLayout | None" = None) -> None:
+    """Build and mesh the model of the module docstring in the current gmsh model (along x:
+    ``axial``, default :meth:`AxialLayout.uniform` of ``spec.n_x``)."""
     import gmsh
 
     from .geometry import _generate, _section_curves
@@ -196,14 +264,14 @@ def add_solid_rod_model(rod, matrix, spec: SolidRod3DMesh) -> None:
         geo.mesh.setTransfiniteSurface(sector, "Left")
         geo.mesh.setRecombine(2, sector)
     rod_faces = _butterfly(geo, sizes, spec, arcs_hole, radials)
-    extruded = geo.extrude([(2, s) for s in sectors + rod_faces], 1, 0, 0, numElements=[spec.n_x], recombine=True)
+    segments = _extrude_segments(geo, sectors + rod_faces, axial or AxialLayout.uniform(spec.n_x))
     geo.synchronize()
     # per surface: top, volume, then one lateral surface per loop curve (a sector's second: the outer)
-    top = [extruded[6 * k][1] for k in range(9)]
-    vol = [extruded[6 * k + 1][1] for k in range(9)]
-    groups = {(3, MATRIX_CELLS): vol[:4], (3, ROD_CELLS): vol[4:], (2, int(Group.END_X0)): sectors,
-              (2, int(Group.END_XL)): top[:4], (2, int(Group.OUTER)): [extruded[6 * k + 3][1] for k in range(4)],
-              (2, ROD_END_X0): rod_faces, (2, ROD_END_XL): top[4:]}
+    top = [segments[-1][1][6 * k][1] for k in range(9)]
+    groups = _volume_groups(segments, 4, 9)
+    groups |= {(2, int(Group.END_X0)): sectors, (2, int(Group.END_XL)): top[:4],
+               (2, int(Group.OUTER)): [ex[6 * k + 3][1] for _, ex in segments for k in range(4)],
+               (2, ROD_END_X0): rod_faces, (2, ROD_END_XL): top[4:]}
     for (dim, tag), entities in groups.items():
         gmsh.model.addPhysicalGroup(dim, entities, tag)
     _generate(3, MeshSpec(geometry_order=spec.geometry_order))
@@ -239,9 +307,10 @@ def _quarter_section(geo, a: float, r_out: float, spec: SolidRod3DMesh) -> tuple
     return sectors, rod
 
 
-def add_solid_rod_quarter_model(rod, matrix, spec: SolidRod3DMesh) -> None:
-    """The quadrant y, z >= 0 of the concentric scene (:func:`_quarter_section`) extruded along x;
-    the mirror faces and the outer surface found by their bounding boxes."""
+def add_solid_rod_quarter_model(rod, matrix, spec: SolidRod3DMesh, axial: "AxialLayout | None" = None) -> None:
+    """The quadrant y, z >= 0 of the concentric scene (:func:`_quarter_section`) extruded along x
+    (``axial`` as :func:`add_solid_rod_model`); the mirror faces and the outer surface found by their
+    bounding boxes."""
     import gmsh
 
     from .geometry import _generate
@@ -250,30 +319,32 @@ def add_solid_rod_quarter_model(rod, matrix, spec: SolidRod3DMesh) -> None:
     geo = gmsh.model.geo
     a, r_out = rod.radius_m / rod.length_m, matrix.radius_m / rod.length_m
     sectors, rod_faces = _quarter_section(geo, a, r_out, spec)
-    extruded = geo.extrude([(2, s) for s in sectors + rod_faces], 1, 0, 0, numElements=[spec.n_x], recombine=True)
+    segments = _extrude_segments(geo, sectors + rod_faces, axial or AxialLayout.uniform(spec.n_x))
     geo.synchronize()
-    top = [extruded[6 * k][1] for k in range(5)]
-    vol = [extruded[6 * k + 1][1] for k in range(5)]
+    top = [segments[-1][1][6 * k][1] for k in range(5)]
     lateral = {MIRROR_Y0: [], MIRROR_Z0: [], int(Group.OUTER): []}
     for dim, tag in gmsh.model.getEntities(2):
         x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(dim, tag)
-        if x1 - x0 < 1 - _FLAT_TOL:
-            continue  # an end face
+        if x1 - x0 < _FLAT_TOL:
+            continue  # an end face or a section between two extruded segments
         if max(abs(y0), abs(y1)) < _FLAT_TOL or max(abs(z0), abs(z1)) < _FLAT_TOL:  # on y = 0 or on z = 0
             lateral[MIRROR_Y0 if max(abs(y0), abs(y1)) < _FLAT_TOL else MIRROR_Z0].append(tag)
         elif max(y1, z1) > r_out * (1 - 1e-6):  # the other lateral faces end at r = a or R / sqrt 2
             lateral[int(Group.OUTER)].append(tag)
-    groups = {(3, MATRIX_CELLS): vol[:2], (3, ROD_CELLS): vol[2:], (2, int(Group.END_X0)): sectors,
-              (2, int(Group.END_XL)): top[:2], (2, ROD_END_X0): rod_faces, (2, ROD_END_XL): top[2:]}
+    groups = _volume_groups(segments, 2, 5)
+    groups |= {(2, int(Group.END_X0)): sectors, (2, int(Group.END_XL)): top[:2], (2, ROD_END_X0): rod_faces,
+               (2, ROD_END_XL): top[2:]}
     groups |= {(2, tag): faces for tag, faces in lateral.items()}
     for (dim, tag), entities in groups.items():
         gmsh.model.addPhysicalGroup(dim, entities, tag)
     _generate(3, MeshSpec(geometry_order=spec.geometry_order))
 
 
-def build_solid_rod_mesh(rod, matrix, spec: SolidRod3DMesh | None = None, comm=None) -> SolidRod3DMeshData:
+def build_solid_rod_mesh(rod, matrix, spec: SolidRod3DMesh | None = None, comm=None,
+                         axial: AxialLayout | None = None) -> SolidRod3DMeshData:
     """The distributed mesh of the solid rod bonded in its matrix (collective; gmsh on rank 0, which
-    initialises and finalises it: do not call while holding a gmsh session)."""
+    initialises and finalises it: do not call while holding a gmsh session); along x the layers of
+    ``axial`` (default: ``spec.n_x`` uniform ones on the rod spanning the matrix)."""
     import gmsh
     from mpi4py import MPI
 
@@ -282,6 +353,7 @@ def build_solid_rod_mesh(rod, matrix, spec: SolidRod3DMesh | None = None, comm=N
 
     comm = MPI.COMM_WORLD if comm is None else comm
     spec = spec or SolidRod3DMesh()
+    axial = axial or AxialLayout.uniform(spec.n_x)
     sizes = _section_sizes(rod, matrix)  # refusals before any collective call
     if spec.section == "quarter" and not matrix.axisymmetric:
         raise ParameterError("section", spec.section, "full for an offset rod or a block (the quarter needs the "
@@ -293,7 +365,8 @@ def build_solid_rod_mesh(rod, matrix, spec: SolidRod3DMesh | None = None, comm=N
         if comm.rank == 0:
             _quiet_options()
             gmsh.model.add("solid-rod-3d")
-            (add_solid_rod_quarter_model if spec.section == "quarter" else add_solid_rod_model)(rod, matrix, spec)
+            (add_solid_rod_quarter_model if spec.section == "quarter" else add_solid_rod_model)(rod, matrix, spec,
+                                                                                               axial)
         mesh, cell_tags, facet_tags = mesh_io.gmsh_model_to_mesh(comm, 0)
     finally:
         if comm.rank == 0:
