@@ -12,7 +12,7 @@ docs/resolution.md "3D cross-section"):
 .. math::
 
     e \approx \max(C_x x^{-p_x}, e_g) + C_\theta (12 / N)^{p_\theta} + C_r (\ln q)^{p_r}
-      \;[+\; C_s\ \text{several rods}] + e_0 + e_{EB}
+      \;[+\; C_s\ \text{several rods}] \;[+\; C_T e_{EB} x^{-2}\ \text{Timoshenko}] + e_0 + e_{rod}
 
 (the constants and their measurements beside them below; e_0 = :data:`FLOOR`, the additive model's
 residual on the finest meshes; every term is an upper bound of a measured error of either sign)
@@ -31,12 +31,32 @@ residual on the finest meshes; every term is an upper bound of a measured error 
   the field's decay length 1 / q_n wherever it matters as they resolve the near field). With several
   rods the section beyond each rod's annulus is triangulated with sizes ``h_0 + (q - 1) d`` (the same
   grading): the constant ``C_s`` (:data:`SECTION_EXTRA`);
-* ``e_EB`` the Euler--Bernoulli rod's own error against a solid rod
-  (:func:`fem_rodmatrix.analytic.rod_theory_error.mode_error`): the 3D model's rod is Euler--Bernoulli,
-  so the mesh gets ``REL - e_EB`` where e_EB <= REL / 2, else REL / 2 and a warning.
+* ``e_rod`` the rod theory's own error against a solid rod, and the rod theory chosen with it (as the
+  harmonic model's :func:`fem_rodmatrix.solve.accuracy.choose_harmonic` does, issue 14):
 
-The chooser (:func:`choose_3d`) searches N (multiples of 4 from 12) and q, gives the axial term what
-is left, and keeps the combination with the fewest estimated dofs (the estimate of
+  - Euler--Bernoulli: ``e_EB`` (:func:`fem_rodmatrix.analytic.rod_theory_error.mode_error` of the
+    critical mode, docs/rod_theory.md section 7);
+  - Timoshenko: its residual ``0.3 (m a / L)^2`` (m = n, clamped n + 1), the harmonic choice's
+    (:data:`fem_rodmatrix.solve.accuracy.SOLID_RESIDUAL`, measured 0.28-0.30 on the bare pinned rod;
+    on issue 14's clamped rod 7.5e-4 estimated, 6.3e-4 between the exact-finite Timoshenko reference
+    and the solid-rod peer, docs/rod_theory.md section 9.1), and its element's shear part, which
+    converges at order 2 only: ``+ C_T e_EB x^-2`` in the axial term, ``C_T`` =
+    :data:`fem_rodmatrix.solve.accuracy.TIMOSHENKO_ELEMENT` = 1.4 (the rod elements are the harmonic
+    model's on the same nodes; in the 3D convergence series of section 9.1, clamped, x = 1.9-7.1, the
+    Timoshenko-minus-EB excess on f_1, f_2 is 0.16-0.24 e_EB x^-2, so 1.4 is 5.7-8.6x above it there).
+
+  The mesh gets ``REL - e_rod`` where e_rod <= REL / 2, else REL / 2 and a warning. **The rule**
+  (the harmonic choice's: the Timoshenko rod where the Euler--Bernoulli error takes more than its
+  share of the request; in the 3D choice that share is REL / 2): the Euler--Bernoulli rod while
+  e_EB <= REL / 2 and it needs no more estimated dofs than the Timoshenko rod (ties, which are the
+  rule for equal meshes, keep it: the two rods have the same dofs, docs/rod_theory.md section 9.2);
+  the Timoshenko rod where e_EB > REL / 2 or where it meets the request with fewer dofs. When even the
+  Timoshenko residual exceeds REL / 2 it is kept with REL / 2 to the mesh, and
+  :func:`accuracy_warnings_3d` says a beam theory stops there (the solid-rod reference,
+  ``--coupling solid``, is what would meet it).
+
+The chooser (:func:`choose_3d`) searches N (multiples of 4 from 12) and q for each rod theory, gives the
+axial term what is left, and keeps the combination with the fewest estimated dofs (the estimate of
 ``commands.common.check_3d_mesh_budget``); a request no mesh within :data:`MAX_DOFS` meets is refused
 naming ``accuracy`` and the reachable range.
 """
@@ -135,10 +155,16 @@ class Accuracy3DChoice:
     notes: tuple = ()  # where the scene lies outside the calibration (:func:`calibration_notes`)
     model: str = "3d"
     rod_theory: str = "euler-bernoulli"
+    #: the Timoshenko element's shear part, ``C_T e_EB x^-2`` (0 for the Euler--Bernoulli rod)
+    estimate_rod_element: float = 0.0
+    #: m of the rod-theory estimates: the critical n, clamped n + 1
+    theory_half_waves: int = 0
+    #: the Euler--Bernoulli rod's own error (the estimate it would have had; the switch's reason)
+    estimate_euler_bernoulli: float = 0.0
 
     @property
     def estimate_mesh(self) -> float:
-        return self.estimate_axial + self.estimate_around + self.estimate_radial + FLOOR
+        return self.estimate_axial + self.estimate_rod_element + self.estimate_around + self.estimate_radial + FLOOR
 
     @property
     def estimate(self) -> float:
@@ -150,9 +176,19 @@ class Accuracy3DChoice:
 
     @property
     def mesh_spec(self):
-        """The :class:`~fem_rodmatrix.mesh.MeshSpec` (structured hexahedra, uniform rod elements)."""
+        """The :class:`~fem_rodmatrix.mesh.MeshSpec` (structured hexahedra, uniform rod elements); the rod
+        theory goes beside it (:meth:`model_options`: a MeshSpec has no rod theory)."""
         return mesh_spec_for(self.n_axial, self.elements_around_hole, self.grading, self.far_field_size_m,
                              self.rod_length_m)
+
+    def model_options(self, options=None):
+        """``options`` (default ``ModelOptions()``) with this choice's ``mesh_spec`` and ``rod_theory``: what
+        ``models.prepare("3d", geometry, ...)`` needs to solve the chosen model."""
+        from dataclasses import replace
+
+        from ..models import ModelOptions
+
+        return replace(options or ModelOptions(), mesh_spec=self.mesh_spec, rod_theory=self.rod_theory)
 
     def as_dict(self) -> dict:
         def g(v):
@@ -164,7 +200,9 @@ class Accuracy3DChoice:
                 "critical_n": self.critical_n, "n_check": self.n_check, "estimate": g(self.estimate),
                 "estimate_mesh": g(self.estimate_mesh), "estimate_axial": g(self.estimate_axial),
                 "estimate_around": g(self.estimate_around), "estimate_radial": g(self.estimate_radial),
-                "estimate_rod_theory": g(self.estimate_rod_theory), "dofs_estimate": self.dofs_estimate,
+                "estimate_rod_theory": g(self.estimate_rod_theory), "estimate_rod_element": g(self.estimate_rod_element),
+                "estimate_euler_bernoulli": g(self.estimate_euler_bernoulli),
+                "theory_half_waves": self.theory_half_waves, "dofs_estimate": self.dofs_estimate,
                 "memory_gb_estimate": g(self.memory_gb_estimate)}
 
 
@@ -187,12 +225,21 @@ def estimated_dofs(sizes, around: int, n_axial: int | None = None) -> int:
     return int(rods * 25.5 * n_ax * sizes.radial_layers * int(around))
 
 
-def _axial_elements(share: float, n_check: int, gap_half_waves: float) -> int | None:
-    """Fewest rod elements whose axial + thin-gap estimate is <= share (None beyond X_RANGE)."""
+def rod_element_error(x: float, shear: float) -> float:
+    """The Timoshenko element's shear part ``C_T e_EB x^-2`` (module docstring; ``shear`` = e_EB, 0 for
+    the Euler--Bernoulli rod)."""
+    from .accuracy import TIMOSHENKO_ELEMENT
+
+    return TIMOSHENKO_ELEMENT * float(shear) * max(float(x), 1e-12) ** -2
+
+
+def _axial_elements(share: float, n_check: int, gap_half_waves: float, shear: float = 0.0) -> int | None:
+    """Fewest rod elements whose axial + thin-gap (+ Timoshenko element) estimate is <= share (None
+    beyond X_RANGE)."""
     from .resolution import gap_error
 
     def err(x):
-        return max(axial_error(x), gap_error(x, gap_half_waves))
+        return max(axial_error(x), gap_error(x, gap_half_waves)) + rod_element_error(x, shear)
 
     lo, hi = X_RANGE
     if err(hi) > share:
@@ -251,27 +298,47 @@ def reference_half_waves(geometry: Geometry, eta: float, ends: str) -> tuple[int
     return n1, max(n1, n2) + 1 + (1 if ends == "clamped" else 0), float(spectrum.f_cr)
 
 
-def rod_theory_error_3d(geometry: Geometry, eta: float, ends: str) -> float:
-    """The Euler--Bernoulli rod's own f_cr error against a solid rod (the 3D model's rod theory)."""
-    from ..analytic.rod_theory_error import mode_error
+#: the rod theories the 3D choice picks between (module docstring, "the rule")
+ROD_THEORIES_3D = ("euler-bernoulli", "timoshenko")
+#: the Euler--Bernoulli rod is kept while its own error is within this share of the request: the
+#: harmonic choice's rod-theory share (solve/accuracy.py, each term a third)
+THEORY_SHARE = 1.0 / 3.0
 
+
+def theory_half_waves(critical_n: int, ends: str) -> int:
+    """m of the rod-theory estimates: the critical n, clamped n + 1 (analytic/rod_theory_error.py)."""
+    return int(critical_n) + (1 if ends == "clamped" else 0)
+
+
+def rod_theory_error_3d(geometry: Geometry, eta: float, ends: str, rod_theory: str = "euler-bernoulli") -> float:
+    """A rod theory's own f_cr error against a solid rod (module docstring): Euler--Bernoulli
+    ``mode_error`` of the critical mode (docs/rod_theory.md section 7); Timoshenko the harmonic choice's
+    residual ``SOLID_RESIDUAL (m a/L)^2``."""
+    from ..analytic.rod_theory_error import mode_error
+    from ..errors import require_choice
+    from .accuracy import SOLID_RESIDUAL
+
+    rod_theory = require_choice("rod_theory", rod_theory, ROD_THEORIES_3D)
     n1, _, f_cr = reference_half_waves(geometry, eta, ends)
+    if rod_theory == "timoshenko":
+        return SOLID_RESIDUAL * (theory_half_waves(n1, ends) * geometry.a_over_l) ** 2
     return float(mode_error(n1, f_cr, geometry.a_over_l, geometry.rod.poisson, ends))
 
 
 def mesh_share(rel: float, e_theory: float) -> float:
-    """What the mesh may add: ``rel - e_EB`` where e_EB <= rel / 2, else rel / 2 (module docstring)."""
+    """What the mesh may add: ``rel - e_rod`` where e_rod <= rel / 2, else rel / 2 (module docstring)."""
     return rel - e_theory if e_theory <= 0.5 * rel else 0.5 * rel
 
 
-def _best(crosses, share: float, n_check: int, gap_t: float, max_dofs: float):
-    """(dofs, cross, n_axial) with the fewest estimated dofs meeting ``share`` within ``max_dofs``, or None."""
+def _best(crosses, share: float, n_check: int, gap_t: float, max_dofs: float, shear: float = 0.0):
+    """(dofs, cross, n_axial) with the fewest estimated dofs meeting ``share`` within ``max_dofs``, or None
+    (``shear``: e_EB for the Timoshenko element's term, 0 for the Euler--Bernoulli rod)."""
     best = None
     for c in crosses:
         left = share - c.e_around - c.e_radial - FLOOR
         if left <= 0:
             continue
-        n_axial = _axial_elements(left, n_check, gap_t)
+        n_axial = _axial_elements(left, n_check, gap_t, shear)
         if n_axial is None:
             continue
         dofs = c.dofs_per_axial_element * n_axial
@@ -280,52 +347,109 @@ def _best(crosses, share: float, n_check: int, gap_t: float, max_dofs: float):
     return best
 
 
-def reachable_accuracy(geometry: Geometry, eta: float, ends: str, max_dofs: float = MAX_DOFS) -> float:
+@dataclass(frozen=True)
+class _Scene:
+    """What the choice needs of (geometry, eta, ends), computed once."""
+
+    critical_n: int
+    n_check: int
+    gap_half_waves: float
+    e_euler_bernoulli: float
+    e_timoshenko: float
+    crosses: list
+    far_field_size_m: float
+
+
+def _scene(geometry: Geometry, eta: float, ends: str) -> _Scene:
+    n1, n_check, _ = reference_half_waves(geometry, eta, ends)
+    gap_t = geometry.matrix.wall_gap_m(geometry.rod) / geometry.rod.length_m * n_check
+    far_m = _scene_far_field_m(geometry)
+    return _Scene(n1, n_check, gap_t, rod_theory_error_3d(geometry, eta, ends),
+                  rod_theory_error_3d(geometry, eta, ends, "timoshenko"), _cross_sections(geometry, far_m), far_m)
+
+
+def _pick(scene: _Scene, rel: float, max_dofs: float, rod_theory: str | None = None):
+    """(rod theory, its error, shear, best) by the module docstring's rule, or None when no rod theory
+    has a mesh within ``max_dofs``: the Euler--Bernoulli rod where e_EB <= :data:`THEORY_SHARE` rel,
+    else the Timoshenko rod; the other where the preferred one has no mesh meeting its share (the
+    Euler--Bernoulli rod only where its whole estimate meets rel: e_EB <= rel / 2); else the rod of
+    the smaller total estimate, each on the finest mesh it gets (:func:`_best_effort`), warned.
+    ``rod_theory`` given: that rod only."""
+    e_eb, e_t = scene.e_euler_bernoulli, scene.e_timoshenko
+    eb = None if rod_theory == "timoshenko" else _best(scene.crosses, mesh_share(rel, e_eb), scene.n_check,
+                                                         scene.gap_half_waves, max_dofs)
+    if rod_theory == "euler-bernoulli":
+        return None if eb is None else ("euler-bernoulli", e_eb, 0.0, eb)
+    t = _best(scene.crosses, mesh_share(rel, e_t), scene.n_check, scene.gap_half_waves, max_dofs, shear=e_eb)
+    eb_meets = eb is not None and e_eb <= 0.5 * rel
+    if eb_meets and (e_eb <= THEORY_SHARE * rel or t is None):
+        return "euler-bernoulli", e_eb, 0.0, eb
+    if t is not None:
+        return "timoshenko", e_t, e_eb, t
+    t_share, t = _best_effort(scene, mesh_share(rel, e_t), rel, max_dofs, e_eb)
+    if t is not None and (eb is None or e_t + t_share < e_eb + mesh_share(rel, e_eb)):
+        return "timoshenko", e_t, e_eb, t
+    return None if eb is None else ("euler-bernoulli", e_eb, 0.0, eb)
+
+
+def _best_effort(scene: _Scene, share: float, rel: float, max_dofs: float, shear: float):
+    """(share, best) of the Timoshenko rod on the smallest mesh share above ``share`` (steps of 1.1x, up
+    to ``rel``) that a mesh within ``max_dofs`` meets; (share, None) when none up to ``rel`` does."""
+    while share <= rel:
+        best = _best(scene.crosses, share, scene.n_check, scene.gap_half_waves, max_dofs, shear=shear)
+        if best is not None:
+            return share, best
+        share *= 1.1
+    return share, None
+
+
+def reachable_accuracy(geometry: Geometry, eta: float, ends: str, max_dofs: float = MAX_DOFS,
+                       rod_theory: str | None = None) -> float:
     """The smallest request :func:`choose_3d` meets within ``max_dofs`` (log bisection to 2 %)."""
     from .accuracy import ACCURACY_RANGE
 
+    scene = _scene(geometry, eta, ends)
     lo, hi = ACCURACY_RANGE
-    if _feasible(geometry, eta, ends, lo, max_dofs):
+    if _pick(scene, lo, max_dofs, rod_theory) is not None:
         return lo
-    if not _feasible(geometry, eta, ends, hi, max_dofs):
+    if _pick(scene, hi, max_dofs, rod_theory) is None:
         return math.inf
     while hi / lo > 1.02:
         mid = math.sqrt(lo * hi)
-        lo, hi = (lo, mid) if _feasible(geometry, eta, ends, mid, max_dofs) else (mid, hi)
+        lo, hi = (lo, mid) if _pick(scene, mid, max_dofs, rod_theory) is not None else (mid, hi)
     return hi
 
 
-def _feasible(geometry, eta, ends, rel, max_dofs) -> bool:
-    _, n_check, _ = reference_half_waves(geometry, eta, ends)
-    gap_t = geometry.matrix.wall_gap_m(geometry.rod) / geometry.rod.length_m * n_check
-    share = mesh_share(rel, rod_theory_error_3d(geometry, eta, ends))
-    return _best(_cross_sections(geometry, _scene_far_field_m(geometry)), share, n_check, gap_t, max_dofs) is not None
-
-
-def choose_3d(geometry: Geometry, eta: float, ends: str, rel: float, max_dofs: float = MAX_DOFS) -> Accuracy3DChoice:
-    """The 3D mesh with the fewest estimated dofs whose estimate on f_1, f_2 is within ``rel`` (module
-    docstring); ParameterError naming ``accuracy`` and the reachable range when none within ``max_dofs``."""
+def choose_3d(geometry: Geometry, eta: float, ends: str, rel: float, max_dofs: float = MAX_DOFS,
+              rod_theory: str | None = None) -> Accuracy3DChoice:
+    """The 3D mesh and rod theory with the fewest estimated dofs whose estimate on f_1, f_2 is within
+    ``rel`` (module docstring: the Timoshenko rod where the Euler--Bernoulli error exceeds rel / 2 or
+    where it is cheaper); ``rod_theory`` given: that rod only (``euler-bernoulli``: the rule before the
+    switch, the mesh on rel / 2 and a warning where e_EB > rel / 2). ParameterError naming ``accuracy``
+    and the reachable range when no mesh is within ``max_dofs``."""
+    from ..errors import require_choice
     from .accuracy import ACCURACY_RANGE, check_accuracy
+    from .resolution import gap_error
 
     rel = check_accuracy(rel)
-    n1, n_check, _ = reference_half_waves(geometry, eta, ends)
-    e_theory = rod_theory_error_3d(geometry, eta, ends)
-    gap_t = geometry.matrix.wall_gap_m(geometry.rod) / geometry.rod.length_m * n_check
-    far_m = _scene_far_field_m(geometry)
-    best = _best(_cross_sections(geometry, far_m), mesh_share(rel, e_theory), n_check, gap_t, max_dofs)
-    if best is None:
-        reach = reachable_accuracy(geometry, eta, ends, max_dofs)
+    if rod_theory is not None:
+        require_choice("rod_theory", rod_theory, ROD_THEORIES_3D)
+    scene = _scene(geometry, eta, ends)
+    picked = _pick(scene, rel, max_dofs, rod_theory)
+    if picked is None:
+        reach = reachable_accuracy(geometry, eta, ends, max_dofs, rod_theory)
         where = f"[{reach:.2g}, {ACCURACY_RANGE[1]:g}]" if math.isfinite(reach) else "none"
         raise ParameterError("accuracy", rel, f"a relative error in {where} for this scene with the 3D model (a finer "
                              f"mesh would exceed its budget of {max_dofs:.2g} dofs, ~{memory_gb(max_dofs):.0f} GB)")
-    dofs, c, n_axial = best
-    from .resolution import gap_error
-
-    x = n_axial / n_check
-    rods = len(geometry.matrix.rod_centres_m)
-    return Accuracy3DChoice(n_axial, c.around, c.grading, c.radial_layers, far_m,
-                            geometry.rod.length_m, n1, n_check, max(axial_error(x), gap_error(x, gap_t)), c.e_around,
-                            c.e_radial, e_theory, int(dofs), rods, calibration_notes(geometry, eta))
+    theory, e_theory, shear, (dofs, c, n_axial) = picked
+    x = n_axial / scene.n_check
+    return Accuracy3DChoice(n_axial, c.around, c.grading, c.radial_layers, scene.far_field_size_m,
+                            geometry.rod.length_m, scene.critical_n, scene.n_check,
+                            max(axial_error(x), gap_error(x, scene.gap_half_waves)), c.e_around, c.e_radial, e_theory,
+                            int(dofs), len(geometry.matrix.rod_centres_m), calibration_notes(geometry, eta),
+                            rod_theory=theory, estimate_rod_element=rod_element_error(x, shear),
+                            theory_half_waves=theory_half_waves(scene.critical_n, ends),
+                            estimate_euler_bernoulli=scene.e_euler_bernoulli)
 
 
 def calibration_notes(geometry: Geometry, eta: float) -> tuple:
@@ -342,19 +466,28 @@ def calibration_notes(geometry: Geometry, eta: float) -> tuple:
 
 
 def accuracy_warnings_3d(choice: Accuracy3DChoice, rel: float) -> tuple:
-    """A warning when the Euler--Bernoulli rod's own error takes more than half the request (the 3D
-    model has no Timoshenko rod: the mesh got only rel / 2), and the choice's calibration notes."""
+    """The choice's calibration notes, and a warning when its rod theory's own error takes more than half
+    the request (the mesh got only rel / 2): the Timoshenko rod's residual (a beam theory stops there:
+    only the solid-rod reference would meet it), or the Euler--Bernoulli error where the Timoshenko
+    rod's mesh would exceed the budget."""
     notes = tuple(f"--accuracy {rel:g}: {note}" for note in choice.notes)
     if choice.estimate <= rel:
         return notes
+    tail = (f"the mesh chosen meets half the request (mesh estimate {choice.estimate_mesh:.1e}, total "
+            f"{choice.estimate:.1e})")
+    if choice.rod_theory == "timoshenko":
+        return notes + (f"--accuracy {rel:g} is out of a beam theory's reach here: the Timoshenko rod's own error "
+                        f"against a solid rod is ~{choice.estimate_rod_theory:.1e} (0.3 (m a/L)^2, m = "
+                        f"{choice.theory_half_waves}; --coupling solid is the solid-rod reference); {tail}",)
     return notes + (f"--accuracy {rel:g} is out of the 3D model's reach here: its Euler-Bernoulli rod's own error against a "
-            f"solid rod is ~{choice.estimate_rod_theory:.1e} (shear and section tilt of the critical mode); the mesh "
-            f"chosen meets half the request (mesh estimate {choice.estimate_mesh:.1e}, total {choice.estimate:.1e})",)
+            f"solid rod is ~{choice.estimate_rod_theory:.1e} (shear and section tilt of the critical mode) and the "
+            f"Timoshenko rod's mesh would exceed the budget; {tail}",)
 
 
-def mesh_estimate(geometry: Geometry, spec, eta: float, ends: str) -> dict | None:
+def mesh_estimate(geometry: Geometry, spec, eta: float, ends: str, rod_theory: str = "euler-bernoulli") -> dict | None:
     """The estimate of the module docstring for a given 3D ``spec`` (any structured-hexahedron surface
-    mesh, e.g. a named level), term by term, without the rod theory; None for the mesh kinds it was not
+    mesh, e.g. a named level), term by term, without the rod theory's own error (with the Timoshenko
+    element's term ``rod_element`` for ``rod_theory="timoshenko"``, 0 otherwise); None for the mesh kinds it was not
     fitted on (line coupling, tetrahedra, split prisms). For the models' post-solve checks
     (fem/solid3d.py ``check_resolution`` uses the harmonic model's axial term today, which is 1.3-4x
     below the 3D model's measured axial error at x = 2.4-4)."""
@@ -368,5 +501,7 @@ def mesh_estimate(geometry: Geometry, spec, eta: float, ends: str) -> dict | Non
     x = sizes.axial_layers / n_check
     gap_t = geometry.matrix.wall_gap_m(geometry.rod) / geometry.rod.length_m * n_check
     terms = {"axial": max(axial_error(x), gap_error(x, gap_t)), "around": around_error(spec.elements_around_hole),
-             "radial": radial_error_3d(sizes.grading, sizes.rod_centres is not None), "floor": FLOOR}
+             "radial": radial_error_3d(sizes.grading, sizes.rod_centres is not None), "floor": FLOOR,
+             "rod_element": rod_element_error(x, rod_theory_error_3d(geometry, eta, ends))
+             if rod_theory == "timoshenko" else 0.0}
     return terms | {"estimate": sum(terms.values()), "n_check": n_check, "elements_per_half_wave": x}
