@@ -45,15 +45,22 @@ residual on the finest meshes; every term is an upper bound of a measured error 
     model's on the same nodes; in the 3D convergence series of section 9.1, clamped, x = 1.9-7.1, the
     Timoshenko-minus-EB excess on f_1, f_2 is 0.16-0.24 e_EB x^-2, so 1.4 is 5.7-8.6x above it there).
 
-  The mesh gets ``REL - e_rod`` where e_rod <= REL / 2, else REL / 2 and a warning. **The rule**
-  (the harmonic choice's: the Timoshenko rod where the Euler--Bernoulli error takes more than its
-  share of the request; in the 3D choice that share is REL / 2): the Euler--Bernoulli rod while
-  e_EB <= REL / 2 and it needs no more estimated dofs than the Timoshenko rod (ties, which are the
-  rule for equal meshes, keep it: the two rods have the same dofs, docs/rod_theory.md section 9.2);
-  the Timoshenko rod where e_EB > REL / 2 or where it meets the request with fewer dofs. When even the
-  Timoshenko residual exceeds REL / 2 it is kept with REL / 2 to the mesh, and
-  :func:`accuracy_warnings_3d` says a beam theory stops there (the solid-rod reference,
-  ``--coupling solid``, is what would meet it).
+  The mesh gets ``REL - e_rod`` where e_rod <= REL / 2, else REL / 2 and a warning. **The rule** is
+  the harmonic choice's: the Euler--Bernoulli rod while its error is within the rod theory's share
+  of the request, ``e_EB <= REL / 3`` (:data:`THEORY_SHARE`), else the Timoshenko rod; the other rod
+  where the preferred one has no mesh within the budget (the Euler--Bernoulli rod only while its
+  estimate meets REL, e_EB <= REL / 2). Above the share the switch is the cheaper way to meet REL:
+  there the Euler--Bernoulli mesh gets at most 2 REL / 3 and nothing once e_EB > REL / 2, the
+  Timoshenko one ``REL - 0.3 (m a/L)^2`` less its element term, and the two rods have the same dofs on
+  a mesh (docs/rod_theory.md section 9.2). Below it the Euler--Bernoulli rod is kept even where the
+  Timoshenko mesh would be smaller (63 kept choices of L/a = 100, 200 and the paper's wire, eta =
+  1e3..1e5, both ends, requests 3e-4..2e-2: at most 24 % fewer estimated dofs, the wire at eta = 1e5
+  and 8e-4; 16 % at 1e-3; L/a = 200 19 %; and no Timoshenko choice where the Euler--Bernoulli mesh
+  meeting REL was smaller): it is the rod the 3D calibration and its references were measured with,
+  and the paper's wire keeps today's meshes down to requests of ~8e-4 (e_EB = 2.6e-4 at eta = 1e5). Where no Timoshenko mesh
+  meets its share (the element term and the axial range, or the budget) the rod of the smaller total
+  estimate is taken on the smallest share a mesh reaches, and :func:`accuracy_warnings_3d` says a
+  beam theory stops there (the solid-rod reference, ``--coupling solid``, is what would meet it).
 
 The chooser (:func:`choose_3d`) searches N (multiples of 4 from 12) and q for each rod theory, gives the
 axial term what is left, and keeps the combination with the fewest estimated dofs (the estimate of
