@@ -151,3 +151,12 @@ def test_clamped_fat_rod_at_1e_3_is_within_the_request_of_the_peer_though_warned
     f = _solve_chosen(choice, FAT, "clamped")
     error = np.max(np.abs(f / PEER_CLAMPED - 1))
     assert choice.rod_theory == "timoshenko" and error <= 1e-3 < choice.estimate
+
+
+def test_summary_line_names_the_rod_theory_and_its_shear_term():
+    from fem_rodmatrix.solve.accuracy3d_choice import choice_summary
+
+    for geometry, theory in ((FAT_OFFSET, "timoshenko rod"), (WIRE_OFFSET, "euler-bernoulli rod")):
+        choice = choose_model(geometry, 1e5 if geometry is WIRE_OFFSET else ETA, "pinned", 1e-3)
+        line = choice_summary(choice, 1e-3)
+        assert "\n" not in line and theory in line and ("+ shear" in line) == (choice.rod_theory == "timoshenko")

@@ -1,7 +1,8 @@
 """Which model and mesh for ``--accuracy REL`` (issue 16): the harmonic model
 (:func:`fem_rodmatrix.solve.accuracy.choose_harmonic`) when the scene is axisymmetric, the 3D model
 (:func:`fem_rodmatrix.solve.accuracy3d.choose_3d`) otherwise. Both choices have ``model``,
-``estimate`` and ``as_dict()``."""
+``rod_theory``, ``estimate`` and ``as_dict()``; both pick the rod theory by the same rule (the
+Timoshenko rod where the Euler--Bernoulli rod's own error exceeds a third of the request; issue 14)."""
 
 from __future__ import annotations
 
@@ -40,8 +41,9 @@ def choice_summary(choice, rel: float) -> str:
         return (f"accuracy {rel:g}: harmonic model, {choice.n_x} x {choice.n_r} meridian elements, {choice.rod_theory} "
                 f"rod (estimate {choice.estimate:.2g}: rod elements {choice.estimate_rod_elements:.1g}, radial "
                 f"{choice.estimate_radial:.1g}, rod theory {choice.estimate_rod_theory:.1g})")
+    shear = f" + shear {choice.estimate_rod_element:.1g}" if choice.rod_theory == "timoshenko" else ""
     return (f"accuracy {rel:g}: 3d model, {choice.n_axial} rod elements, {choice.elements_around_hole} around the hole, "
-            f"{choice.radial_layers} radial layers of ratio {choice.grading:.3g}, ~{choice.dofs_estimate} dofs "
-            f"(~{choice.memory_gb_estimate:.1f} GB without symmetry) (estimate {choice.estimate:.2g}: rod elements "
-            f"{choice.estimate_axial:.1g}, around {choice.estimate_around:.1g}, radial {choice.estimate_radial:.1g}, "
-            f"rod theory {choice.estimate_rod_theory:.1g})")
+            f"{choice.radial_layers} radial layers of ratio {choice.grading:.3g}, {choice.rod_theory} rod, "
+            f"~{choice.dofs_estimate} dofs (~{choice.memory_gb_estimate:.1f} GB without symmetry) (estimate "
+            f"{choice.estimate:.2g}: rod elements {choice.estimate_axial:.1g}{shear}, around {choice.estimate_around:.1g}, "
+            f"radial {choice.estimate_radial:.1g}, rod theory {choice.estimate_rod_theory:.1g})")
