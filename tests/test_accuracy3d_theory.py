@@ -160,3 +160,25 @@ def test_summary_line_names_the_rod_theory_and_its_shear_term():
         choice = choose_model(geometry, 1e5 if geometry is WIRE_OFFSET else ETA, "pinned", 1e-3)
         line = choice_summary(choice, 1e-3)
         assert "\n" not in line and theory in line and ("+ shear" in line) == (choice.rod_theory == "timoshenko")
+
+
+def test_the_papers_wire_switches_below_three_times_its_euler_bernoulli_error():
+    """The paper's wire, concentric with model="3d", eta = 1e5 pinned, 3e-4: e_EB = 2.6e-4 is above a third
+    of it, so the Timoshenko rod (residual 1.2e-5) with 32 rod elements, 24 around, q = 1.5 (254.6k
+    estimated dofs on the full model, ~7 s on the quarter) where the Euler-Bernoulli-only rule took 38 x 28,
+    q = 1.4 (434k) and still missed the request (estimate 4.1e-4, warned). Delivered against the analytic
+    exact-finite Timoshenko reference (the harmonic Timoshenko rod on the fat rod agrees with it to 2e-6):
+    +5.5e-5 / +7.8e-5, within the mesh estimate 2.8e-4 (3.6x)."""
+    from fem_rodmatrix.analytic.reference import winkler_spectrum
+
+    wire = Geometry(outer="sleeve")
+    choice = choose_model(wire, 1e5, "pinned", 3e-4, model="3d")
+    eb_only = choose_3d(wire, 1e5, "pinned", 3e-4, rod_theory="euler-bernoulli")
+    assert choice.rod_theory == "timoshenko" and choice.dofs_estimate < eb_only.dofs_estimate
+    assert choice.estimate <= 3e-4 < eb_only.estimate
+    result = models.prepare("3d", wire, choice.model_options()).solve(1e5, "pinned", n_modes=2)
+    f = np.array([m.f for m in result.modes][:2])
+    exact, _ = winkler_spectrum(1e5, "pinned", wire.rod, wire.matrix, "exact-finite", "sleeve", n_modes=2,
+                                rod_theory="timoshenko")
+    error = np.max(np.abs(f / np.sort(exact.forces[:2]) - 1))
+    assert error <= choice.estimate_mesh and error + choice.estimate_rod_theory <= 3e-4
