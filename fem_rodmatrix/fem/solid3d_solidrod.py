@@ -283,11 +283,13 @@ class SolidRod3D:
                               mesh=mesh, timings_s=(("eigen", wall),), prepare_time_s=self.prepare_time_s)
 
 
-def cholesky_buckling_modes(k, kg, n_modes: int, tol: float = 1e-12, definite: bool = True):
+def cholesky_buckling_modes(k, kg, n_modes: int, tol: float = 1e-12, definite: bool = True,
+                            symmetric: bool = True):
     """:func:`fem_rodmatrix.solve.eigen.slepc_buckling_modes` with a MUMPS Cholesky factorisation of
     the SPD K instead of LU (measured on 54k dofs: factorisation 5.6 s against 9.0 s, half the
     factor's memory); ``definite=False`` (the mixed form's indefinite K): MUMPS LDL^T. The same
-    EPS, checks and backward errors."""
+    EPS, checks and backward errors; ``symmetric=False``: the non-Hermitian EPS (GNHEP), for a K_G
+    that need not be semi-definite (the short rod's)."""
     from petsc4py import PETSc
 
     from ..solve import eigen
@@ -295,7 +297,7 @@ def cholesky_buckling_modes(k, kg, n_modes: int, tol: float = 1e-12, definite: b
 
     k.setOption(PETSc.Mat.Option.SYMMETRIC, True)
     k.setOption(PETSc.Mat.Option.SPD, bool(definite))
-    eps, pc = eigen._shift_invert_eps(k, kg, n_modes, tol, 500, True)
+    eps, pc = eigen._shift_invert_eps(k, kg, n_modes, tol, 500, symmetric)
     pc.setType(PETSc.PC.Type.CHOLESKY)
     pc.setFactorSolverType("mumps")
     eps.solve()
