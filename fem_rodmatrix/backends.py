@@ -41,7 +41,7 @@ def case_options(case: CaseSpec, choice=None) -> models.ModelOptions:
     if choice is None:
         return options
     if choice.model == "3d":
-        return replace(options, mesh_spec=choice.mesh_spec)
+        return choice.model_options(options)
     return replace(options, n_x=choice.n_x, n_r=choice.n_r, rod_theory=choice.rod_theory)
 
 
@@ -108,7 +108,8 @@ def _cost(choice) -> tuple:
 def _covers(choice, other) -> bool:
     if choice.model == "3d":
         return (choice.n_axial >= other.n_axial and choice.elements_around_hole >= other.elements_around_hole
-                and choice.grading <= other.grading)
+                and choice.grading <= other.grading
+                and (choice.rod_theory == "timoshenko" or other.rod_theory == "euler-bernoulli"))
     return (choice.n_x >= other.n_x and choice.n_r >= other.n_r
             and (choice.rod_theory == "timoshenko" or other.rod_theory == "euler-bernoulli"))
 
@@ -141,10 +142,12 @@ def _choose_for_case(study: StudySpec, case: CaseSpec) -> CaseChoice:
                 raise ParameterError(f"case.{index}.{exc.parameter}", exc.value, f"{exc.allowed} (at eta = {eta:g}, "
                                      f"{ends})") from None
     eta, ends, worst = max(points, key=lambda p: _cost(p[2]))
+    theory = "timoshenko" if any(p[2].rod_theory == "timoshenko" for p in points) else "euler-bernoulli"
+    if worst.model == "3d" and theory != worst.rod_theory:  # as the harmonic envelope: one point's need is the case's
+        worst = replace(worst, rod_theory=theory)
     covers = all(_covers(worst, p[2]) for p in points)
     if covers or worst.model == "3d":
         return CaseChoice(worst, case.accuracy, eta, ends, len(points), covers)
-    theory = "timoshenko" if any(p[2].rod_theory == "timoshenko" for p in points) else "euler-bernoulli"
     envelope = replace(worst, n_x=max(p[2].n_x for p in points), n_r=max(p[2].n_r for p in points), rod_theory=theory)
     return CaseChoice(envelope, case.accuracy, eta, ends, len(points), True, envelope=True)
 

@@ -32,3 +32,23 @@ def test_an_off_axis_scene_gets_the_3d_model_by_itself(capsys):
     # ~0.4 % (docs/scenes.md): the two together bound this f_cr to a few per cent of the exact concentric one
     exact = cli_json(capsys, ["winkler", "--ends", "pinned", "--eta", "1e5", "--json"])
     assert out["f_cr"] == pytest.approx(exact["f_cr"], rel=0.03)
+
+
+def test_a_fat_rod_gets_the_timoshenko_rod_it_was_chosen_for(capsys):
+    """Issue 14's fat rod (L/a = 100), clamped, 3e-3 in the 3D model: the choice takes the Timoshenko
+    rod (tests/test_accuracy3d_theory.py) and buckle solves that rod on that mesh, the API route
+    (choose_model, then models.prepare with the choice's model_options) giving the same f (1e-10)."""
+    from fem_rodmatrix import models
+    from fem_rodmatrix.config import MatrixSpec, RodSpec
+    from fem_rodmatrix.solve.accuracy3d_choice import choose_model
+    from fem_rodmatrix.solve.case import Geometry
+
+    fat = ["--rod-radius-m", "1e-3", "--length-m", "0.1", "--rod-youngs-modulus-pa", "1e9", "--matrix-poisson", "0.45"]
+    out = cli_json(capsys, ["buckle", "--model", "3d", "--eta", "12732", "--ends", "clamped", "--accuracy", "3e-3",
+                            "--modes", "2", "--json", *fat])
+    assert out["mesh"]["rod_theory"] == "timoshenko" and out["mesh"]["accuracy_choice"]["rod_theory"] == "timoshenko"
+    geometry = Geometry(rod=RodSpec(1e9, 1e-3, 0.1), matrix=MatrixSpec(0.01, 0.45), outer="sleeve",
+                        matrix_ends="sliding")
+    choice = choose_model(geometry, 12732.0, "clamped", 3e-3, model="3d")
+    api = models.prepare("3d", geometry, choice.model_options()).solve(12732.0, "clamped", 2)
+    assert [m["f"] for m in out["modes"]] == pytest.approx([m.f for m in api.modes], rel=1e-10)

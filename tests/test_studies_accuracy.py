@@ -233,3 +233,25 @@ def test_the_preflight_checks_the_chosen_mesh_not_the_level():
     with pytest.raises(ParameterError) as err:
         preflight(study_from_document(_doc({"model": "axisym"}, etas=[1e9]), "acc"))
     assert err.value.parameter == "case.0.mesh"
+
+
+def test_a_3d_case_takes_the_timoshenko_rod_when_one_point_needs_it(monkeypatch):
+    """Made-up 3D choices: the costliest point's mesh is Euler-Bernoulli, a cheaper point's needs the
+    Timoshenko rod (its own choice): the case's one model is the costliest mesh with the Timoshenko
+    rod (as the harmonic envelope takes it), which then covers both, and the case is prepared with it."""
+    from fem_rodmatrix.solve import accuracy3d_choice
+    from fem_rodmatrix.solve.accuracy3d import Accuracy3DChoice
+
+    def made(n_axial, theory, dofs):
+        return Accuracy3DChoice(n_axial, 16, 1.5, 4, 0.01, 0.097, 5, 7, 1e-4, 1e-4, 1e-4, 1e-4, dofs, 1, (),
+                                rod_theory=theory)
+
+    by_eta = {1e4: made(20, "timoshenko", 50_000), 1e5: made(30, "euler-bernoulli", 90_000)}
+    monkeypatch.setattr(accuracy3d_choice, "choose_model", lambda geometry, eta, ends, rel, model=None: by_eta[eta])
+    study = study_from_document({**_doc({"accuracy": 1e-3, "model": "3d"}, ends=("pinned",)),
+                                 "study": {"name": "theory", "ends": ["pinned"]}}, "acc")
+    monkeypatch.setattr(backends, "_CHOICES", {})
+    case_choice = backends.case_accuracy_choice(study, study.cases[0])
+    assert (case_choice.choice.n_axial, case_choice.choice.rod_theory) == (30, "timoshenko") and case_choice.covers
+    options = backends.case_options(study.cases[0], case_choice.choice)
+    assert options.rod_theory == "timoshenko" and options.mesh_spec == case_choice.choice.mesh_spec

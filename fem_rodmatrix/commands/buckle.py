@@ -157,7 +157,7 @@ def apply_accuracy(args, case: BucklingCase) -> tuple[tuple, tuple]:
     choice = choose_model(case.geometry, case.eta, case.ends, rel, model=args.model)
     args.model = choice.model
     if choice.model == "3d":
-        args.accuracy_mesh_spec = choice.mesh_spec
+        args.accuracy_mesh_spec, args.rod_theory = choice.mesh_spec, choice.rod_theory
     else:
         args.n_x, args.n_r, args.rod_theory = choice.n_x, choice.n_r, choice.rod_theory
     console.info(choice_summary(choice, rel))
