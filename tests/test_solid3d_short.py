@@ -122,10 +122,10 @@ def test_concentric_short_rod_is_the_harmonic_one_to_its_section_error():
 
 @pytest.mark.slow
 def test_the_gap_to_the_harmonic_short_rod_falls_with_the_section_mesh():
-    """The refinement pair 16 -> 24 around (layers 2, 6 -> 3, 9: h / 1.5) of the test above: every
-    gap falls by more than 1.5^1.5 = 1.84 (measured factors 2.5 (eps_1), 1.8 (eps_2), 2.8 (N_max),
-    2.6 (interior), 2.5 (ends): order 2.3-2.6, the singular end corners keep it below 4). 70,395 dofs,
-    ~15 s."""
+    """The refinement pair 16 -> 24 around (layers 2, 6 -> 3, 9: h / 1.5) of the test above: the gaps
+    of eps_1, N_max, the interior and the end profile fall by more than 1.5^1.5 = 1.84 (measured
+    factors 2.5, 2.8, 2.6, 2.5: order 2.3-2.6, the singular end corners keep it below 4; eps_2's,
+    1.8, is not asserted). 70,395 dofs, ~20 s at load 2.5."""
     reference = harmonic_reference()
     coarse, fine = (section_errors(reference, counts) for counts in ((16, 2, 6), (24, 3, 9)))
     assert abs(fine["strains"][0]) < abs(coarse["strains"][0]) / 1.84

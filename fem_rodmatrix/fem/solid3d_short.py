@@ -71,6 +71,21 @@ def short_rod_layout(geometry: Geometry, placement: RodPlacement, n_x: int,
     return AxialLayout(tuple(float(v) for v in nodes), (x0, x0 + 1.0)), tuple(n_end), grading, length_m, start_m
 
 
+def short_rod_mesh_size(geometry: Geometry, placement: RodPlacement, mesh: SolidRod3DMesh | None = None,
+                        end_size_over_a: float | None = None, mixed: bool = True) -> tuple[int, float]:
+    """(dofs, peak memory in GB) of :class:`ShortRod3D` on ``mesh`` (default
+    :func:`~fem_rodmatrix.fem.solid3d_solidrod.solid_rod_mesh`), before any meshing:
+    :meth:`~fem_rodmatrix.mesh.solid_rod3d.SolidRod3DMesh.estimated_dofs` with the short rod's axial
+    layers (exact) and its memory fit (one factorisation at a time: the static solve's and the
+    eigensolver's come one after the other)."""
+    from dataclasses import replace
+
+    mesh = mesh or solid_rod_mesh(geometry)
+    layout = short_rod_layout(geometry, placement, mesh.n_x, end_size_over_a)[0]
+    layered = replace(mesh, n_x=len(layout.nodes) - 1)
+    return layered.estimated_dofs(mixed), layered.estimated_memory_gb(mixed)
+
+
 class ShortRod3D(SolidRod3D):
     """The assembled 3D short-rod scene (module docstring): ``prestress(eta)``,
     ``eigenpairs(eta, ends, n)``, ``result(eta, ends, n_modes)``. ``mesh``: the section's counts and

@@ -132,7 +132,7 @@ class StaticProblem3D:
 
         m = self.model
         k = m.stiffness(eta)
-        u = _solve_dirichlet(k, self.held, self.values, m.offset, m.n_owned, m.comm)
+        u = _solve_dirichlet(k, self.held, self.values, m.offset, m.n_owned, m.comm, definite=not m.mixed)
         ku = k.createVecLeft()
         k.mult(u, ku)
         r = ku.getArray().copy()
@@ -176,9 +176,11 @@ class StaticProblem3D:
         return float(np.max(np.abs(s_a[both] / c_a[both] - s_o[both] / c_o[both]))) if np.any(both) else float("nan")
 
 
-def _solve_dirichlet(k, held: np.ndarray, values: np.ndarray, offset: int, n_owned: int, comm):
-    """The PETSc vector u with ``u[held] = values`` and ``(K u)_free = 0`` (MUMPS LU of K_ff: the
-    mixed form's K is indefinite)."""
+def _solve_dirichlet(k, held: np.ndarray, values: np.ndarray, offset: int, n_owned: int, comm,
+                     definite: bool = False):
+    """The PETSc vector u with ``u[held] = values`` and ``(K u)_free = 0`` (MUMPS Cholesky of the
+    symmetric K_ff, LDL^T unless ``definite``: the mixed form's K is indefinite; half the memory of
+    LU)."""
     from petsc4py import PETSc
 
     from ..solve.factorize import check_mumps
@@ -193,6 +195,8 @@ def _solve_dirichlet(k, held: np.ndarray, values: np.ndarray, offset: int, n_own
     free = np.flatnonzero(mask)
     index = PETSc.IS().createGeneral((free + offset).astype(PETSc.IntType), comm=comm)
     k_ff = k.createSubMatrix(index, index)
+    k_ff.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+    k_ff.setOption(PETSc.Mat.Option.SPD, bool(definite))
     sub = r.getSubVector(index)
     rhs = sub.copy()
     r.restoreSubVector(index, sub)
@@ -202,7 +206,7 @@ def _solve_dirichlet(k, held: np.ndarray, values: np.ndarray, offset: int, n_own
     ksp.setOperators(k_ff)
     ksp.setType(PETSc.KSP.Type.PREONLY)
     pc = ksp.getPC()
-    pc.setType(PETSc.PC.Type.LU)
+    pc.setType(PETSc.PC.Type.CHOLESKY)
     pc.setFactorSolverType("mumps")
     ksp.solve(rhs, x)
     check_mumps(pc.getFactorMatrix())
