@@ -11,13 +11,16 @@ result warns; the scene is a linear-model comparison.)"""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
+from helpers import MPI_RESULT, run_under_mpi
 
 from fem_rodmatrix.config import MatrixSpec, RodPlacement, RodSpec
 from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.fem.axisym_short import ShortRodHarmonic, ShortRodMesh
-from fem_rodmatrix.fem.solid3d_short import ShortRod3D, solve_short_rod_3d
+from fem_rodmatrix.fem.solid3d_short import ShortRod3D, short_rod_mesh_size, solve_short_rod_3d
 from fem_rodmatrix.fem.solid3d_solidrod import SolidRod3D
 from fem_rodmatrix.dolfinx_compat.mesh_io import integrate_one
 from fem_rodmatrix.mesh.solid_rod3d import ROD_END_X0, SolidRod3DMesh
@@ -89,7 +92,9 @@ def section_errors(reference, counts: tuple) -> dict:
     quarter of ``counts`` = (n_around, n_rod, n_r), 16 rod elements) to the harmonic reference."""
     n_around, n_rod, n_r = counts
     mesh = SolidRod3DMesh(n_x=16, n_around=n_around, n_rod=n_rod, n_r=n_r, section="quarter")
-    result = ShortRod3D(scene(), EMBEDDED, mesh, formulation="displacement").result(ETA, "pinned", 2)
+    model = ShortRod3D(scene(), EMBEDDED, mesh, formulation="displacement")
+    assert short_rod_mesh_size(scene(), EMBEDDED, mesh, mixed=False)[0] == model.n_all  # the estimate is exact
+    result = model.result(ETA, "pinned", 2)
     x, n_ref = reference.static.x, reference.static.force
     assert np.allclose(result.static.x, x, rtol=0, atol=1e-12)  # the same axial node planes
     gap = np.abs(result.static.force - n_ref) / n_ref.max()
@@ -118,6 +123,51 @@ def test_concentric_short_rod_is_the_harmonic_one_to_its_section_error():
     assert result.buckling.ends == "embedded" and result.transfer_efficiency == pytest.approx(0.19, abs=0.01)
     assert [m.n for m in result.buckling.modes] == [m.n for m in reference.buckling.modes]
     assert result.f_peak == pytest.approx(result.f_applied * result.transfer_efficiency, rel=1e-12)
+
+
+@pytest.mark.parametrize("outer, matrix_ends, matrix_prestress, strain_gap, peak_gap", [
+    ("sleeve", "sliding", True, 2.9e-4, 9.4e-4), ("fixed", "sliding", False, 1.5e-3, 9.4e-4),
+    ("free", "glued", False, 2.6e-3, 2.1e-3)])
+def test_other_conditions_follow_the_harmonic_short_rod(outer, matrix_ends, matrix_prestress, strain_gap, peak_gap):
+    """The other platen / outer conditions and the matrix's pre-stress in K_G, on the quarter of the
+    concentric test (16 around, 2, 6 layers, displacement form) against the harmonic short rod on the
+    same axial layers: the largest gap of eps_1, eps_2 measured 2.9e-4 (sleeve, K_G with the matrix's
+    sigma_xx: eps_cr falls from 0.35 to 0.039, the matrix's own pre-stress dominating in scene S),
+    1.5e-3 (fixed outer surface: Cox's rigid tube), 2.6e-3 (glued platens, free outer surface; 9.9e-3
+    at 8 around: the section error), N_max 9.4e-4, 9.4e-4, 2.1e-3; asserted 2.5x. (The fixed outer
+    surface's platen force is not compared: the corner where platen and tube meet splits its singular
+    reaction between them by the mesh, 13 % / 6.8 % apart at 8 / 16 around.)"""
+    base = scene(outer)
+    geometry = Geometry(outer=outer, matrix_ends=matrix_ends, rod=base.rod, matrix=base.matrix)
+    harmonic = ShortRodHarmonic(geometry, EMBEDDED, ShortRodMesh.for_placement(geometry, EMBEDDED, 16, 16, 48))
+    static_h = harmonic.prestress(ETA)
+    eps_h = harmonic.eigenpairs(ETA, "pinned", 2, static_h, matrix_prestress=matrix_prestress)[0]
+    mesh = SolidRod3DMesh(n_x=16, n_around=16, n_rod=2, n_r=6, section="quarter")
+    model = ShortRod3D(geometry, EMBEDDED, mesh, formulation="displacement")
+    static = model.prestress(ETA)
+    eps = model.eigenpairs(ETA, "pinned", 2, static, matrix_prestress=matrix_prestress)[0]
+    assert np.max(np.abs(eps / eps_h[:2] - 1.0)) < 2.5 * strain_gap
+    assert abs(static.force.max() / static_h.force.max() - 1.0) < 2.5 * peak_gap
+
+
+def _mpi_values() -> dict:
+    """The offset short rod of the symmetry test at e = R / 4 (the full section's static holds of the
+    lateral rigid motions do not apply here: sleeve)."""
+    mesh = SolidRod3DMesh(n_x=16, n_around=8, n_rod=1, n_r=3, section="full")
+    result = ShortRod3D(scene(offset_over_r=0.25), EMBEDDED, mesh).result(ETA, "pinned", 2)
+    return {"strains": list(result.strains), "force": result.static.force.tolist(),
+            "platen": result.static.platen_force, "planes": [m.plane for m in result.buckling.modes]}
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_mpi_two_ranks_agree_with_serial():
+    """2 ranks against 1 (collective static solve, force profile and labels): measured eps 1.4e-14,
+    N_max 5e-15; asserted 1e-9 (round-off of two factorisation orders)."""
+    parallel, serial = run_under_mpi(__file__), _mpi_values()
+    assert parallel["planes"] == serial["planes"]
+    for key in ("strains", "force", "platen"):
+        np.testing.assert_allclose(parallel[key], serial[key], rtol=1e-9, err_msg=key)
 
 
 @pytest.mark.slow
@@ -200,3 +250,11 @@ def test_refusals():
         ShortRod3D(scene(), EMBEDDED, end_size_over_a=-1.0)
     with pytest.raises(ParameterError, match="formulation"):
         ShortRod3D(scene(), EMBEDDED, formulation="hybrid")
+
+
+if __name__ == "__main__":  # the parallel side of the MPI test
+    from mpi4py import MPI
+
+    values = _mpi_values()
+    if MPI.COMM_WORLD.rank == 0:
+        print(MPI_RESULT + json.dumps(values), flush=True)
