@@ -101,7 +101,8 @@ def section_errors(reference, counts: tuple) -> dict:
     interior = (x > x[0] + A_M / LENGTH_M) & (x < x[-1] - A_M / LENGTH_M)
     return {"strains": np.array(result.strains[:2]) / np.array(reference.strains[:2]) - 1.0,
             "peak": result.static.force.max() / n_ref.max() - 1.0, "interior": gap[interior].max(), "ends": gap.max(),
-            "efficiency": result.transfer_efficiency / reference.transfer_efficiency - 1.0, "result": result}
+            "efficiency": result.transfer_efficiency / reference.transfer_efficiency - 1.0,
+            "slip": result.static.slip / reference.static.slip - 1.0, "result": result}
 
 
 def test_concentric_short_rod_is_the_harmonic_one_to_its_section_error():
@@ -119,7 +120,11 @@ def test_concentric_short_rod_is_the_harmonic_one_to_its_section_error():
     assert np.all(np.abs(gap["strains"]) < 2.5 * np.array([1.16e-3, 4.2e-4]))
     assert abs(gap["peak"]) < 2.5 * 9.4e-4 and abs(gap["efficiency"]) < 2.5 * 9.4e-4
     assert gap["interior"] < 2.5 * 1.2e-3 and gap["ends"] < 2.5 * 9.8e-3
+    assert abs(gap["slip"]) < 2.5 * 2.2e-4  # the shear-strain warning's slip
     result = gap["result"]
+    fields = json.loads(json.dumps(result.to_json()))["short_rod"]  # buckle --json's object, JSON-safe
+    assert fields["critical_strain"] == result.critical_strain and len(fields["force_profile"]["x_m"]) == 41
+    assert result.buckling.warnings  # eps_cr ~ 0.35 shears the matrix far beyond small strains
     assert result.buckling.ends == "embedded" and result.transfer_efficiency == pytest.approx(0.19, abs=0.01)
     assert [m.n for m in result.buckling.modes] == [m.n for m in reference.buckling.modes]
     assert result.f_peak == pytest.approx(result.f_applied * result.transfer_efficiency, rel=1e-12)
