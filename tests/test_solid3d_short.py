@@ -64,7 +64,8 @@ def test_rod_spanning_the_matrix_is_the_uniform_prestress_solid_rod(outer, nu_m,
     short = model.result(ETA, "pinned", 2)
     solid = SolidRod3D(geometry, mesh).solve(ETA, "pinned", 2)
     ea, quarters = short.axial_stiffness, 4 if section == "quarter" else 1
-    area = quarters * integrate_one(model.mesh_data.mesh, model.mesh_data.facet_tags, ROD_END_X0) / (A_M / LENGTH_M) ** 2
+    end_face = integrate_one(model.mesh_data.mesh, model.mesh_data.facet_tags, ROD_END_X0)
+    area = quarters * end_face / (A_M / LENGTH_M) ** 2  # A_h / a^2
     force = short.static.force
     np.testing.assert_allclose(force, force.mean(), rtol=1e-10)
     # the uniform pre-stress's P acts on the meshed section as P A_h / (pi a^2): its f is N pi a^2 / A_h
@@ -200,7 +201,8 @@ def test_mixed_form_is_closer_to_the_axially_converged_force():
     best = ShortRodHarmonic(geometry, EMBEDDED, ShortRodMesh.graded(0.05, 64, 16, 48, end_size_over_a=1 / 16))
     n_best = best.prestress(ETA).force.max()
     for n_x, end_size in ((16, 0.5), (32, 0.25)):
-        harmonic = ShortRodHarmonic(geometry, EMBEDDED, ShortRodMesh.graded(0.05, n_x, 16, 48, end_size_over_a=end_size))
+        axial = ShortRodMesh.graded(0.05, n_x, 16, 48, end_size_over_a=end_size)
+        harmonic = ShortRodHarmonic(geometry, EMBEDDED, axial)
         mesh = SolidRod3DMesh(n_x=n_x, n_around=8, n_rod=1, n_r=3, section="quarter")
         solid = ShortRod3D(geometry, EMBEDDED, mesh, end_size_over_a=end_size)
         gap_h, gap_3d = (abs(m.prestress(ETA).force.max() / n_best - 1.0) for m in (harmonic, solid))
