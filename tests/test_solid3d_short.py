@@ -71,6 +71,7 @@ def test_rod_spanning_the_matrix_is_the_uniform_prestress_solid_rod(outer, nu_m,
     # the uniform pre-stress's P acts on the meshed section as P A_h / (pi a^2): its f is N pi a^2 / A_h
     np.testing.assert_allclose(np.array(short.strains) * force.mean() * np.pi / area / np.pi ** 2, solid, rtol=tol)
     assert short.static.residual < 1e-12 and short.buckling.ends == "pinned"
+    np.testing.assert_allclose(model.solve(ETA, "pinned", 2), short.buckling.f, rtol=1e-9)  # same solve
     if outer == "free":
         assert force.mean() / ea == pytest.approx(area / np.pi, rel=1e-10)
         assert short.f_applied == pytest.approx(solid[0], rel=tol)

@@ -213,6 +213,14 @@ class ShortRod3D(SolidRod3D):
         values = self.eigenpairs(eta, ends, 2 * n_modes + 1 if self.twins else n_modes)[0]
         return np.array([values[g[0]] for g in self.distinct_groups(values)])[:n_modes]
 
+    def solve(self, eta: float, ends: str = "pinned", n_modes: int = 4) -> np.ndarray:
+        """The lowest ``n_modes`` distinct f = N_max(eps) L^2 / (pi^2 E_r I_r) (the BucklingResult's
+        mode f: the rod's peak force at each critical strain; the solid-rod model's ``solve``)."""
+        static = self.prestress(eta)
+        values = self.eigenpairs(eta, ends, 2 * n_modes + 1 if self.twins else n_modes, static)[0]
+        strains = np.array([values[g[0]] for g in self.distinct_groups(values)])[:n_modes]
+        return strains * float(np.max(static.force)) / np.pi ** 2
+
     def result(self, eta: float, ends: str = "pinned", n_modes: int = 4, matrix_prestress: bool = False):
         """The :class:`~fem_rodmatrix.fem.axisym_short.ShortRodResult` of one solve."""
         t0 = time.perf_counter()
