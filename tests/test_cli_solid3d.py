@@ -74,3 +74,42 @@ def test_refusals_before_any_mesh(extra, parameter, capsys, tmp_path, monkeypatc
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and parameter in err[0], err
     assert not any(tmp_path.iterdir())
+
+
+THICK = ["--rod-radius-m", "0.005", "--length-m", "0.1", "--matrix-radius-m", "0.025"]  # L/a = 20, R = 5 a
+SHORT = ["buckle", "--model", "3d", "--coupling", "solid", "--matrix-length-m", "0.15", "--eta", "1e3", "--level",
+         "coarse", "--modes", "2", "--json", *THICK]
+
+
+def test_a_short_rod_in_3d_is_the_api_on_its_mesh():
+    """``--model 3d --coupling solid --matrix-length-m``: the 3D short rod (fem/solid3d_short.py) on
+    the options' mesh, the API route giving the same critical strain and f (1e-10); against the
+    harmonic short rod the critical strain agrees to the models' mesh errors (measured 7e-4 at this
+    level; docs/short_rods.md section 9 finds ~4e-3 from the harmonic model's own end error: 1e-2
+    allowed)."""
+    from types import SimpleNamespace
+
+    from fem_rodmatrix.commands.solid_rod import solid_rod_3d_mesh
+    from fem_rodmatrix.config import MatrixSpec, RodPlacement, RodSpec
+    from fem_rodmatrix.fem.solid3d_short import solve_short_rod_3d
+    from fem_rodmatrix.solve.case import Geometry
+
+    out = cli_json_module(SHORT)
+    geometry = Geometry(rod=RodSpec(radius_m=0.005, length_m=0.1), matrix=MatrixSpec(radius_m=0.025), outer="sleeve",
+                        matrix_ends="sliding")
+    args = SimpleNamespace(level="coarse", n_x=None, n_r=None, refine=0, rod_element_size_m=None, symmetry="auto")
+    api = solve_short_rod_3d(geometry, RodPlacement(matrix_length_m=0.15), 1e3, "pinned",
+                             solid_rod_3d_mesh(args, geometry), 2)
+    fields = api.short_rod_fields()
+    assert out["short_rod"]["critical_strain"] == pytest.approx(fields["critical_strain"], rel=1e-10)
+    np.testing.assert_allclose([m["f"] for m in out["modes"]], [m.f for m in api.buckling.modes], rtol=1e-10)
+    harmonic = cli_json_module([a for a in SHORT if a not in ("--model", "3d")])
+    assert out["short_rod"]["critical_strain"] == pytest.approx(harmonic["short_rod"]["critical_strain"], rel=1e-2)
+
+
+@pytest.mark.parametrize("extra, parameter", [(["--rod-theory", "timoshenko"], "rod_theory"),
+                                              (["--n-x", "4000"], "level")])
+def test_short_rod_3d_refusals(extra, parameter, capsys):
+    assert main([*SHORT, *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and parameter in err[0], err

@@ -177,6 +177,25 @@ MAX_3D_DOFS = 1_000_000
 MAX_MESH_DOFS = 15_000_000
 
 
+#: share of this machine's physical memory a solid-rod 3D run may be estimated to need
+MEMORY_SHARE = 0.8
+
+
+def check_solid_3d_size(dofs: int, memory_gb: float, what: str, level: str) -> None:
+    """Refuse (ParameterError naming ``level``) a 3D solid-rod mesh over :data:`MAX_3D_DOFS` dofs or
+    whose estimated peak memory exceeds :data:`MEMORY_SHARE` of this machine's physical memory,
+    before it is meshed."""
+    import os
+
+    from ..errors import ParameterError
+
+    total_gb = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 1e9
+    if dofs > MAX_3D_DOFS or memory_gb > MEMORY_SHARE * total_gb:
+        raise ParameterError("level", level, f"a {what} mesh of <= {MAX_3D_DOFS:.2g} dofs and <= "
+                             f"{MEMORY_SHARE * total_gb:.3g} GB estimated ({MEMORY_SHARE:g} of this machine's memory; "
+                             f"this one: {dofs:.3g} dofs, ~{memory_gb:.3g} GB; a coarser level, fewer --n-x or --n-r)")
+
+
 def check_3d_mesh_budget(rod, matrix, spec, parameter: str = "rod_element_size_m",
                          max_dofs: float = MAX_3D_DOFS) -> None:
     """Refuse a 3D mesh whose estimated size is far beyond what a direct solver can factorise here,

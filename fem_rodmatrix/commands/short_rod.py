@@ -8,6 +8,7 @@ strain). Checked here before any mesh is built; the output is the ShortRodResult
 
 from __future__ import annotations
 
+from .. import console
 from ..config import DEFAULT_END_SIZE_OVER_A
 from ..errors import ParameterError
 
@@ -32,9 +33,12 @@ def check_short_rod_args(args) -> None:
     """The combinations the short rod supports, before anything is built (one ParameterError)."""
     name = next(n for n in ("matrix_length_m", "rod_start_m", "rod_end_size_over_a") if getattr(args, n) is not None)
     value = getattr(args, name)
-    if args.model != "axisym" or args.coupling != "solid":
-        raise ParameterError(name, value, "only with --model axisym --coupling solid (the short rod is the "
-                             "solid-rod harmonic model)")
+    if args.coupling != "solid":
+        raise ParameterError(name, value, "only with --coupling solid (the short rod is the solid-rod model, "
+                             "harmonic or --model 3d)")
+    if args.rod_theory != "euler-bernoulli":
+        raise ParameterError("rod_theory", args.rod_theory, "left out with a short rod (the rod is an elastic solid: "
+                             "no beam theory)")
     for other, why in (("vtk", "writes no fields"), ("accuracy", "has no a-priori estimate")):
         if getattr(args, other) is not None:
             raise ParameterError(other, getattr(args, other), f"not with a short rod (--{name.replace('_', '-')}: "
@@ -54,14 +58,34 @@ def solid_rod_counts(args, rod) -> tuple[int, int, int]:
 
 def solve_short_rod_from_args(args, case, solver):
     """The ShortRodResult of the options (mesh: the level's axial count on the rod, radial layers in
-    the rod ~ a quarter of the axial element size, as ``--coupling solid``)."""
+    the rod ~ a quarter of the axial element size, as ``--coupling solid``; ``--model 3d``: the 3D
+    solid rod's mesh, :func:`_solve_3d`)."""
     from ..config import RodPlacement
     from ..fem.axisym_short import ShortRodMesh, solve_short_rod
 
     placement = RodPlacement(matrix_length_m=args.matrix_length_m, rod_start_m=args.rod_start_m)
+    if args.model == "3d":
+        return _solve_3d(args, case, solver, placement)
     n_x, n_rod, n_r = solid_rod_counts(args, case.rod)
     mesh = ShortRodMesh.for_placement(case.geometry, placement, n_x, n_rod, n_r, args.rod_end_size_over_a)
     return solve_short_rod(case.geometry, placement, case.eta, case.ends, mesh, solver.n_modes)
+
+
+def _solve_3d(args, case, solver, placement):
+    """The short rod in the 3D solid-rod model (fem/solid3d_short.py) on the mesh of
+    :func:`~fem_rodmatrix.commands.solid_rod.solid_rod_3d_mesh`, refused above the 3D dof and memory
+    budget before meshing (its size from ``short_rod_mesh_size``: the matrix beyond the rod adds layers)."""
+    from ..fem.solid3d_short import short_rod_mesh_size, solve_short_rod_3d
+    from .common import check_solid_3d_size
+    from .solid_rod import solid_rod_3d_mesh
+
+    mesh = solid_rod_3d_mesh(args, case.geometry)
+    mixed = (args.formulation or "mixed") == "mixed"
+    dofs, memory_gb = short_rod_mesh_size(case.geometry, placement, mesh, args.rod_end_size_over_a, mixed)
+    check_solid_3d_size(dofs, memory_gb, "3D short-rod", args.level)
+    console.info(f"3D short rod: {dofs} dofs, ~{memory_gb:.2g} GB estimated")
+    return solve_short_rod_3d(case.geometry, placement, case.eta, case.ends, mesh, solver.n_modes,
+                              formulation=args.formulation or "mixed", end_size_over_a=args.rod_end_size_over_a)
 
 
 def format_short_rod(short, buckling_text: str) -> str:

@@ -48,16 +48,12 @@ def solid_rod_3d_mesh(args, geometry):
 
 
 def _solve_3d(args, case, solver):
-    """``--model 3d --coupling solid``, refused above the 3D dof budget before meshing."""
+    """``--model 3d --coupling solid``, refused above the 3D dof and memory budget before meshing."""
     from ..fem.solid3d_solidrod import solve_solid_rod_3d
-    from .common import MAX_3D_DOFS
+    from .common import check_solid_3d_size
 
     mesh = solid_rod_3d_mesh(args, case.geometry)
     mixed = (args.formulation or "mixed") == "mixed"
-    dofs = mesh.estimated_dofs(mixed)
-    if dofs > MAX_3D_DOFS:
-        raise ParameterError("level", args.level, f"a 3D solid-rod mesh of <= {MAX_3D_DOFS:.2g} dofs (this one: "
-                             f"{dofs:.3g}, ~{mesh.estimated_memory_gb(mixed):.2g} GB; a coarser level, fewer --n-x "
-                             "or --n-r)")
+    check_solid_3d_size(mesh.estimated_dofs(mixed), mesh.estimated_memory_gb(mixed), "3D solid-rod", args.level)
     return solve_solid_rod_3d(case.geometry, case.eta, case.ends, mesh, n_modes=solver.n_modes,
                               formulation=args.formulation or "mixed")
