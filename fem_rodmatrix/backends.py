@@ -209,11 +209,14 @@ class SolidRodSweepModel:
         self.study, self.case = study, case
         geometry = case_geometry(study, case)
         options = SimpleNamespace(level=case.mesh, n_x=None, n_r=None, refine=0,
-                                  rod_element_size_m=case.rod_element_size_m)
-        n_x, n_rod, n_r = solid_rod_counts(options, study.rod)
+                                  rod_element_size_m=case.rod_element_size_m, symmetry="auto")
         self.short = bool(case.short_rod_keys())
-        self.model = _short_rod_model(geometry, case, n_x, n_rod, n_r) if self.short else _solid_rod_model(
-            geometry, n_x, n_rod, n_r)
+        if case.model == "3d":
+            self.model = _solid_rod_3d_model(geometry, case, options)
+        else:
+            n_x, n_rod, n_r = solid_rod_counts(options, study.rod)
+            self.model = _short_rod_model(geometry, case, n_x, n_rod, n_r) if self.short else _solid_rod_model(
+                geometry, n_x, n_rod, n_r)
         self.dofs = int(self.model.n_all)
         self._fields = {}  # (eta, rod ends applied) -> a short rod's row fields (embedded: both rod ends)
 
@@ -267,6 +270,35 @@ def _solid_rod_model(geometry: Geometry, n_x: int, n_rod: int, n_r: int):
     from .fem.axisym_solid import SolidRodHarmonic, SolidRodMesh
 
     return SolidRodHarmonic(geometry, SolidRodMesh(n_x=n_x, n_rod=n_rod, n_r=n_r))
+
+
+def solid_rod_3d_size(geometry: Geometry, case: CaseSpec, options) -> tuple:
+    """(mesh, dofs, estimated GB) of a 3D solid-rod case: ``buckle --model 3d --coupling solid``'s mesh
+    (:func:`fem_rodmatrix.commands.solid_rod.solid_rod_3d_mesh`) and its size (the short rod's with
+    the matrix beyond the rod)."""
+    from .commands.solid_rod import solid_rod_3d_mesh
+    from .config import RodPlacement
+    from .fem.solid3d_short import short_rod_mesh_size
+
+    mesh = solid_rod_3d_mesh(options, geometry)
+    if not case.short_rod_keys():
+        return mesh, mesh.estimated_dofs(), mesh.estimated_memory_gb()
+    placement = RodPlacement(matrix_length_m=case.matrix_length_m, rod_start_m=case.rod_start_m)
+    return (mesh, *short_rod_mesh_size(geometry, placement, mesh, case.rod_end_size_over_a))
+
+
+def _solid_rod_3d_model(geometry: Geometry, case: CaseSpec, options):
+    """The 3D solid-rod model of a case (fem/solid3d_solidrod.py, or fem/solid3d_short.py with the
+    short-rod keys) on :func:`solid_rod_3d_size`'s mesh."""
+    from .config import RodPlacement
+    from .fem.solid3d_short import ShortRod3D
+    from .fem.solid3d_solidrod import SolidRod3D
+
+    mesh = solid_rod_3d_size(geometry, case, options)[0]
+    if not case.short_rod_keys():
+        return SolidRod3D(geometry, mesh)
+    placement = RodPlacement(matrix_length_m=case.matrix_length_m, rod_start_m=case.rod_start_m)
+    return ShortRod3D(geometry, placement, mesh, end_size_over_a=case.rod_end_size_over_a)
 
 
 def _short_rod_model(geometry: Geometry, case: CaseSpec, n_x: int, n_rod: int, n_r: int):

@@ -107,18 +107,18 @@ class CaseSpec:
         object.__setattr__(self, "label", safe_name("case.label", self.label or self.default_label()))
 
     def _check_solid_rod(self) -> None:
-        """``coupling = "solid"`` (the harmonic solid-rod reference, buckle --coupling solid) and the
-        short-rod keys (only with it), as ``buckle`` refuses them (commands/short_rod.py)."""
+        """``coupling = "solid"`` (the solid-rod reference, harmonic or 3D: buckle --coupling solid) and
+        the short-rod keys (only with it), as ``buckle`` refuses them (commands/short_rod.py)."""
         short = self.short_rod_keys()
         if short and self.coupling != "solid":
             name = next(iter(short))
-            raise ParameterError(f"case.{name}", short[name], "only with model axisym, coupling solid (the short "
-                                 "rod is the solid-rod harmonic model)")
+            raise ParameterError(f"case.{name}", short[name], "only with coupling solid (the short rod is the "
+                                 "solid-rod model, harmonic or 3d)")
         if self.coupling != "solid":
             return
-        if self.model != "axisym":
-            raise ParameterError("case.coupling", self.coupling, f"surface or line for model {self.model} (the "
-                                 "solid-rod reference is built in the harmonic model only: model axisym)")
+        if self.model == "winkler":
+            raise ParameterError("case.coupling", self.coupling, "unset for model winkler (the solid-rod reference "
+                                 "is an FE model: axisym or 3d)")
         if self.rod_theory != "euler-bernoulli":
             raise ParameterError("case.rod_theory", self.rod_theory, "left out with coupling solid (the rod is an "
                                  "elastic solid: no beam theory)")

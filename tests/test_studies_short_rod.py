@@ -18,6 +18,7 @@ from fem_rodmatrix.cli import main
 from fem_rodmatrix.errors import ParameterError
 from fem_rodmatrix.study import load_study, study_from_document
 from fem_rodmatrix.sweep import run_sweep
+from helpers import cli_json
 
 ETAS = [1e4, 3e4]
 SHORT = {"coupling": "solid", "matrix_length_m": 0.12, "mesh": "coarse", "modes": 3}
@@ -35,11 +36,6 @@ EIGEN_REL = 1e-6
 def _doc(cases, ends=("pinned", "clamped"), etas=ETAS) -> dict:
     return {"study": {"name": "short", "ends": list(ends)}, "eta": {"start": 1e4, "stop": 1e4, "points": 1},
             "case": [{"eta_values": list(etas), **c} for c in cases]}
-
-
-def _json(capsys, argv) -> dict:
-    assert main(argv) == 0
-    return json.loads(capsys.readouterr().out)
 
 
 def _row(rows, label, eta, ends) -> dict:
@@ -75,7 +71,7 @@ def test_an_embedded_rod_is_buckle_and_the_api(solid_run, capsys):
 
     _, _, rows = solid_run
     row = _row(rows, "embedded", 3e4, "pinned")
-    cli = _json(capsys, [*CLI, "--eta", "3e4", "--matrix-length-m", "0.12", "--rod-start-m", "0.01"])
+    cli = cli_json(capsys, [*CLI, "--eta", "3e4", "--matrix-length-m", "0.12", "--rod-start-m", "0.01"])
     assert row["dofs"] == cli["dofs"] and row["mesh"] == cli["mesh"]
     for key in ("critical_strain", "peak_force_n", "f_peak", "f_applied_strain", "transfer_efficiency"):
         assert row[f"short_rod_{key}"] == pytest.approx(cli["short_rod"][key], rel=EIGEN_REL), key
@@ -113,14 +109,14 @@ def test_a_rod_on_a_platen_takes_the_end_condition(solid_run, capsys):
     pinned, clamped = (_row(rows, "on-platen", 1e4, e) for e in ("pinned", "clamped"))
     assert (pinned["short_rod_ends"], clamped["short_rod_ends"]) == ("pinned", "clamped")
     assert clamped["short_rod_critical_strain"] > pinned["short_rod_critical_strain"] * (1 + 1e-3)  # a stiffer end
-    cli = _json(capsys, [*CLI, "--eta", "1e4", "--ends", "clamped", "--matrix-length-m", "0.12", "--rod-start-m", "0"])
+    cli = cli_json(capsys, [*CLI, "--eta", "1e4", "--ends", "clamped", "--matrix-length-m", "0.12", "--rod-start-m", "0"])
     assert clamped["short_rod_critical_strain"] == pytest.approx(cli["short_rod"]["critical_strain"], rel=EIGEN_REL)
 
 
 def test_the_solid_reference_is_buckle_coupling_solid(solid_run, capsys):
     _, _, rows = solid_run
     row = _row(rows, "solid", 3e4, "clamped")
-    cli = _json(capsys, [*CLI, "--eta", "3e4", "--ends", "clamped"])
+    cli = cli_json(capsys, [*CLI, "--eta", "3e4", "--ends", "clamped"])
     assert row["dofs"] == cli["dofs"] and "short_rod_ends" not in row
     assert _f(row["modes"]) == pytest.approx(_f(cli["modes"]), rel=EIGEN_REL)
 
@@ -153,10 +149,9 @@ def test_the_example_study_parses_and_checks_itself(tmp_path):
 
 
 REFUSED = [
-    ({"matrix_length_m": 0.12}, "case.0.matrix_length_m", "only with model axisym, coupling solid"),
-    ({"rod_start_m": 0.0, "model": "3d"}, "case.0.rod_start_m", "only with model axisym, coupling solid"),
-    ({"coupling": "solid", "model": "3d"}, "case.0.coupling", "surface or line for model 3d"),
-    ({"coupling": "solid", "model": "winkler"}, "case.0.coupling", "surface or line for model winkler"),
+    ({"matrix_length_m": 0.12}, "case.0.matrix_length_m", "only with coupling solid"),
+    ({"rod_start_m": 0.0, "model": "3d"}, "case.0.rod_start_m", "only with coupling solid"),
+    ({"coupling": "solid", "model": "winkler"}, "case.0.coupling", "unset for model winkler"),
     ({"coupling": "line"}, "case.0.coupling", "surface or solid for model axisym"),
     ({"coupling": "solid", "rod_theory": "timoshenko"}, "case.0.rod_theory", "no beam theory"),
     ({"coupling": "solid", "matrix_length_m": 0.05}, "case.0.matrix_length_m", ">= the rod's length_m"),
@@ -175,3 +170,34 @@ def test_refusals_name_the_case_key(case, name, fragment):
         study_from_document(_doc([case]), "short")
     assert info.value.parameter == name, str(info.value)
     assert fragment in str(info.value) and "\n" not in str(info.value)
+
+
+THICK = {"rod": {"radius_m": 0.005, "length_m": 0.1}, "matrix": {"radius_m": 0.025}}  # L/a = 20, R = 5 a
+THICK_CLI = ["--rod-radius-m", "0.005", "--length-m", "0.1", "--matrix-radius-m", "0.025"]
+
+
+def test_a_3d_short_rod_case_is_buckle_model_3d(tmp_path, capsys):
+    """A model-3d short-rod case (fem/solid3d_short.py: an off-axis rod is the scene it is for; the
+    concentric quarter here, to stay fast) gives buckle --model 3d --coupling solid's critical strain
+    and f on the same mesh (the same computation: 1e-10); one solve serves both rod ends (embedded)."""
+    document = {**_doc([{**SHORT, "model": "3d", "matrix_length_m": 0.15, "modes": 2}], ends=("pinned",),
+                       etas=[1e3]), **THICK}
+    rows = run_sweep(study_from_document(document, "short3d"), tmp_path, log=lambda *_: None)
+    (row,) = rows
+    out = cli_json(capsys, ["buckle", "--model", "3d", "--coupling", "solid", "--level", "coarse", "--modes", "2",
+                            "--json", "--eta", "1e3", "--matrix-length-m", "0.15", *THICK_CLI])
+    assert row["model"] == "3d" and row["short_rod_ends"] == "embedded"
+    assert row["short_rod_critical_strain"] == pytest.approx(out["short_rod"]["critical_strain"], rel=1e-10)
+    assert _f(row["modes"]) == pytest.approx(_f(out["modes"]), rel=1e-10)
+
+
+def test_a_3d_solid_case_over_the_budget_is_refused_before_any_file(tmp_path):
+    """The sweep's preflight refuses a 3D solid-rod case beyond buckle's budget (0.5 mm rod elements:
+    1.13e6 dofs, over 1e6 on any machine), naming case.0.mesh, and writes nothing."""
+    from fem_rodmatrix.commands.sweep import preflight
+
+    document = {**_doc([{**SHORT, "model": "3d", "rod_element_size_m": 5e-4}], ends=("pinned",), etas=[1e3]), **THICK}
+    with pytest.raises(ParameterError) as info:
+        preflight(study_from_document(document, "short3d"))
+    assert info.value.parameter == "case.0.mesh" and "dofs" in str(info.value)
+    assert not any(tmp_path.iterdir())

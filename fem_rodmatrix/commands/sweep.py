@@ -43,6 +43,9 @@ def preflight(study) -> None:
         eta = float(max(study.eta_values(case)))
         if case.model == "winkler" or eta <= 0:
             continue
+        if case.model == "3d" and case.coupling == "solid":
+            _check_solid_3d_case(study, case, index)
+            continue
         matrix = study.matrix_for(case)
         choice = case_accuracy_choice(study, case) if case.accuracy is not None else None
         n_axial, n_radial = mesh_counts(case.model, case_geometry(study, case),
@@ -56,6 +59,24 @@ def preflight(study) -> None:
                 raise ParameterError(f"case.{index}.{key}", value,
                                      f"a mesh that resolves eta = {eta:.4g} ({case.label}, {ends} rod): {exc.allowed}"
                                      ) from None
+
+
+def _check_solid_3d_case(study, case, index: int) -> None:
+    """A 3D solid-rod case's mesh against the dof and memory budget (as buckle's), before anything is
+    written (ParameterError naming ``case.N.mesh``)."""
+    from types import SimpleNamespace
+
+    from ..backends import case_geometry, solid_rod_3d_size
+    from .common import check_solid_3d_size
+
+    options = SimpleNamespace(level=case.mesh, n_x=None, n_r=None, refine=0, rod_element_size_m=case.rod_element_size_m,
+                              symmetry="auto")
+    try:
+        _, dofs, memory_gb = solid_rod_3d_size(case_geometry(study, case), case, options)
+        check_solid_3d_size(dofs, memory_gb, f"3D solid-rod ({case.label})", case.mesh)
+    except ParameterError as exc:
+        name = "mesh" if exc.parameter == "level" else exc.parameter
+        raise ParameterError(f"case.{index}.{name}", exc.value, exc.allowed) from None
 
 
 def run(args) -> int:
