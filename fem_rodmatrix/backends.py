@@ -197,14 +197,14 @@ class SolidRodSweepModel:
     the short-rod keys, the rod shorter than the matrix
     (:class:`~fem_rodmatrix.fem.axisym_short.ShortRodHarmonic`, ``buckle --coupling solid
     --matrix-length-m ...``), on the meshes those options build from the case's ``mesh`` and
-    ``rod_element_size_m`` (:func:`fem_rodmatrix.commands.short_rod.solid_rod_counts`). One assembly
+    ``rod_element_size_m`` (:func:`fem_rodmatrix.commands.solid_rod.solid_rod_counts`). One assembly
     (and for the short rod one static operator) serves every eta and both rod ends; an embedded rod
     (neither end on a platen) does not see the end condition, so its solve at an eta serves both."""
 
     def __init__(self, study: StudySpec, case: CaseSpec):
         from types import SimpleNamespace
 
-        from .commands.short_rod import solid_rod_counts
+        from .commands.solid_rod import solid_rod_counts
 
         self.study, self.case = study, case
         geometry = case_geometry(study, case)

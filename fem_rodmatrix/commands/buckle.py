@@ -241,11 +241,11 @@ def _run_short_rod(args, case: BucklingCase, solver: SolverSpec) -> int:
 def _axial_and_radial_counts(args, case) -> tuple[int, int | None]:
     """Rod elements and (axisym) radial layers of the mesh the options select, before any mesh is
     built (:func:`~fem_rodmatrix.commands.common.mesh_counts`; the solid rod's:
-    :func:`~fem_rodmatrix.commands.short_rod.solid_rod_counts`)."""
+    :func:`~fem_rodmatrix.commands.solid_rod.solid_rod_counts`)."""
     from .common import mesh_counts
 
     if args.coupling == "solid":
-        from .short_rod import solid_rod_counts
+        from .solid_rod import solid_rod_counts
 
         require_choice("level", args.level, LEVELS)
         n_x, _, n_r = solid_rod_counts(args, case.rod)

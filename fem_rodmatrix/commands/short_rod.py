@@ -45,17 +45,6 @@ def check_short_rod_args(args) -> None:
                                  f"the short-rod model {why})")
 
 
-def solid_rod_counts(args, rod) -> tuple[int, int, int]:
-    """(axial elements on the rod, radial layers in the rod, radial layers in the matrix) of the
-    solid-rod meshes (``--coupling solid``, the short rod): the level's axial count (or --n-x / --n-r /
-    --refine / --rod-element-size-m), the rod's layers ~ a quarter of the axial element size (>= 2)."""
-    from ..mesh.meridian import MeridianMeshSpec
-
-    n_x, n_r = MeridianMeshSpec(level=args.level, n_x=args.n_x, n_r=args.n_r, refine=args.refine,
-                                rod_element_size_m=args.rod_element_size_m).counts(rod.length_m)
-    return n_x, max(2, round(4 * n_x * rod.radius_m / rod.length_m)), n_r
-
-
 def solve_short_rod_from_args(args, case, solver):
     """The ShortRodResult of the options (mesh: the level's axial count on the rod, radial layers in
     the rod ~ a quarter of the axial element size, as ``--coupling solid``; ``--model 3d``: the 3D
@@ -66,6 +55,8 @@ def solve_short_rod_from_args(args, case, solver):
     placement = RodPlacement(matrix_length_m=args.matrix_length_m, rod_start_m=args.rod_start_m)
     if args.model == "3d":
         return _solve_3d(args, case, solver, placement)
+    from .solid_rod import solid_rod_counts
+
     n_x, n_rod, n_r = solid_rod_counts(args, case.rod)
     mesh = ShortRodMesh.for_placement(case.geometry, placement, n_x, n_rod, n_r, args.rod_end_size_over_a)
     return solve_short_rod(case.geometry, placement, case.eta, case.ends, mesh, solver.n_modes)

@@ -9,7 +9,17 @@ rod). Everything is checked before a mesh is built.
 from __future__ import annotations
 
 from ..errors import ParameterError
-from .short_rod import solid_rod_counts
+
+
+def solid_rod_counts(args, rod) -> tuple[int, int, int]:
+    """(axial elements on the rod, radial layers in the rod, radial layers in the matrix) of the
+    solid-rod meshes (``--coupling solid``, the short rod): the level's axial count (or --n-x / --n-r /
+    --refine / --rod-element-size-m), the rod's layers ~ a quarter of the axial element size (>= 2)."""
+    from ..mesh.meridian import MeridianMeshSpec
+
+    n_x, n_r = MeridianMeshSpec(level=args.level, n_x=args.n_x, n_r=args.n_r, refine=args.refine,
+                                rod_element_size_m=args.rod_element_size_m).counts(rod.length_m)
+    return n_x, max(2, round(4 * n_x * rod.radius_m / rod.length_m)), n_r
 
 
 def solve_solid_rod(args, case, solver):
