@@ -202,14 +202,11 @@ class SolidRodSweepModel:
     (neither end on a platen) does not see the end condition, so its solve at an eta serves both."""
 
     def __init__(self, study: StudySpec, case: CaseSpec):
-        from types import SimpleNamespace
-
         from .commands.solid_rod import solid_rod_counts
 
         self.study, self.case = study, case
         geometry = case_geometry(study, case)
-        options = SimpleNamespace(level=case.mesh, n_x=None, n_r=None, refine=0,
-                                  rod_element_size_m=case.rod_element_size_m, symmetry="auto")
+        options = solid_rod_options(case)
         self.short = bool(case.short_rod_keys())
         if case.model == "3d":
             self.model = _solid_rod_3d_model(geometry, case, options)
@@ -272,6 +269,16 @@ def _solid_rod_model(geometry: Geometry, n_x: int, n_rod: int, n_r: int):
     return SolidRodHarmonic(geometry, SolidRodMesh(n_x=n_x, n_rod=n_rod, n_r=n_r))
 
 
+def solid_rod_options(case: CaseSpec):
+    """The ``buckle`` options a solid-rod case stands for (its level and rod element size, the
+    symmetry auto): what :func:`~fem_rodmatrix.commands.solid_rod.solid_rod_counts` and
+    :func:`~fem_rodmatrix.commands.solid_rod.solid_rod_3d_mesh` read."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(level=case.mesh, n_x=None, n_r=None, refine=0, rod_element_size_m=case.rod_element_size_m,
+                           symmetry="auto")
+
+
 def solid_rod_3d_size(geometry: Geometry, case: CaseSpec, options) -> tuple:
     """(mesh, dofs, estimated GB) of a 3D solid-rod case: ``buckle --model 3d --coupling solid``'s mesh
     (:func:`fem_rodmatrix.commands.solid_rod.solid_rod_3d_mesh`) and its size (the short rod's with
@@ -290,11 +297,12 @@ def solid_rod_3d_size(geometry: Geometry, case: CaseSpec, options) -> tuple:
 def _solid_rod_3d_model(geometry: Geometry, case: CaseSpec, options):
     """The 3D solid-rod model of a case (fem/solid3d_solidrod.py, or fem/solid3d_short.py with the
     short-rod keys) on :func:`solid_rod_3d_size`'s mesh."""
+    from .commands.solid_rod import solid_rod_3d_mesh
     from .config import RodPlacement
     from .fem.solid3d_short import ShortRod3D
     from .fem.solid3d_solidrod import SolidRod3D
 
-    mesh = solid_rod_3d_size(geometry, case, options)[0]
+    mesh = solid_rod_3d_mesh(options, geometry)
     if not case.short_rod_keys():
         return SolidRod3D(geometry, mesh)
     placement = RodPlacement(matrix_length_m=case.matrix_length_m, rod_start_m=case.rod_start_m)

@@ -64,15 +64,11 @@ def preflight(study) -> None:
 def _check_solid_3d_case(study, case, index: int) -> None:
     """A 3D solid-rod case's mesh against the dof and memory budget (as buckle's), before anything is
     written (ParameterError naming ``case.N.mesh``)."""
-    from types import SimpleNamespace
-
-    from ..backends import case_geometry, solid_rod_3d_size
+    from ..backends import case_geometry, solid_rod_3d_size, solid_rod_options
     from .common import check_solid_3d_size
 
-    options = SimpleNamespace(level=case.mesh, n_x=None, n_r=None, refine=0, rod_element_size_m=case.rod_element_size_m,
-                              symmetry="auto")
     try:
-        _, dofs, memory_gb = solid_rod_3d_size(case_geometry(study, case), case, options)
+        _, dofs, memory_gb = solid_rod_3d_size(case_geometry(study, case), case, solid_rod_options(case))
         check_solid_3d_size(dofs, memory_gb, f"3D solid-rod ({case.label})", case.mesh)
     except ParameterError as exc:
         name = "mesh" if exc.parameter == "level" else exc.parameter

@@ -761,7 +761,8 @@ class Solid3DPrepared(PreparedModel):
         q = solution.rod_vectors[:, [g[0] for g in groups]]
         info = {"mode_plane_angles_deg": d.mode_plane_angles_deg(d.dominant_blocks(q))}
         if d.n_rods > 1:
-            amplitudes = (d.rod_amplitudes(q) / np.max(d.rod_amplitudes(q), axis=0)).T
+            amplitudes = d.rod_amplitudes(q)
+            amplitudes = (amplitudes / np.max(amplitudes, axis=0)).T
             for k, g in enumerate(groups):
                 if len(g) == 2:
                     amplitudes[k] = span_rod_amplitudes(solution.rod_vectors[:, list(g)], d._rod_gram(), d.n_rods)
